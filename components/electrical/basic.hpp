@@ -1,0 +1,82 @@
+// Ideal linear elements: ground, resistor, capacitor, inductor.
+// Sign convention of every two-pin element: v = p.v - n.v, current p.i
+// flows into p, through the element, and out of n (p.i + n.i = 0).
+#pragma once
+
+#include "components/electrical/pin.hpp"
+
+namespace fchps::electrical {
+
+// Zero potential: the reference of an electrical network.
+class Ground : public Atomic<Ground> {
+ public:
+  explicit Ground(std::string name) : Atomic(std::move(name)) { p.mark_reference(); }
+  std::string type_name() const override { return "electrical.Ground"; }
+  Pin p{*this, "p"};
+  template <class T> void equations(Local<T>& e) const { e[zero_potential] = e(p.v); }
+
+ private:
+  Eq zero_potential = equation("zero_potential");
+};
+
+class Resistor : public Atomic<Resistor> {
+ public:
+  Resistor(std::string name, double ohm) : Atomic(std::move(name)), R(*this, "R", ohm, "Ohm", "resistance", Bounds::positive()) {}
+  std::string type_name() const override { return "electrical.Resistor"; }
+  Pin p{*this, "p"}, n{*this, "n"};
+  template <class T> void equations(Local<T>& e) const {
+    e[current_balance] = e(p.i) + e(n.i);
+    e[ohm] = e(p.v) - e(n.v) - R() * e(p.i);  // v = R i
+  }
+
+ private:
+  Eq current_balance = equation("current_balance"), ohm = equation("ohm");
+ public:
+  Parameter R;
+};
+
+class Capacitor : public Atomic<Capacitor> {
+ public:
+  Capacitor(std::string name, double farad, double v0 = 0.0)
+      : Atomic(std::move(name)),
+        C(*this, "C", farad, "F", "capacitance", Bounds::positive()),
+        v_start(*this, "v_start", v0, "V", "initial voltage") {}
+  std::string type_name() const override { return "electrical.Capacitor"; }
+  Pin p{*this, "p"}, n{*this, "n"};
+  Var v = variable("v", {.unit = "V", .description = "voltage p.v - n.v"});
+  template <class T> void equations(Local<T>& e) const {
+    e[current_balance] = e(p.i) + e(n.i);
+    e[voltage] = e(v) - (e(p.v) - e(n.v));
+    e[charge] = C() * e.der(v) - e(p.i);  // C dv/dt = i
+  }
+  void start(double* x, double*) const override { x[v.index] = v_start(); }
+
+ private:
+  Eq current_balance = equation("current_balance"), voltage = equation("voltage"), charge = equation("charge");
+ public:
+  Parameter C, v_start;
+};
+
+class Inductor : public Atomic<Inductor> {
+ public:
+  Inductor(std::string name, double henry, double i0 = 0.0)
+      : Atomic(std::move(name)),
+        L(*this, "L", henry, "H", "inductance", Bounds::positive()),
+        i_start(*this, "i_start", i0, "A", "initial current") {}
+  std::string type_name() const override { return "electrical.Inductor"; }
+  Pin p{*this, "p"}, n{*this, "n"};
+  Var i = variable("i", {.unit = "A", .description = "current from p to n"});
+  template <class T> void equations(Local<T>& e) const {
+    e[current_balance] = e(p.i) + e(n.i);
+    e[current] = e(p.i) - e(i);
+    e[flux] = L() * e.der(i) - (e(p.v) - e(n.v));  // L di/dt = v
+  }
+  void start(double* x, double*) const override { x[i.index] = i_start(); }
+
+ private:
+  Eq current_balance = equation("current_balance"), current = equation("current"), flux = equation("flux");
+ public:
+  Parameter L, i_start;
+};
+
+}  // namespace fchps::electrical

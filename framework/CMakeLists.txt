@@ -1,0 +1,14 @@
+add_library(fchps_framework
+  model.cpp
+  assembly.cpp
+  structure.cpp
+  solver.cpp
+  recorder.cpp
+  text.cpp
+)
+target_include_directories(fchps_framework PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(fchps_framework SYSTEM PUBLIC ${KLU_INCLUDE_DIR})
+target_link_libraries(fchps_framework PUBLIC
+  SUNDIALS::ida_shared SUNDIALS::nvecserial_shared
+  SUNDIALS::sunlinsolklu_shared SUNDIALS::sunmatrixsparse_shared
+  ${KLU_LIBRARY})

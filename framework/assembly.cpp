@@ -1,0 +1,549 @@
+#include "framework/assembly.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+
+#include "framework/structure.hpp"
+#include "framework/text.hpp"
+
+namespace fchps {
+
+int64_t SparsityPattern::slot(int64_t row, int64_t col) const {
+  const auto first = rowind.begin() + colptr[col], last = rowind.begin() + colptr[col + 1];
+  const auto it = std::lower_bound(first, last, row);
+  return (it != last && *it == row) ? it - rowind.begin() : -1;
+}
+
+namespace {
+
+std::string prefixed(const AtomicComponent& c, const std::string& local) {
+  const std::string base = c.path();
+  return base.empty() ? local : base + "." + local;
+}
+
+struct UnionFind {
+  std::vector<int> parent;
+  explicit UnionFind(std::size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
+  int find(int a) {
+    while (parent[a] != a) a = parent[a] = parent[parent[a]];
+    return a;
+  }
+  void unite(int a, int b) {
+    a = find(a);
+    b = find(b);
+    if (a != b) parent[std::max(a, b)] = std::min(a, b);
+  }
+};
+
+}  // namespace
+
+// ---------------------------------------------------------------- flattening
+Assembly::Assembly(const Component& root) {
+  flatten(root);
+  trace_and_build(/*square=*/true);
+  check_structure();
+  color_columns();
+}
+
+Assembly Assembly::isolated(const AtomicComponent& component) {
+  Assembly a;
+  Leaf leaf;
+  leaf.component = &component;
+  for (const auto& decl : component.variables()) {
+    leaf.global.push_back(a.size());
+    a.unknowns_.push_back(Unknown{decl.name, {}, decl.options.unit, decl.options.nominal,
+                                  decl.options.abs_tol, decl.options.sign, false});
+  }
+  for (const auto& eq : component.equation_names()) a.equations_.push_back(eq);
+  for (const auto& [name, value] : component.discrete_states()) a.discrete_initial_.push_back(value);
+  a.discrete_ = a.discrete_initial_;
+  a.root_count_ = component.root_count();
+  a.leaves_.push_back(std::move(leaf));
+  a.flow_row0_ = a.equation_count();
+  for (int k = 0; k < a.size(); ++k) a.by_name_[a.unknowns_[k].name] = k;
+  a.trace_and_build(/*square=*/false);
+  a.color_columns();
+  return a;
+}
+
+void Assembly::flatten(const Component& root) {
+  std::vector<const AtomicComponent*> atoms;
+  std::vector<std::pair<Port*, Port*>> links;
+  root.visit([&](const Component& c) {
+    if (const auto* a = dynamic_cast<const AtomicComponent*>(&c)) atoms.push_back(a);
+    if (const auto* k = dynamic_cast<const Composite*>(&c))
+      links.insert(links.end(), k->connections().begin(), k->connections().end());
+  });
+  if (atoms.empty()) throw ModelError("model '" + root.name() + "' contains no component with equations");
+
+  // Connection sets over ports.
+  std::unordered_map<const Port*, int> port_id;
+  std::vector<const Port*> ports;
+  for (const auto* a : atoms)
+    for (const Port* p : a->ports()) {
+      port_id[p] = static_cast<int>(ports.size());
+      ports.push_back(p);
+    }
+  UnionFind sets(ports.size());
+  for (const auto& [a, b] : links) sets.unite(port_id.at(a), port_id.at(b));
+  auto set_members = [&](int set) {
+    std::vector<std::string> names;
+    for (std::size_t q = 0; q < ports.size(); ++q)
+      if (sets.find(static_cast<int>(q)) == set) names.push_back(ports[q]->path());
+    return names;
+  };
+
+  // Unknowns. Keys identify (connection set, variable of the connector).
+  auto key_of = [&](const Port* p, int k) {
+    return static_cast<int64_t>(sets.find(port_id.at(p))) * 1024 + k;
+  };
+  std::unordered_map<int64_t, int> across, signal;
+  std::unordered_map<int64_t, int> flow_row;
+  std::vector<int64_t> flow_keys;
+  struct PendingInput { std::size_t leaf; int local; int64_t key; std::string name; };
+  std::vector<PendingInput> inputs;
+  auto new_unknown = [&](const std::string& name, const VarOptions& o) {
+    unknowns_.push_back(Unknown{name, {}, o.unit, o.nominal, o.abs_tol, o.sign, false});
+    return static_cast<int>(unknowns_.size() - 1);
+  };
+
+  int32_t row = 0, disc = 0, roots = 0;
+  for (const auto* a : atoms) {
+    Leaf leaf;
+    leaf.component = a;
+    leaf.row0 = row;
+    leaf.discrete0 = disc;
+    leaf.root0 = roots;
+    const auto& vars = a->variables();
+    leaf.global.assign(vars.size(), -1);
+    int own = 0;
+    for (std::size_t j = 0; j < vars.size(); ++j) {
+      const VarDecl& d = vars[j];
+      const std::string full = prefixed(*a, d.name);
+      const Port* port = d.port >= 0 ? a->ports()[d.port] : nullptr;
+      const int k = port ? static_cast<int>(j) - port->var(0).index : 0;
+      switch (d.role) {
+        case Role::Internal:
+          leaf.global[j] = new_unknown(full, d.options);
+          ++own;
+          break;
+        case Role::Output: {
+          leaf.global[j] = new_unknown(full, d.options);
+          ++own;
+          const int64_t key = key_of(port, k);
+          if (signal.count(key))
+            throw ModelError("signal outputs '" + unknowns_[signal[key]].name + "' and '" + full +
+                             "' are connected to each other; an input can have one driver only");
+          signal[key] = leaf.global[j];
+          break;
+        }
+        case Role::Across: {
+          const int64_t key = key_of(port, k);
+          auto it = across.find(key);
+          if (it == across.end()) {
+            leaf.global[j] = across[key] = new_unknown(full, d.options);
+          } else {
+            leaf.global[j] = it->second;
+            unknowns_[it->second].aliases.push_back(full);
+          }
+          break;
+        }
+        case Role::Through: {
+          leaf.global[j] = new_unknown(full, d.options);
+          ++own;
+          const int64_t key = key_of(port, k);
+          if (!flow_row.count(key)) {
+            flow_row[key] = static_cast<int>(flow_keys.size());
+            flow_keys.push_back(key);
+            flow_sets_.emplace_back();
+          }
+          flow_sets_[flow_row[key]].push_back(leaf.global[j]);
+          break;
+        }
+        case Role::Input:
+          inputs.push_back({leaves_.size(), static_cast<int>(j), key_of(port, k), full});
+          break;
+      }
+    }
+    if (a->equation_count() != own) {
+      int internal = 0, through = 0, outputs = 0;
+      for (const auto& d : vars) {
+        internal += d.role == Role::Internal;
+        through += d.role == Role::Through;
+        outputs += d.role == Role::Output;
+      }
+      throw ModelError("component '" + a->path() + "' (" + a->type_name() + ") has " +
+                       std::to_string(a->equation_count()) + " equations for " + std::to_string(own) +
+                       " unknowns of its own (" + std::to_string(internal) + " internal, " +
+                       std::to_string(through) + " port flows, " + std::to_string(outputs) +
+                       " outputs): each component must determine its internal variables, its "
+                       "port flows and its outputs");
+    }
+    for (const auto& eq : a->equation_names()) equations_.push_back(prefixed(*a, eq));
+    row += a->equation_count();
+    for (const auto& [name, value] : a->discrete_states()) discrete_initial_.push_back(value);
+    disc += static_cast<int32_t>(a->discrete_states().size());
+    roots += a->root_count();
+    leaves_.push_back(std::move(leaf));
+  }
+  root_count_ = roots;
+  discrete_ = discrete_initial_;
+
+  for (const auto& in : inputs) {
+    auto it = signal.find(in.key);
+    if (it == signal.end())
+      throw ModelError("input '" + in.name + "' is not connected to any signal output");
+    leaves_[in.leaf].global[in.local] = it->second;
+    unknowns_[it->second].aliases.push_back(in.name);
+  }
+
+  // One row per connection set and through variable: flows sum to zero.
+  flow_row0_ = row;
+  for (std::size_t f = 0; f < flow_keys.size(); ++f) {
+    const int set = static_cast<int>(flow_keys[f] / 1024);
+    const auto members = set_members(set);
+    std::string name;
+    if (members.size() == 1) {
+      name = unknowns_[flow_sets_[f][0]].name + " = 0 (port " + members[0] + " unconnected)";
+    } else {
+      std::vector<std::string> terms;
+      for (int col : flow_sets_[f]) terms.push_back(unknowns_[col].name);
+      name = "flow balance {" + join_names(terms) + "} (sum = 0)";
+    }
+    equations_.push_back(name);
+  }
+
+  // Networks of potentials defined only up to a constant need a reference.
+  std::vector<int> net_of(ports.size());
+  UnionFind nets(ports.size());
+  for (std::size_t q = 0; q < ports.size(); ++q) nets.unite(static_cast<int>(q), sets.find(static_cast<int>(q)));
+  for (const auto* a : atoms) {
+    int first = -1;
+    for (const Port* p : a->ports()) {
+      if (!p->type().needs_reference) continue;
+      if (first < 0) first = port_id.at(p);
+      else if (ports[first]->type().domain == p->type().domain) nets.unite(first, port_id.at(p));
+    }
+  }
+  std::unordered_map<int, bool> referenced;
+  for (std::size_t q = 0; q < ports.size(); ++q) {
+    if (!ports[q]->type().needs_reference) continue;
+    bool& r = referenced[nets.find(static_cast<int>(q))];
+    r = r || ports[q]->is_reference();
+  }
+  for (const auto& [net, has_reference] : referenced) {
+    if (has_reference) continue;
+    std::vector<std::string> names;
+    const PortType* type = nullptr;
+    for (std::size_t q = 0; q < ports.size(); ++q)
+      if (nets.find(static_cast<int>(q)) == net) {
+        names.push_back(ports[q]->path());
+        type = &ports[q]->type();
+      }
+    throw ModelError(type->domain + " network {" + join_names(names) + "} has no reference potential (" +
+                     type->unreferenced_hint + ")");
+  }
+
+  for (int k = 0; k < size(); ++k) {
+    by_name_[unknowns_[k].name] = k;
+    for (const auto& alias : unknowns_[k].aliases) by_name_[alias] = k;
+  }
+}
+
+// ---------------------------------------------------------------- pattern
+void Assembly::trace_and_build(bool square) {
+  const int n = size();
+  const int rows = equation_count();
+  std::vector<double> y(n), yp(n);
+  start_values(y.data(), yp.data());
+
+  std::vector<std::pair<int64_t, int64_t>> entries;  // (col, row)
+  std::vector<std::vector<std::pair<int32_t, int32_t>>> local_nz(leaves_.size());
+  std::size_t max_local = 0, max_rows = 0;
+  for (std::size_t li = 0; li < leaves_.size(); ++li) {
+    Leaf& L = leaves_[li];
+    const AtomicComponent& c = *L.component;
+    const int nl = c.variable_count();
+    const int nr = c.equation_count();
+    max_local = std::max<std::size_t>(max_local, nl);
+    max_rows = std::max<std::size_t>(max_rows, nr);
+    // Distinct global columns of this component.
+    L.cols = L.global;
+    std::sort(L.cols.begin(), L.cols.end());
+    L.cols.erase(std::unique(L.cols.begin(), L.cols.end()), L.cols.end());
+    L.local_col.resize(nl);
+    for (int j = 0; j < nl; ++j)
+      L.local_col[j] = static_cast<int32_t>(std::lower_bound(L.cols.begin(), L.cols.end(), L.global[j]) - L.cols.begin());
+
+    std::vector<Tracer> x(nl), xp(nl), r(nr);
+    for (int j = 0; j < nl; ++j) {
+      x[j] = Tracer(y[L.global[j]]);
+      x[j].deps = {j};
+      xp[j] = Tracer(yp[L.global[j]]);
+      xp[j].deps = {nl + j};
+    }
+    Local<Tracer> e(Tracer(0.0), x.data(), xp.data(), r.data(), discrete_.data() + L.discrete0);
+    c.residual(e);
+    for (int i = 0; i < nr; ++i) {
+      if (r[i].deps.empty())
+        throw ModelError("equation '" + equations_[L.row0 + i] + "' of " + c.type_name() +
+                         " depends on no unknown (is it assigned in the residual?)");
+      for (int32_t dep : r[i].deps) {
+        const bool is_derivative = dep >= nl;
+        const int j = is_derivative ? dep - nl : dep;
+        const int g = L.global[j];
+        if (is_derivative) unknowns_[g].differential = true;
+        entries.emplace_back(g, L.row0 + i);
+        local_nz[li].emplace_back(i, L.local_col[j]);
+      }
+    }
+  }
+  for (std::size_t f = 0; f < flow_sets_.size(); ++f)
+    for (int col : flow_sets_[f]) entries.emplace_back(col, flow_row0_ + static_cast<int64_t>(f));
+  auto build = [&](SparsityPattern& p) {
+    std::sort(entries.begin(), entries.end());
+    entries.erase(std::unique(entries.begin(), entries.end()), entries.end());
+    p.rows = rows;
+    p.cols = n;
+    p.colptr.assign(n + 1, 0);
+    p.rowind.clear();
+    p.rowind.reserve(entries.size());
+    for (const auto& [col, row] : entries) {
+      ++p.colptr[col + 1];
+      p.rowind.push_back(row);
+    }
+    for (int k = 0; k < n; ++k) p.colptr[k + 1] += p.colptr[k];
+  };
+  build(incidence_);
+  // IDA adds cj on differential diagonals; keep every diagonal so that the
+  // pattern is the same for any cj and any choice of seeds.
+  if (square)
+    for (int k = 0; k < std::min(n, rows); ++k) entries.emplace_back(k, k);
+  build(pattern_);
+
+  // Per-component colouring and CSC slots of every local non-zero.
+  for (std::size_t li = 0; li < leaves_.size(); ++li) {
+    Leaf& L = leaves_[li];
+    auto& nz = local_nz[li];
+    std::sort(nz.begin(), nz.end());
+    nz.erase(std::unique(nz.begin(), nz.end()), nz.end());
+    const int nc = static_cast<int>(L.cols.size());
+    std::vector<std::vector<int32_t>> rows_of(nc);
+    for (const auto& [i, c] : nz) rows_of[c].push_back(i);
+    L.color = greedy_column_coloring(L.component->equation_count(), rows_of, &L.colors);
+    const int sweeps = (L.colors + kLanes - 1) / kLanes;
+    L.entries.clear();
+    for (const auto& [i, c] : nz)
+      L.entries.push_back({i, c, pattern_.slot(L.row0 + i, L.cols[c])});
+    std::stable_sort(L.entries.begin(), L.entries.end(), [&](const Leaf::Entry& p, const Leaf::Entry& q) {
+      return L.color[p.col] / kLanes < L.color[q.col] / kLanes;
+    });
+    L.sweep_begin.assign(sweeps + 1, 0);
+    for (const auto& en : L.entries) ++L.sweep_begin[L.color[en.col] / kLanes + 1];
+    for (int s = 0; s < sweeps; ++s) L.sweep_begin[s + 1] += L.sweep_begin[s];
+  }
+  flow_slots_.assign(flow_sets_.size(), {});
+  for (std::size_t f = 0; f < flow_sets_.size(); ++f)
+    for (int col : flow_sets_[f]) flow_slots_[f].push_back(pattern_.slot(flow_row0_ + static_cast<int64_t>(f), col));
+
+  xd_.assign(max_local, 0.0);
+  xpd_.assign(max_local, 0.0);
+  xj_.assign(max_local, Jet());
+  xpj_.assign(max_local, Jet());
+  rj_.assign(max_rows, Jet());
+  fd_y_.assign(n, 0.0);
+  fd_yp_.assign(n, 0.0);
+  fd_r1_.assign(rows, 0.0);
+  fd_r2_.assign(rows, 0.0);
+}
+
+void Assembly::color_columns() {
+  std::vector<std::vector<int32_t>> rows_of(size());
+  for (int c = 0; c < size(); ++c)
+    for (int64_t k = pattern_.colptr[c]; k < pattern_.colptr[c + 1]; ++k)
+      rows_of[c].push_back(static_cast<int32_t>(pattern_.rowind[k]));
+  fd_color_ = greedy_column_coloring(equation_count(), rows_of, &fd_colors_);
+}
+
+void Assembly::check_structure() const {
+  if (equation_count() != size())
+    throw ModelError("the model has " + std::to_string(equation_count()) + " equations for " +
+                     std::to_string(size()) + " unknowns");
+  const auto diagnosis = diagnose_structure(incidence_);
+  if (diagnosis.ok) return;
+  std::vector<std::string> vars, eqs;
+  for (int v : diagnosis.free_variables) vars.push_back(unknowns_[v].name);
+  for (int e : diagnosis.redundant_equations) eqs.push_back("'" + equations_[e] + "'");
+  std::string msg = "the model is structurally singular:";
+  if (!vars.empty())
+    msg += " variable" + std::string(vars.size() > 1 ? "s " : " ") + join_names(vars) +
+           (vars.size() > 1 ? " are" : " is") + " not determined by any equation;";
+  if (!eqs.empty()) msg += " equations " + join_names(eqs) + " over-determine the variables they contain";
+  throw ModelError(msg);
+}
+
+// ---------------------------------------------------------------- queries
+int Assembly::differential_count() const {
+  return static_cast<int>(std::count_if(unknowns_.begin(), unknowns_.end(), [](const Unknown& u) { return u.differential; }));
+}
+
+int Assembly::max_colors() const {
+  int m = 0;
+  for (const auto& L : leaves_) m = std::max(m, L.colors);
+  return m;
+}
+
+int Assembly::total_sweeps() const {
+  int s = 0;
+  for (const auto& L : leaves_) s += (L.colors + kLanes - 1) / kLanes;
+  return s;
+}
+
+int Assembly::find(const std::string& name) const {
+  auto it = by_name_.find(name);
+  return it == by_name_.end() ? -1 : it->second;
+}
+
+std::vector<std::string> Assembly::all_names() const {
+  std::vector<std::string> out;
+  for (const auto& u : unknowns_) {
+    out.push_back(u.name);
+    out.insert(out.end(), u.aliases.begin(), u.aliases.end());
+  }
+  return out;
+}
+
+void Assembly::reset_discrete() { discrete_ = discrete_initial_; }
+
+void Assembly::start_values(double* y, double* yp) const {
+  std::fill(y, y + size(), 0.0);
+  std::fill(yp, yp + size(), 0.0);
+  for (const Leaf& L : leaves_) {
+    const auto& vars = L.component->variables();
+    for (std::size_t j = 0; j < vars.size(); ++j) {
+      const auto& o = vars[j].options;
+      const bool owned = vars[j].role != Role::Across && vars[j].role != Role::Input;
+      if (owned || o.start != 0.0) y[L.global[j]] = o.start;
+      if (owned || o.start_der != 0.0) yp[L.global[j]] = o.start_der;
+    }
+  }
+  std::vector<double> x, xp;
+  for (const Leaf& L : leaves_) {
+    const std::size_t nl = L.global.size();
+    x.resize(nl);
+    xp.resize(nl);
+    for (std::size_t j = 0; j < nl; ++j) {
+      x[j] = y[L.global[j]];
+      xp[j] = yp[L.global[j]];
+    }
+    L.component->start(x.data(), xp.data());
+    for (std::size_t j = 0; j < nl; ++j) {
+      y[L.global[j]] = x[j];
+      yp[L.global[j]] = xp[j];
+    }
+  }
+}
+
+// ---------------------------------------------------------------- hot path
+void Assembly::residual(double t, const double* y, const double* yp, double* r) const {
+  for (const Leaf& L : leaves_) {
+    const std::size_t nl = L.global.size();
+    for (std::size_t j = 0; j < nl; ++j) {
+      xd_[j] = y[L.global[j]];
+      xpd_[j] = yp[L.global[j]];
+    }
+    double* rows = r + L.row0;
+    std::fill(rows, rows + L.component->equation_count(), 0.0);
+    Local<double> e(t, xd_.data(), xpd_.data(), rows, discrete_.data() + L.discrete0);
+    L.component->residual(e);
+  }
+  for (std::size_t f = 0; f < flow_sets_.size(); ++f) {
+    double sum = 0.0;
+    for (int col : flow_sets_[f]) sum += y[col];
+    r[flow_row0_ + f] = sum;
+  }
+}
+
+void Assembly::jacobian(double t, const double* y, const double* yp, const double* a, const double* b,
+                        double* values) const {
+  std::fill(values, values + pattern_.nnz(), 0.0);
+  for (const Leaf& L : leaves_) {
+    const std::size_t nl = L.global.size();
+    const int nr = L.component->equation_count();
+    const int sweeps = static_cast<int>(L.sweep_begin.size()) - 1;
+    for (int s = 0; s < sweeps; ++s) {
+      for (std::size_t j = 0; j < nl; ++j) {
+        const int32_t g = L.global[j];
+        xj_[j] = Jet(y[g]);
+        xpj_[j] = Jet(yp[g]);
+        const int32_t c = L.color[L.local_col[j]];
+        if (c / kLanes == s) {
+          xj_[j].d[c % kLanes] = a[g];
+          xpj_[j].d[c % kLanes] = b[g];
+        }
+      }
+      std::fill(rj_.begin(), rj_.begin() + nr, Jet());
+      Local<Jet> e(Jet(t), xj_.data(), xpj_.data(), rj_.data(), discrete_.data() + L.discrete0);
+      L.component->residual(e);
+      for (int32_t k = L.sweep_begin[s]; k < L.sweep_begin[s + 1]; ++k) {
+        const Leaf::Entry& en = L.entries[k];
+        values[en.slot] = rj_[en.row].d[L.color[en.col] % kLanes];
+      }
+    }
+  }
+  for (std::size_t f = 0; f < flow_sets_.size(); ++f)
+    for (std::size_t k = 0; k < flow_sets_[f].size(); ++k) values[flow_slots_[f][k]] = a[flow_sets_[f][k]];
+}
+
+void Assembly::jacobian_fd(double t, const double* y, const double* yp, const double* a, const double* b,
+                           double* values, bool central) const {
+  const int n = size();
+  const double eps = std::numeric_limits<double>::epsilon();
+  const double rel = central ? std::cbrt(eps) : std::sqrt(eps);
+  std::fill(values, values + pattern_.nnz(), 0.0);
+  if (!central) residual(t, y, yp, fd_r1_.data());
+  for (int color = 0; color < fd_colors_; ++color) {
+    std::copy(y, y + n, fd_y_.begin());
+    std::copy(yp, yp + n, fd_yp_.begin());
+    auto step = [&](int j) { return rel * std::max({std::abs(y[j]), unknowns_[j].nominal, 1e-8}); };
+    for (int j = 0; j < n; ++j)
+      if (fd_color_[j] == color) {
+        fd_y_[j] += a[j] * step(j);
+        fd_yp_[j] += b[j] * step(j);
+      }
+    residual(t, fd_y_.data(), fd_yp_.data(), fd_r2_.data());
+    if (central) {
+      for (int j = 0; j < n; ++j)
+        if (fd_color_[j] == color) {
+          fd_y_[j] = y[j] - a[j] * step(j);
+          fd_yp_[j] = yp[j] - b[j] * step(j);
+        }
+      residual(t, fd_y_.data(), fd_yp_.data(), fd_r1_.data());
+    }
+    for (int j = 0; j < n; ++j) {
+      if (fd_color_[j] != color) continue;
+      const double denom = (central ? 2.0 : 1.0) * step(j);
+      for (int64_t k = pattern_.colptr[j]; k < pattern_.colptr[j + 1]; ++k) {
+        const int64_t row = pattern_.rowind[k];
+        values[k] = (fd_r2_[row] - fd_r1_[row]) / denom;
+      }
+    }
+  }
+}
+
+void Assembly::roots(double t, const double* y, const double* yp, double* g) const {
+  for (const Leaf& L : leaves_) {
+    if (L.component->root_count() == 0) continue;
+    const std::size_t nl = L.global.size();
+    for (std::size_t j = 0; j < nl; ++j) {
+      xd_[j] = y[L.global[j]];
+      xpd_[j] = yp[L.global[j]];
+    }
+    const Local<double> e(t, xd_.data(), xpd_.data(), nullptr, discrete_.data() + L.discrete0);
+    L.component->roots(e, g + L.root0);
+  }
+}
+
+}  // namespace fchps

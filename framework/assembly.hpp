@@ -1,0 +1,130 @@
+// Flattening: a component tree becomes one DAE F(t, y, y') = 0 with
+//  - global unknowns (connected across variables merged into one, through
+//    variables one per port, signal inputs aliased to the driving output),
+//  - one row block per atomic component plus one "flows sum to zero" row per
+//    connection set and through variable,
+//  - a CSC sparsity pattern fixed once (structural union, diagonal present),
+//  - per-component column colourings so that the Jacobian
+//    J(:, j) = a_j dF/dy_j + b_j dF/dy'_j comes from ceil(colours/8)
+//    residual sweeps on Jet, each entry written into a precomputed CSC slot.
+// With a_j = 1, b_j = cj this is IDA's matrix; other choices serve the
+// consistent-initialisation and steady-state Newton solves.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include "framework/model.hpp"
+
+namespace fchps {
+
+struct Unknown {
+  std::string name;                  // path of the first port/variable that defines it
+  std::vector<std::string> aliases;  // other names of the same unknown (connected across vars)
+  std::string unit;
+  double nominal = 1.0;
+  double abs_tol = 0.0;
+  Sign sign = Sign::None;
+  bool differential = false;  // its derivative appears in some equation
+};
+
+struct SparsityPattern {
+  int64_t rows = 0, cols = 0;
+  std::vector<int64_t> colptr;  // size cols + 1
+  std::vector<int64_t> rowind;  // size nnz, sorted within each column
+  int64_t nnz() const { return static_cast<int64_t>(rowind.size()); }
+  int64_t slot(int64_t row, int64_t col) const;  // -1 if structurally zero
+};
+
+class Assembly {
+ public:
+  // Flattens `root` and runs every structural check; throws ModelError.
+  explicit Assembly(const Component& root);
+  // A single component with every local variable its own unknown and no
+  // balance checks: the harness for per-component Jacobian tests.
+  static Assembly isolated(const AtomicComponent& component);
+
+  Assembly(const Assembly&) = delete;
+  Assembly& operator=(const Assembly&) = delete;
+  Assembly(Assembly&&) = default;
+
+  int size() const { return static_cast<int>(unknowns_.size()); }
+  int equation_count() const { return static_cast<int>(equations_.size()); }
+  const std::vector<Unknown>& unknowns() const { return unknowns_; }
+  const std::vector<std::string>& equation_names() const { return equations_; }
+  const SparsityPattern& pattern() const { return pattern_; }
+  const SparsityPattern& incidence() const { return incidence_; }
+  int differential_count() const;
+  int component_count() const { return static_cast<int>(leaves_.size()); }
+  int max_colors() const;    // largest colour count of any component
+  int total_sweeps() const;  // Jet residual evaluations per Jacobian
+  // Global unknown of a variable name or alias (-1 if none).
+  int find(const std::string& name) const;
+  std::vector<std::string> all_names() const;
+
+  // Initial values and guesses from the components (after parameters are set).
+  void start_values(double* y, double* yp) const;
+  std::vector<double>& discrete() { return discrete_; }
+  const std::vector<double>& discrete() const { return discrete_; }
+  void reset_discrete();
+
+  // Hot path: no allocation, no name lookup.
+  void residual(double t, const double* y, const double* yp, double* r) const;
+  void jacobian(double t, const double* y, const double* yp, const double* a, const double* b,
+                double* values) const;
+  // Colored finite differences over the same pattern (fallback and test
+  // oracle). r0 = F(t, y, yp) must be supplied for the forward scheme.
+  void jacobian_fd(double t, const double* y, const double* yp, const double* a, const double* b,
+                   double* values, bool central) const;
+
+  // Events: per component access for the solver.
+  struct Leaf {
+    const AtomicComponent* component = nullptr;
+    int32_t row0 = 0;                 // first global equation
+    int32_t discrete0 = 0;            // first discrete state
+    int32_t root0 = 0;                // first root function
+    std::vector<int32_t> global;      // local variable -> global unknown
+    // AD colouring (distinct global columns of this component).
+    std::vector<int32_t> cols;        // distinct global columns
+    std::vector<int32_t> local_col;   // local variable -> index in cols
+    std::vector<int32_t> color;       // colour of each cols entry
+    int32_t colors = 0;
+    struct Entry { int32_t row; int32_t col; int64_t slot; };  // row local, col index in cols
+    std::vector<Entry> entries;       // grouped by sweep
+    std::vector<int32_t> sweep_begin; // entries of sweep s: [sweep_begin[s], sweep_begin[s+1])
+  };
+  const std::vector<Leaf>& leaves() const { return leaves_; }
+  int root_count() const { return root_count_; }
+  void roots(double t, const double* y, const double* yp, double* g) const;
+
+ private:
+  Assembly() = default;
+  void flatten(const Component& root);
+  void trace_and_build(bool square);
+  void color_columns();
+  void check_structure() const;
+  void check_references(const Component& root) const;
+
+  std::vector<Unknown> unknowns_;
+  std::vector<std::string> equations_;
+  std::vector<Leaf> leaves_;
+  std::vector<std::vector<int32_t>> flow_sets_;  // through unknowns summed in each flow row
+  int32_t flow_row0_ = 0;
+  std::vector<std::vector<int64_t>> flow_slots_;
+  SparsityPattern pattern_;    // incidence plus the full diagonal: what KLU factors
+  SparsityPattern incidence_;  // where equations really depend on unknowns
+  std::vector<double> discrete_, discrete_initial_;
+  int root_count_ = 0;
+  std::unordered_map<std::string, int> by_name_;
+  // Global distance-2 colouring for the finite-difference Jacobian.
+  std::vector<int32_t> fd_color_;
+  int32_t fd_colors_ = 0;
+  // Scratch for the hot path, sized once.
+  mutable std::vector<double> xd_, xpd_;
+  mutable std::vector<Jet> xj_, xpj_, rj_;
+  mutable std::vector<double> fd_y_, fd_yp_, fd_r1_, fd_r2_;
+};
+
+}  // namespace fchps

@@ -1,0 +1,343 @@
+// Modelling concepts: variables, parameters, equations, ports (connectors),
+// atomic components with templated residuals, and composites that connect
+// them. Nothing here knows about the solver: the Assembly (assembly.hpp)
+// flattens a component tree into one DAE F(t, y, y') = 0.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <limits>
+#include <memory>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "framework/scalar.hpp"
+
+namespace fchps {
+
+// Every modelling mistake (bad parameter, unconnected input, singular
+// structure, ...) is a ModelError whose message names what is wrong.
+class ModelError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+class Component;
+class AtomicComponent;
+class Composite;
+
+// ---------------------------------------------------------------- handles
+// Handles are plain local indices, resolved once; equations never look up names.
+struct Var { int32_t index = -1; };
+struct Eq { int32_t index = -1; };
+struct Discrete { int32_t index = -1; };
+struct VarArray {
+  int32_t first = 0, count = 0;
+  Var operator[](int k) const { return Var{first + k}; }
+  int size() const { return count; }
+};
+struct EqArray {
+  int32_t first = 0, count = 0;
+  Eq operator[](int k) const { return Eq{first + k}; }
+  int size() const { return count; }
+};
+
+// Sign constraint handed to IDASetConstraints.
+enum class Sign { None, NonNegative, Positive, NonPositive, Negative };
+
+struct VarOptions {
+  std::string unit = "1";
+  double nominal = 1.0;   // typical magnitude: absolute tolerance = atol * nominal
+  double start = 0.0;     // initial value (differential) or guess (algebraic)
+  double start_der = 0.0; // guess of the time derivative
+  double abs_tol = 0.0;   // > 0 overrides atol * nominal for this variable
+  Sign sign = Sign::None;
+  std::string description;
+};
+
+// What a variable is to the connection logic.
+enum class Role { Internal, Across, Through, Input, Output };
+
+struct VarDecl {
+  std::string name;  // local name, e.g. "v" or "p.i" or "c_s[3]"
+  VarOptions options;
+  Role role = Role::Internal;
+  int32_t port = -1;  // index into the owner's ports for port variables
+};
+
+// ---------------------------------------------------------------- parameters
+struct Bounds {
+  double lo = -std::numeric_limits<double>::infinity();
+  double hi = std::numeric_limits<double>::infinity();
+  bool lo_open = false;
+  static Bounds positive() { return {0.0, std::numeric_limits<double>::infinity(), true}; }
+  static Bounds non_negative() { return {0.0, std::numeric_limits<double>::infinity(), false}; }
+  static Bounds range(double lo, double hi) { return {lo, hi, false}; }
+};
+
+// A named physical constant of a component: its one home. Read it in
+// equations as R(); set it from outside by path ("r1.R") through
+// Component::set_parameter, which checks the bounds.
+class Parameter {
+ public:
+  Parameter(Component& owner, std::string name, double value, std::string unit,
+            std::string description = "", Bounds bounds = {});
+  Parameter(const Parameter&) = delete;
+  Parameter& operator=(const Parameter&) = delete;
+
+  double operator()() const { return value_; }
+  double value() const { return value_; }
+  void set(double value);  // throws ModelError naming the parameter path
+
+  const std::string& name() const { return name_; }
+  const std::string& unit() const { return unit_; }
+  const std::string& description() const { return description_; }
+  std::string path() const;
+
+ private:
+  Component& owner_;
+  std::string name_, unit_, description_;
+  Bounds bounds_;
+  double value_;
+};
+
+// ---------------------------------------------------------------- ports
+// Variables of a connector: across variables are equal in a connection set,
+// through variables sum to zero (positive into the component), signals are
+// one output driving any number of inputs.
+enum class PortVarKind { Across, Through, Input, Output };
+struct PortVarSpec {
+  std::string name;
+  PortVarKind kind;
+  std::string unit = "1";
+  double nominal = 1.0;
+};
+struct PortType {
+  std::string domain;  // ports connect only within one domain
+  std::vector<PortVarSpec> vars;
+  // Set for domains whose across variable is a potential defined only up to
+  // a constant (electrical): every connected network then needs a port
+  // marked as reference. The message says how to fix a missing one.
+  bool needs_reference = false;
+  std::string unreferenced_hint;
+};
+
+class Port {
+ public:
+  Port(Component& owner, std::string name, const PortType& type);
+  Port(const Port&) = delete;
+  Port& operator=(const Port&) = delete;
+  virtual ~Port() = default;
+
+  Component& owner() const { return owner_; }
+  const std::string& name() const { return name_; }
+  std::string path() const;
+  const PortType& type() const { return type_; }
+  Var var(int k) const { return vars_[k]; }
+  int size() const { return static_cast<int>(vars_.size()); }
+  // A reference port fixes the potential of the network it is connected to (a Ground).
+  bool is_reference() const { return reference_; }
+  void mark_reference() { reference_ = true; }
+
+ private:
+  Component& owner_;
+  std::string name_;
+  const PortType& type_;
+  std::vector<Var> vars_;
+  bool reference_ = false;
+};
+
+const PortType& real_input_type();
+const PortType& real_output_type();
+
+// Causal signal ports for blocks: one real value each.
+class RealInput : public Port {
+ public:
+  RealInput(Component& owner, std::string name);
+  Var u;
+};
+class RealOutput : public Port {
+ public:
+  RealOutput(Component& owner, std::string name, VarOptions options = {});
+  Var y;
+};
+
+// ---------------------------------------------------------------- residual access
+// The view a component's equations get: local unknowns, their derivatives,
+// its residual slots and its discrete states. T is double, Jet or Tracer.
+template <class T>
+class Local {
+ public:
+  Local(T time, const T* x, const T* xp, T* r, const double* discrete)
+      : t(time), x_(x), xp_(xp), r_(r), d_(discrete) {}
+  const T t;
+  const T& operator()(Var v) const { return x_[v.index]; }
+  const T& der(Var v) const { return xp_[v.index]; }
+  T& operator[](Eq e) { return r_[e.index]; }
+  double operator()(Discrete d) const { return d_[d.index]; }
+
+ private:
+  const T* x_;
+  const T* xp_;
+  T* r_;
+  const double* d_;
+};
+
+// What an event handler may read and change.
+enum class EventKind { Time, Sample, Root };
+class EventContext {
+ public:
+  EventContext(double t, EventKind kind, int which, const double* y, const double* yp,
+               double* discrete, const int32_t* global_index)
+      : t(t), kind(kind), which(which), y_(y), yp_(yp), d_(discrete), g_(global_index) {}
+  const double t;
+  const EventKind kind;
+  const int which;  // root index for Root events
+  double operator()(Var v) const { return y_[g_[v.index]]; }
+  double der(Var v) const { return yp_[g_[v.index]]; }
+  double operator()(Discrete d) const { return d_[d.index]; }
+  void set(Discrete d, double value) { d_[d.index] = value; }
+
+ private:
+  const double* y_;
+  const double* yp_;
+  double* d_;
+  const int32_t* g_;
+};
+
+// ---------------------------------------------------------------- components
+class Component {
+ public:
+  explicit Component(std::string name);
+  Component(const Component&) = delete;
+  Component& operator=(const Component&) = delete;
+  virtual ~Component() = default;
+
+  const std::string& name() const { return name_; }
+  std::string path() const;  // dotted path from the root, without the root's name
+  Component* parent() const { return parent_; }
+  virtual std::string type_name() const = 0;
+
+  const std::vector<Port*>& ports() const { return ports_; }
+  virtual Port& port(const std::string& name) const;
+  const std::vector<Parameter*>& parameters() const { return parameters_; }
+
+  // Parameters anywhere below this component, by relative path ("r1.R").
+  Parameter& parameter(const std::string& path) const;
+  void set_parameter(const std::string& path, double value) const { parameter(path).set(value); }
+  std::vector<std::string> parameter_paths() const;
+  virtual void visit(const std::function<void(const Component&)>& f) const { f(*this); }
+
+ protected:
+  friend class Port;
+  friend class Parameter;
+  friend class Composite;
+  virtual int32_t add_port_variable(const PortVarSpec& spec, const std::string& port_name,
+                                    int32_t port_index);
+  std::vector<Port*> ports_;
+  std::vector<Parameter*> parameters_;
+
+ private:
+  std::string name_;
+  Component* parent_ = nullptr;
+};
+
+// A component with its own equations. Derive through Atomic<Derived> and
+// write `template <class T> void residual(Local<T>&) const` once.
+class AtomicComponent : public Component {
+ public:
+  using Component::Component;
+
+  const std::vector<VarDecl>& variables() const { return vars_; }
+  const std::vector<std::string>& equation_names() const { return eqs_; }
+  const std::vector<std::pair<std::string, double>>& discrete_states() const { return discrete_; }
+  int variable_count() const { return static_cast<int>(vars_.size()); }
+  int equation_count() const { return static_cast<int>(eqs_.size()); }
+
+  virtual void residual(Local<double>& e) const = 0;
+  virtual void residual(Local<Jet>& e) const = 0;
+  virtual void residual(Local<Tracer>& e) const = 0;
+
+  // Initial values and guesses, after parameters are set. x/xp hold the
+  // declared starts on entry; override to derive them from parameters.
+  virtual void start(double* x, double* xp) const { (void)x; (void)xp; }
+
+  // Events. Time events are known breakpoints (a load step); a sampled
+  // block declares its period; roots are state events located by IDA.
+  virtual std::vector<double> time_events(double t0, double t_end) const {
+    (void)t0; (void)t_end;
+    return {};
+  }
+  virtual double sample_period() const { return 0.0; }  // 0: not sampled
+  virtual double sample_offset() const { return 0.0; }
+  virtual int root_count() const { return 0; }
+  virtual void roots(const Local<double>& e, double* g) const { (void)e; (void)g; }
+  virtual void on_event(EventContext& ctx) const { (void)ctx; }
+
+ protected:
+  Var variable(const std::string& name, VarOptions options = {});
+  VarArray variable_array(const std::string& name, int count, VarOptions options = {});
+  Eq equation(const std::string& name);
+  EqArray equation_array(const std::string& name, int count);
+  Discrete discrete(const std::string& name, double initial);
+
+ private:
+  friend class RealOutput;  // gives its output variable a unit and nominal
+  int32_t add_port_variable(const PortVarSpec& spec, const std::string& port_name,
+                            int32_t port_index) override;
+  std::vector<VarDecl> vars_;
+  std::vector<std::string> eqs_;
+  std::vector<std::pair<std::string, double>> discrete_;
+};
+
+// CRTP glue: instantiates Derived::residual<T> for every scalar type.
+template <class Derived>
+class Atomic : public AtomicComponent {
+ public:
+  using AtomicComponent::AtomicComponent;
+  void residual(Local<double>& e) const final { self().template equations<double>(e); }
+  void residual(Local<Jet>& e) const final { self().template equations<Jet>(e); }
+  void residual(Local<Tracer>& e) const final { self().template equations<Tracer>(e); }
+
+ private:
+  const Derived& self() const { return static_cast<const Derived&>(*this); }
+};
+
+// A component made of components: a readable schematic of connections.
+class Composite : public Component {
+ public:
+  using Component::Component;
+  std::string type_name() const override { return "Composite"; }
+
+  template <class T, class... Args>
+  T& add(std::string name, Args&&... args) {
+    check_child_name(name);
+    auto child = std::make_unique<T>(std::move(name), std::forward<Args>(args)...);
+    T& ref = *child;
+    adopt(std::move(child));
+    return ref;
+  }
+  void connect(Port& a, Port& b);
+  // Make an inner port reachable from outside under `name`.
+  Port& expose(Port& inner, const std::string& name);
+
+  const std::vector<std::unique_ptr<Component>>& children() const { return children_; }
+  const std::vector<std::pair<Port*, Port*>>& connections() const { return connections_; }
+  Component* child(const std::string& name) const;
+  Port& port(const std::string& name) const override;
+  const std::vector<std::pair<std::string, Port*>>& exposed() const { return exposed_; }
+  void visit(const std::function<void(const Component&)>& f) const override;
+
+ private:
+  void check_child_name(const std::string& name) const;
+  void adopt(std::unique_ptr<Component> child);
+  bool contains(const Component& c) const;
+  std::vector<std::unique_ptr<Component>> children_;
+  std::vector<std::pair<Port*, Port*>> connections_;
+  std::vector<std::pair<std::string, Port*>> exposed_;
+};
+
+}  // namespace fchps

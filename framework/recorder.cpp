@@ -1,0 +1,75 @@
+#include "framework/recorder.hpp"
+
+#include <algorithm>
+#include <cstdio>
+
+#include "framework/text.hpp"
+
+namespace fchps {
+
+Recorder::Recorder(const Assembly& assembly, const std::vector<std::string>& patterns, const std::string& csv_path) {
+  const auto& u = assembly.unknowns();
+  for (const auto& pattern : patterns) {
+    bool matched = false;
+    for (int k = 0; k < assembly.size(); ++k) {
+      // Match on the primary name or any alias; record under the matched name.
+      std::vector<std::string> names{u[k].name};
+      names.insert(names.end(), u[k].aliases.begin(), u[k].aliases.end());
+      for (const auto& name : names) {
+        if (!glob_match(pattern, name)) continue;
+        matched = true;
+        if (std::find(names_.begin(), names_.end(), name) == names_.end()) {
+          names_.push_back(name);
+          index_.push_back(k);
+        }
+        if (pattern.find_first_of("*?") != std::string::npos) break;  // globs: one column per unknown
+      }
+    }
+    if (!matched) {
+      std::string msg = "record: no variable matches '" + pattern + "'";
+      const auto near = close_matches(pattern, assembly.all_names());
+      if (!near.empty()) msg += "; did you mean " + join_names(near) + "?";
+      throw ModelError(msg);
+    }
+  }
+  if (!csv_path.empty()) {
+    csv_.open(csv_path);
+    if (!csv_) throw ModelError("cannot write '" + csv_path + "'");
+    csv_ << "time [s]";
+    for (std::size_t c = 0; c < names_.size(); ++c) csv_ << "," << names_[c] << " [" << u[index_[c]].unit << "]";
+    csv_ << "\n";
+    csv_.flush();
+  }
+}
+
+void Recorder::output(double t, const double* y, const double*) {
+  times_.push_back(t);
+  rows_.emplace_back(index_.size());
+  auto& row = rows_.back();
+  for (std::size_t c = 0; c < index_.size(); ++c) row[c] = y[index_[c]];
+  if (csv_.is_open()) {
+    char buffer[32];
+    std::snprintf(buffer, sizeof buffer, "%.10g", t);
+    csv_ << buffer;
+    for (double v : row) {
+      std::snprintf(buffer, sizeof buffer, ",%.10g", v);
+      csv_ << buffer;
+    }
+    csv_ << "\n";
+    csv_.flush();
+  }
+}
+
+void Recorder::event(double t, const std::string& description) { events_.emplace_back(t, description); }
+
+std::vector<double> Recorder::column(const std::string& name) const {
+  for (std::size_t c = 0; c < names_.size(); ++c)
+    if (names_[c] == name) {
+      std::vector<double> out;
+      for (const auto& row : rows_) out.push_back(row[c]);
+      return out;
+    }
+  throw ModelError("'" + name + "' was not recorded");
+}
+
+}  // namespace fchps

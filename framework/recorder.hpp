@@ -1,0 +1,39 @@
+// Writes chosen variables at the output times into a CSV file as they are
+// produced (each row is flushed), so a failed run keeps all rows before the
+// failure. Also keeps the rows in memory for callers that want them.
+#pragma once
+
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "framework/solver.hpp"
+
+namespace fchps {
+
+class Recorder : public Observer {
+ public:
+  // patterns: names or globs ("*", "c1.*", "r?.p.v"); an unmatched pattern
+  // is an error that lists close names. Empty path: memory only.
+  Recorder(const Assembly& assembly, const std::vector<std::string>& patterns, const std::string& csv_path = "");
+
+  void output(double t, const double* y, const double* yp) override;
+  void event(double t, const std::string& description) override;
+
+  const std::vector<std::string>& names() const { return names_; }
+  const std::vector<double>& times() const { return times_; }
+  const std::vector<std::vector<double>>& rows() const { return rows_; }
+  const std::vector<std::pair<double, std::string>>& events() const { return events_; }
+  // Column of a recorded name (throws if not recorded).
+  std::vector<double> column(const std::string& name) const;
+
+ private:
+  std::vector<std::string> names_;
+  std::vector<int> index_;  // global unknown per column
+  std::vector<double> times_;
+  std::vector<std::vector<double>> rows_;
+  std::vector<std::pair<double, std::string>> events_;
+  std::ofstream csv_;
+};
+
+}  // namespace fchps

@@ -1,0 +1,114 @@
+// Time integration of an Assembly with SUNDIALS IDA and the KLU sparse
+// direct solver: consistent initialisation, time/sample/state events,
+// outputs streamed to observers, statistics and failures in words.
+#pragma once
+
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "framework/assembly.hpp"
+
+namespace fchps {
+
+// A solver failure, with the time, the IDA/KLU flag and the variables or
+// equations that were worst, by name.
+class SolverError : public std::runtime_error {
+ public:
+  SolverError(const std::string& what, double t) : std::runtime_error(what), time(t) {}
+  double time;
+};
+
+enum class InitMode {
+  Consistent,   // keep differential states, solve algebraic unknowns and y'
+  SteadyState,  // y' = 0 for the chosen (default: all) differential states
+  Given,        // trust the components' y and y' (as the SUNDIALS examples do)
+};
+enum class JacobianMethod { AutomaticDifferentiation, ColoredFiniteDifferences };
+
+struct SolverOptions {
+  double t0 = 0.0;
+  double t_end = 1.0;
+  double output_interval = 0.0;      // 0: 100 intervals over [t0, t_end]
+  std::vector<double> output_times;  // explicit output times (override the interval)
+  double rtol = 1e-6;
+  double atol = 1e-8;  // absolute tolerance = atol * nominal, unless a variable sets abs_tol
+  double max_step = 0.0;  // 0: no limit
+  long max_steps = 500000;
+  InitMode init = InitMode::Consistent;
+  std::vector<std::string> steady_states;  // for SteadyState; empty = all differential states
+  int klu_ordering = 0;                    // 0 AMD, 1 COLAMD, 2 natural
+  JacobianMethod jacobian = JacobianMethod::AutomaticDifferentiation;
+  bool reuse_klu_analysis = true;  // keep KLU's symbolic analysis across IDAReInit
+};
+
+struct SolverStats {
+  long steps = 0, residual_evals = 0, jacobian_evals = 0, nonlinear_iterations = 0;
+  long error_test_failures = 0, convergence_failures = 0, root_evals = 0;
+  long klu_analyses = 0, klu_factorizations = 0, klu_refactorizations = 0;
+  long reinits = 0, events = 0, ic_newton_iterations = 0;
+  double wall_time_s = 0.0, residual_time_s = 0.0, jacobian_time_s = 0.0, linear_setup_time_s = 0.0;
+  SolverStats& operator+=(const SolverStats& o);
+};
+
+// Receives results as they are produced.
+class Observer {
+ public:
+  virtual ~Observer() = default;
+  virtual void output(double t, const double* y, const double* yp) = 0;
+  virtual void event(double t, const std::string& description) { (void)t; (void)description; }
+};
+
+class Simulation {
+ public:
+  Simulation(Assembly& assembly, SolverOptions options);
+  ~Simulation();
+  Simulation(const Simulation&) = delete;
+  Simulation& operator=(const Simulation&) = delete;
+
+  void add_observer(Observer* observer) { observers_.push_back(observer); }
+  // Consistent initial values at t0 (also called by run() when needed).
+  void initialize();
+  // Integrates to t_end. Throws SolverError; observers keep what was produced.
+  void run();
+  // Integrates up to t (no further than t_end), handling the events on the way.
+  void advance_to(double t);
+
+  double time() const { return t_; }
+  const std::vector<double>& y() const { return y_; }
+  const std::vector<double>& yp() const { return yp_; }
+  SolverStats stats() const;
+  const Assembly& assembly() const { return assembly_; }
+  const SolverOptions& options() const { return options_; }
+
+  // Newton solve F = 0 for the unknowns chosen per column (unknown_is_y[j]:
+  // y_j, else y'_j); exposed for tests. Throws SolverError with the worst
+  // equations by name.
+  void newton(std::vector<char> unknown_is_y, const char* purpose);
+
+  struct Impl;
+
+ private:
+  void setup_ida();
+  void handle_events_at(double t, bool initial);
+  void reinitialize();
+  void emit_output(double t);
+  [[noreturn]] void fail(const std::string& what, int flag);
+  std::string worst_residuals(const double* r, int count) const;
+
+  Assembly& assembly_;
+  SolverOptions options_;
+  std::vector<Observer*> observers_;
+  std::vector<double> y_, yp_;
+  double t_ = 0.0;
+  bool initialized_ = false;
+  std::vector<double> outputs_;  // remaining output times
+  std::size_t next_output_ = 0;
+  std::vector<double> time_events_;
+  std::size_t next_time_event_ = 0;
+  std::vector<double> next_sample_;  // per leaf, +inf if not sampled
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace fchps

@@ -1,0 +1,19 @@
+// Small text helpers for messages and name matching.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace fchps {
+
+// Up to `limit` candidates closest to `name` (edit distance), for
+// "unknown parameter 'r1.Rr'; did you mean r1.R?" messages.
+std::vector<std::string> close_matches(const std::string& name,
+                                       const std::vector<std::string>& candidates,
+                                       std::size_t limit = 3);
+// Shell-style glob with * and ? (for choosing recorded variables).
+bool glob_match(const std::string& pattern, const std::string& text);
+// "a, b, c" with at most `limit` items and "... (N more)".
+std::string join_names(const std::vector<std::string>& names, std::size_t limit = 8);
+
+}  // namespace fchps

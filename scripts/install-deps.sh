@@ -1,0 +1,25 @@
+#!/usr/bin/env bash
+# Installs the Debian 12 packages fchps builds with. Idempotent: does nothing
+# when every package is already there, so CI and repeated runs stay fast.
+set -euo pipefail
+packages=(
+  build-essential cmake
+  libeigen3-dev            # small dense linear algebra (controllers, tests)
+  libsundials-dev          # IDA 6.4.1 (+ KLU linear solver module)
+  libsuitesparse-dev       # KLU, AMD, COLAMD
+  libgtest-dev             # unit tests
+  libbenchmark-dev         # bench/
+)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if ((${#missing[@]} == 0)); then
+  exit 0
+fi
+echo "install-deps: installing ${missing[*]}"
+SUDO=""
+if [[ $(id -u) -ne 0 ]]; then SUDO="sudo"; fi
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"

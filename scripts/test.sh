@@ -1,0 +1,11 @@
+#!/usr/bin/env bash
+# Installs dependencies, configures, builds and runs the whole test suite.
+# Usage: scripts/test.sh [extra ctest arguments]
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+"$root/scripts/install-deps.sh"
+build="${FCHPS_BUILD_DIR:-$root/build/test}"
+cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
+cmake --build "$build" -j2
+cd "$build"
+ctest --output-on-failure -j2 "$@"
