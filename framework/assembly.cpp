@@ -261,6 +261,7 @@ void Assembly::trace_and_build(bool square) {
 
   std::vector<std::pair<int64_t, int64_t>> entries;  // (col, row)
   std::vector<std::vector<std::pair<int32_t, int32_t>>> local_nz(leaves_.size());
+  std::vector<std::vector<std::pair<int32_t, int32_t>>> var_nz(leaves_.size());  // (row, local var)
   std::size_t max_local = 0, max_rows = 0;
   for (std::size_t li = 0; li < leaves_.size(); ++li) {
     Leaf& L = leaves_[li];
@@ -297,6 +298,7 @@ void Assembly::trace_and_build(bool square) {
         if (is_derivative) unknowns_[g].differential = true;
         entries.emplace_back(g, L.row0 + i);
         local_nz[li].emplace_back(i, L.local_col[j]);
+        var_nz[li].emplace_back(i, j);
       }
     }
   }
@@ -343,6 +345,17 @@ void Assembly::trace_and_build(bool square) {
     L.sweep_begin.assign(sweeps + 1, 0);
     for (const auto& en : L.entries) ++L.sweep_begin[L.color[en.col] / kLanes + 1];
     for (int s = 0; s < sweeps; ++s) L.sweep_begin[s + 1] += L.sweep_begin[s];
+
+    auto& vz = var_nz[li];
+    std::sort(vz.begin(), vz.end());
+    vz.erase(std::unique(vz.begin(), vz.end()), vz.end());
+    L.row_begin.assign(L.component->equation_count() + 1, 0);
+    L.row_entries.clear();
+    for (const auto& [i, j] : vz) {
+      ++L.row_begin[i + 1];
+      L.row_entries.emplace_back(j, pattern_.slot(L.row0 + i, L.global[j]));
+    }
+    for (int i = 0; i < L.component->equation_count(); ++i) L.row_begin[i + 1] += L.row_begin[i];
   }
   flow_slots_.assign(flow_sets_.size(), {});
   for (std::size_t f = 0; f < flow_sets_.size(); ++f)
@@ -472,6 +485,22 @@ void Assembly::jacobian(double t, const double* y, const double* yp, const doubl
   for (const Leaf& L : leaves_) {
     const std::size_t nl = L.global.size();
     const int nr = L.component->equation_count();
+    if (use_hand_jacobians_) {
+      for (std::size_t j = 0; j < nl; ++j) {
+        xd_[j] = y[L.global[j]];
+        xpd_[j] = yp[L.global[j]];
+      }
+      const Local<double> e(t, xd_.data(), xpd_.data(), nullptr, discrete_.data() + L.discrete0);
+      JacobianWriter writer;
+      writer.global_ = L.global.data();
+      writer.a_ = a;
+      writer.b_ = b;
+      writer.values_ = values;
+      writer.row_begin_ = L.row_begin.data();
+      writer.entries_ = L.row_entries.data();
+      writer.component_ = L.component;
+      if (L.component->jacobian(e, writer)) continue;
+    }
     const int sweeps = static_cast<int>(L.sweep_begin.size()) - 1;
     for (int s = 0; s < sweeps; ++s) {
       for (std::size_t j = 0; j < nl; ++j) {

@@ -74,6 +74,9 @@ class Assembly {
   void residual(double t, const double* y, const double* yp, double* r) const;
   void jacobian(double t, const double* y, const double* yp, const double* a, const double* b,
                 double* values) const;
+  // Hand-written component Jacobians replace AD where they exist (default);
+  // switch off to compare the two.
+  void use_hand_jacobians(bool on) { use_hand_jacobians_ = on; }
   // Colored finite differences over the same pattern (fallback and test
   // oracle). r0 = F(t, y, yp) must be supplied for the forward scheme.
   void jacobian_fd(double t, const double* y, const double* yp, const double* a, const double* b,
@@ -94,6 +97,9 @@ class Assembly {
     struct Entry { int32_t row; int32_t col; int64_t slot; };  // row local, col index in cols
     std::vector<Entry> entries;       // grouped by sweep
     std::vector<int32_t> sweep_begin; // entries of sweep s: [sweep_begin[s], sweep_begin[s+1])
+    // For hand-written Jacobians: (local variable, slot) per local row.
+    std::vector<int32_t> row_begin;
+    std::vector<std::pair<int32_t, int64_t>> row_entries;
   };
   const std::vector<Leaf>& leaves() const { return leaves_; }
   int root_count() const { return root_count_; }
@@ -117,6 +123,7 @@ class Assembly {
   SparsityPattern incidence_;  // where equations really depend on unknowns
   std::vector<double> discrete_, discrete_initial_;
   int root_count_ = 0;
+  bool use_hand_jacobians_ = true;
   std::unordered_map<std::string, int> by_name_;
   // Global distance-2 colouring for the finite-difference Jacobian.
   std::vector<int32_t> fd_color_;

@@ -1,5 +1,6 @@
 #include "framework/model.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -78,6 +79,17 @@ RealOutput::RealOutput(Component& owner, std::string name, VarOptions options)
   // Outputs are unknowns of their block: let the block give them a unit and nominal.
   auto* atomic = dynamic_cast<AtomicComponent*>(&owner);
   if (atomic) atomic->vars_[y.index].options = std::move(options);
+}
+
+int64_t JacobianWriter::slot(int32_t row, int32_t var) const {
+  const auto* first = entries_ + row_begin_[row];
+  const auto* last = entries_ + row_begin_[row + 1];
+  const auto* it = std::lower_bound(first, last, var, [](const std::pair<int32_t, int64_t>& e, int32_t v) { return e.first < v; });
+  if (it == last || it->first != var)
+    throw ModelError("hand-written Jacobian of '" + component_->path() + "' (" + component_->type_name() +
+                     ") writes equation '" + component_->equation_names()[row] + "' / variable '" +
+                     component_->variables()[var].name + "', which its residual does not depend on");
+  return it->second;
 }
 
 // ---------------------------------------------------------------- Component

@@ -186,6 +186,28 @@ class Local {
   const double* d_;
 };
 
+// Where a hand-written component Jacobian goes: add(eq, var, dF/dy, dF/dy')
+// accumulates a_j dF/dy_j + b_j dF/dy'_j into the entry's CSC slot. Only
+// entries inside the traced pattern may be written.
+class JacobianWriter {
+ public:
+  void add(Eq eq, Var v, double dF_dy, double dF_dyp = 0.0) {
+    const int32_t g = global_[v.index];
+    values_[slot(eq.index, v.index)] += a_[g] * dF_dy + b_[g] * dF_dyp;
+  }
+
+ private:
+  friend class Assembly;
+  int64_t slot(int32_t row, int32_t var) const;
+  const int32_t* global_ = nullptr;
+  const double* a_ = nullptr;
+  const double* b_ = nullptr;
+  double* values_ = nullptr;
+  const int32_t* row_begin_ = nullptr;                  // per local row
+  const std::pair<int32_t, int64_t>* entries_ = nullptr;  // (local var, slot), sorted per row
+  const AtomicComponent* component_ = nullptr;
+};
+
 // What an event handler may read and change.
 enum class EventKind { Time, Sample, Root };
 class EventContext {
@@ -260,6 +282,10 @@ class AtomicComponent : public Component {
   virtual void residual(Local<double>& e) const = 0;
   virtual void residual(Local<Jet>& e) const = 0;
   virtual void residual(Local<Tracer>& e) const = 0;
+
+  // Optional hand-written Jacobian, used instead of AD when present (tests
+  // compare it with AD). Return false to use AD.
+  virtual bool jacobian(const Local<double>& e, JacobianWriter& J) const { (void)e; (void)J; return false; }
 
   // Initial values and guesses, after parameters are set. x/xp hold the
   // declared starts on entry; override to derive them from parameters.

@@ -60,7 +60,11 @@ void Recorder::output(double t, const double* y, const double*) {
   }
 }
 
-void Recorder::event(double t, const std::string& description) { events_.emplace_back(t, description); }
+void Recorder::event(double t, const std::string& description, const double* y) {
+  Event e{t, description, {}};
+  for (int k : index_) e.values.push_back(y[k]);
+  events_.push_back(std::move(e));
+}
 
 std::vector<double> Recorder::column(const std::string& name) const {
   for (std::size_t c = 0; c < names_.size(); ++c)

@@ -18,12 +18,17 @@ class Recorder : public Observer {
   Recorder(const Assembly& assembly, const std::vector<std::string>& patterns, const std::string& csv_path = "");
 
   void output(double t, const double* y, const double* yp) override;
-  void event(double t, const std::string& description) override;
+  void event(double t, const std::string& description, const double* y) override;
 
   const std::vector<std::string>& names() const { return names_; }
   const std::vector<double>& times() const { return times_; }
   const std::vector<std::vector<double>>& rows() const { return rows_; }
-  const std::vector<std::pair<double, std::string>>& events() const { return events_; }
+  struct Event {
+    double t;
+    std::string description;
+    std::vector<double> values;  // recorded columns just before the event
+  };
+  const std::vector<Event>& events() const { return events_; }
   // Column of a recorded name (throws if not recorded).
   std::vector<double> column(const std::string& name) const;
 
@@ -32,7 +37,7 @@ class Recorder : public Observer {
   std::vector<int> index_;  // global unknown per column
   std::vector<double> times_;
   std::vector<std::vector<double>> rows_;
-  std::vector<std::pair<double, std::string>> events_;
+  std::vector<Event> events_;
   std::ofstream csv_;
 };
 

@@ -449,7 +449,7 @@ void Simulation::advance_to(double target) {
     double t_stop = target;
     if (next_time_event_ < time_events_.size()) t_stop = std::min(t_stop, time_events_[next_time_event_]);
     for (double s : next_sample_) t_stop = std::min(t_stop, s);
-    IDASetStopTime(im.ida, t_stop);
+    if (t_stop < options_.t_end || options_.stop_at_end) IDASetStopTime(im.ida, t_stop);
     const double tout = next_output_ < outputs_.size() ? std::min(outputs_[next_output_], t_stop) : t_stop;
     double t_reached = t_;
     const int flag = IDASolve(im.ida, tout, &t_reached, im.y, im.yp, IDA_NORMAL);
@@ -471,7 +471,7 @@ void Simulation::advance_to(double target) {
           ++im.own.events;
           for (Observer* o : observers_)
             o->event(t_, "root " + std::to_string(k) + " of '" + L.component->path() + "' (" +
-                             (found[L.root0 + k] > 0 ? "rising" : "falling") + ")");
+                             (found[L.root0 + k] > 0 ? "rising" : "falling") + ")", y_.data());
         }
       if (assembly_.discrete() != before) reinitialize();
       continue;
@@ -490,7 +490,7 @@ void Simulation::handle_events_at(double t, bool initial) {
   const std::vector<double> before = assembly_.discrete();
   const auto& leaves = assembly_.leaves();
   auto notify = [&](const AtomicComponent& c, EventKind kind, const char* what) {
-    for (Observer* o : observers_) o->event(t, std::string(what) + " of '" + c.path() + "'");
+    for (Observer* o : observers_) o->event(t, std::string(what) + " of '" + c.path() + "'", y_.data());
     (void)kind;
   };
   bool due_time_event = false;

@@ -41,6 +41,10 @@ struct SolverOptions {
   int klu_ordering = 0;                    // 0 AMD, 1 COLAMD, 2 natural
   JacobianMethod jacobian = JacobianMethod::AutomaticDifferentiation;
   bool reuse_klu_analysis = true;  // keep KLU's symbolic analysis across IDAReInit
+  // Stop exactly at t_end (IDASetStopTime) instead of stepping past it and
+  // interpolating. Keep on for models that must not be evaluated beyond
+  // t_end; the SUNDIALS reference examples run with it off.
+  bool stop_at_end = true;
 };
 
 struct SolverStats {
@@ -57,7 +61,10 @@ class Observer {
  public:
   virtual ~Observer() = default;
   virtual void output(double t, const double* y, const double* yp) = 0;
-  virtual void event(double t, const std::string& description) { (void)t; (void)description; }
+  // An event was handled at t; y is the state just before it took effect.
+  virtual void event(double t, const std::string& description, const double* y) {
+    (void)t; (void)description; (void)y;
+  }
 };
 
 class Simulation {

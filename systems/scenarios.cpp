@@ -27,6 +27,7 @@ const std::vector<Scenario>& scenarios() {
     {
       SolverOptions o = options(4e10, 0, 1e-4, 1e-6);
       o.init = InitMode::Given;
+      o.stop_at_end = false;  // as idaRoberts_klu: step past the last output and interpolate
       for (int k = 0; k < 12; ++k) o.output_times.push_back(0.4 * std::pow(10.0, k));
       s.push_back({"robertson", "Robertson kinetics DAE (SUNDIALS idaRoberts_klu)",
                    [] { return std::unique_ptr<Component>(std::make_unique<reference::Robertson>("robertson")); }, o,

@@ -28,6 +28,15 @@ class Resistor : public Atomic<Resistor> {
     e[current_balance] = e(p.i) + e(n.i);
     e[ohm] = e(p.v) - e(n.v) - R() * e(p.i);  // v = R i
   }
+  // Hand-written (the residual is linear); tests check it against AD.
+  bool jacobian(const Local<double>&, JacobianWriter& J) const override {
+    J.add(current_balance, p.i, 1.0);
+    J.add(current_balance, n.i, 1.0);
+    J.add(ohm, p.v, 1.0);
+    J.add(ohm, n.v, -1.0);
+    J.add(ohm, p.i, -R());
+    return true;
+  }
 
  private:
   Eq current_balance = equation("current_balance"), ohm = equation("ohm");

@@ -1,0 +1,21 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+add_executable(fchps_tests
+  support.cpp
+  framework/dual_test.cpp
+  framework/model_test.cpp
+  framework/structure_test.cpp
+  framework/jacobian_test.cpp
+  framework/robertson_test.cpp
+  framework/heat2d_test.cpp
+  framework/events_test.cpp
+  components/electrical_test.cpp
+  components/control_test.cpp
+  systems/circuits_test.cpp
+  systems/cli_test.cpp
+)
+target_link_libraries(fchps_tests PRIVATE fchps_systems GTest::gtest_main)
+target_include_directories(fchps_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(fchps_tests PRIVATE FCHPS_CLI="$<TARGET_FILE:fchps>")
+add_dependencies(fchps_tests fchps)
+gtest_discover_tests(fchps_tests DISCOVERY_TIMEOUT 60)

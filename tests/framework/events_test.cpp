@@ -1,0 +1,111 @@
+// Events: sampled blocks (zero-order hold), state events by root finding,
+// time events, and the cost of restarts (KLU analysis kept).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "support.hpp"
+#include "systems/scenarios.hpp"
+
+namespace fchps {
+namespace {
+
+SolverOptions tight(double t_end, double interval) {
+  SolverOptions o;
+  o.t_end = t_end;
+  o.output_interval = interval;
+  o.rtol = 1e-10;
+  o.atol = 1e-12;
+  return o;
+}
+
+// The rc_pi system by hand: between samples the source holds u_k, so the
+// capacitor relaxes exactly: v_(k+1) = u_k + (v_k - u_k) exp(-Ts / RC).
+TEST(SampledPI, RegulatesRCExactlyAsTheHandComputedRecursion) {
+  const double Ts = 0.05, tau = 1e3 * 1e-3, Kp = 0.5, Ki = 2.0, setpoint = 5.0, u_min = 0, u_max = 12;
+  auto run = testing::simulate(build_rc_sampled_pi(), tight(8.0, Ts), {"c.v", "pi.u"});
+  const auto v = run.column("c.v");
+  const auto& t = run.times();
+  double vk = 0, integral = 0;
+  int saturated_samples = 0;
+  for (std::size_t k = 0; k + 1 < t.size(); ++k) {
+    ASSERT_NEAR(t[k], k * Ts, 1e-12);
+    EXPECT_NEAR(v[k], vk, 1e-7) << "at sample " << k;
+    const double e = setpoint - vk;
+    const double candidate = integral + Ts * e;
+    const double unclamped = Kp * e + Ki * candidate;
+    const double u = std::clamp(unclamped, u_min, u_max);
+    if (!((unclamped > u_max && e > 0) || (unclamped < u_min && e < 0))) integral = candidate;
+    saturated_samples += u != unclamped;
+    vk = u + (vk - u) * std::exp(-Ts / tau);
+  }
+  EXPECT_NEAR(v.back(), setpoint, 0.02);  // and it settles at the set-point (underdamped, ~8 s)
+  (void)saturated_samples;
+}
+
+TEST(SampledPI, RestartsKeepTheKluAnalysis) {
+  auto keep = testing::simulate(build_rc_sampled_pi(), tight(1.0, 0.05), {"c.v"});
+  SolverOptions redo_options = tight(1.0, 0.05);
+  redo_options.reuse_klu_analysis = false;
+  auto redo = testing::simulate(build_rc_sampled_pi(), redo_options, {"c.v"});
+  const SolverStats a = keep.simulation->stats(), b = redo.simulation->stats();
+  EXPECT_GE(a.reinits, 19);  // 20 samples in (0, 1): every one moves the held output
+  EXPECT_EQ(a.klu_analyses, 1);
+  EXPECT_EQ(b.klu_analyses, b.reinits + 1);
+  // Same trajectory either way.
+  const auto va = keep.column("c.v"), vb = redo.column("c.v");
+  ASSERT_EQ(va.size(), vb.size());
+  for (std::size_t k = 0; k < va.size(); ++k) EXPECT_NEAR(va[k], vb[k], 1e-8);
+}
+
+// A thermostat: x' = -x + 10 m, the heater m switches off when x rises
+// through 6 and on when x falls through 4 (two roots, hysteresis).
+class Thermostat : public Atomic<Thermostat> {
+ public:
+  explicit Thermostat(std::string name) : Atomic(std::move(name)) {}
+  std::string type_name() const override { return "test.Thermostat"; }
+  Var x = variable("x");
+  template <class T> void equations(Local<T>& e) const { e[heat] = e.der(x) + e(x) - 10.0 * e(heater); }
+  int root_count() const override { return 2; }
+  void roots(const Local<double>& e, double* g) const override {
+    g[0] = e(heater) > 0.5 ? e(x) - 6.0 : 1.0;  // armed only while heating
+    g[1] = e(heater) < 0.5 ? e(x) - 4.0 : 1.0;  // armed only while cooling
+  }
+  void on_event(EventContext& ctx) const override { ctx.set(heater, ctx.which == 0 ? 0.0 : 1.0); }
+  Eq heat = equation("heat");
+  Discrete heater = discrete("heater", 1.0);
+};
+
+TEST(StateEvents, ThermostatSwitchesAtAnalyticTimes) {
+  SolverOptions o = tight(3.0, 0.1);
+  auto run = testing::simulate(std::make_unique<Thermostat>("thermostat"), o, {"x"});
+  const auto& ev = run.recorder->events();
+  ASSERT_GE(ev.size(), 3u);
+  const double t1 = std::log(10.0 / 4.0);  // 10 (1 - e^-t) = 6
+  const double t2 = t1 + std::log(1.5);    // 6 e^-(t - t1) = 4
+  const double t3 = t2 + std::log(1.5);    // 10 - 6 e^-(t - t2) = 6
+  EXPECT_NEAR(ev[0].t, t1, 1e-7);
+  EXPECT_NEAR(ev[1].t, t2, 1e-7);
+  EXPECT_NEAR(ev[2].t, t3, 1e-7);
+  EXPECT_NEAR(ev[0].values[0], 6.0, 1e-7);
+  EXPECT_NEAR(ev[1].values[0], 4.0, 1e-7);
+}
+
+TEST(TimeEvents, StepSwitchesExactlyAtItsTime) {
+  auto run = testing::simulate(build_rlc_step(), tight(2e-3, 1e-4), {"step.y", "c.v"});
+  const auto y = run.column("step.y");
+  const auto& t = run.times();
+  for (std::size_t k = 0; k < t.size(); ++k) {
+    // The output at the step time is the left limit; after it, the new value.
+    const double expected = t[k] <= 1e-3 + 1e-15 ? 0.0 : 1.0;
+    EXPECT_DOUBLE_EQ(y[k], expected) << "t = " << t[k];
+  }
+  EXPECT_EQ(run.simulation->stats().reinits, 1);
+  const auto& ev = run.recorder->events();
+  ASSERT_EQ(ev.size(), 1u);
+  EXPECT_DOUBLE_EQ(ev[0].t, 1e-3);
+}
+
+}  // namespace
+}  // namespace fchps

@@ -1,0 +1,141 @@
+// Modelling concepts: parameters by path, connection sets, naming.
+#include <gtest/gtest.h>
+
+#include "components/control/sources.hpp"
+#include "components/electrical/basic.hpp"
+#include "components/electrical/sources.hpp"
+#include "framework/assembly.hpp"
+#include "systems/scenarios.hpp"
+
+namespace fchps {
+namespace {
+
+using namespace electrical;
+
+TEST(Parameters, SetByPathAndValidated) {
+  auto rc = build_rc_charge();
+  rc->set_parameter("r.R", 2200.0);
+  EXPECT_DOUBLE_EQ(rc->parameter("r.R")(), 2200.0);
+  try {
+    rc->set_parameter("c.C", -1e-3);
+    FAIL();
+  } catch (const ModelError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("'c.C'"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("must be > 0"), std::string::npos) << msg;
+  }
+  EXPECT_DOUBLE_EQ(rc->parameter("c.C")(), 1e-3);  // a refused value leaves the old one
+}
+
+TEST(Parameters, UnknownNameListsCloseMatches) {
+  auto rc = build_rc_charge();
+  try {
+    rc->parameter("r.Rr");
+    FAIL();
+  } catch (const ModelError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("unknown parameter 'r.Rr'"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("did you mean r.R"), std::string::npos) << msg;
+  }
+}
+
+TEST(Connections, AcrossVariablesMergeAndFlowsSumToZero) {
+  auto rc = build_rc_charge();
+  Assembly a(*rc);
+  // r.n and c.p are one node: one unknown under two names.
+  EXPECT_GE(a.find("r.n.v"), 0);
+  EXPECT_EQ(a.find("r.n.v"), a.find("c.p.v"));
+  // Currents stay one unknown per port.
+  EXPECT_NE(a.find("r.n.i"), a.find("c.p.i"));
+  // 4 nodes (source.p/r.p, r.n/c.p, c.n/source.n/ground.p) -> 3 potentials,
+  // 7 port currents, 1 capacitor voltage.
+  EXPECT_EQ(a.size(), 3 + 7 + 1);
+  EXPECT_EQ(a.differential_count(), 1);
+  // The flow rows sum exactly the currents of each node.
+  std::vector<double> y(a.size(), 0.0), yp(a.size(), 0.0), r(a.size());
+  y[a.find("r.n.i")] = 0.25;
+  y[a.find("c.p.i")] = -0.25;
+  a.residual(0.0, y.data(), yp.data(), r.data());
+  const auto& names = a.equation_names();
+  for (std::size_t k = 0; k < names.size(); ++k)
+    if (names[k].find("flow balance {r.n.i") != std::string::npos) {
+      EXPECT_DOUBLE_EQ(r[k], 0.0);
+    }
+}
+
+TEST(Connections, ConnectingDifferentDomainsIsRefused) {
+  Composite m("m");
+  auto& r = m.add<Resistor>("r", 1.0);
+  auto& k = m.add<control::Constant>("k", 1.0);
+  try {
+    m.connect(r.p, k.y);
+    FAIL();
+  } catch (const ModelError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("'r.p' (electrical)"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("'k.y' (signal)"), std::string::npos) << msg;
+  }
+}
+
+TEST(Connections, UnconnectedInputIsAnError) {
+  Composite m("m");
+  auto& v = m.add<SignalVoltage>("source");
+  auto& g = m.add<Ground>("g");
+  auto& r = m.add<Resistor>("r", 1.0);
+  m.connect(v.p, r.p);
+  m.connect(r.n, v.n);
+  m.connect(v.n, g.p);
+  try {
+    Assembly a(m);
+    FAIL();
+  } catch (const ModelError& e) {
+    EXPECT_NE(std::string(e.what()).find("input 'source.v' is not connected"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Connections, UnconnectedPinCarriesNoCurrent) {
+  // A resistor hanging from a grounded source by one pin: its other pin is
+  // open, so its current is zero and both pins sit at the source potential.
+  Composite m("m");
+  auto& v = m.add<ConstantVoltage>("v", 5.0);
+  auto& r = m.add<Resistor>("r", 10.0);
+  auto& g = m.add<Ground>("g");
+  m.connect(v.p, r.p);
+  m.connect(v.n, g.p);
+  Assembly a(m);
+  std::vector<double> y(a.size(), 0.0), yp(a.size(), 0.0), r0(a.size());
+  y[a.find("v.p.v")] = 5.0;
+  y[a.find("r.n.v")] = 5.0;
+  a.residual(0.0, y.data(), yp.data(), r0.data());
+  for (double value : r0) EXPECT_DOUBLE_EQ(value, 0.0);  // the zero-current state solves the model
+  bool named = false;
+  for (const auto& n : a.equation_names()) named = named || n.find("port r.n unconnected") != std::string::npos;
+  EXPECT_TRUE(named);
+}
+
+TEST(Composites, ExposedPortsConnectAcrossLevels) {
+  // A composite "divider" exposing its top and bottom pins, used inside a system.
+  struct Divider : Composite {
+    explicit Divider(std::string name) : Composite(std::move(name)) {
+      auto& r1 = add<Resistor>("r1", 1.0);
+      auto& r2 = add<Resistor>("r2", 3.0);
+      connect(r1.n, r2.p);
+      expose(r1.p, "top");
+      expose(r2.n, "bottom");
+    }
+  };
+  Composite m("m");
+  auto& v = m.add<ConstantVoltage>("v", 4.0);
+  auto& d = m.add<Divider>("div");
+  auto& g = m.add<Ground>("g");
+  m.connect(v.p, d.port("top"));
+  m.connect(d.port("bottom"), v.n);
+  m.connect(v.n, g.p);
+  Assembly a(m);
+  EXPECT_EQ(a.find("div.r1.p.v"), a.find("v.p.v"));
+  EXPECT_DOUBLE_EQ(m.parameter("div.r2.R")(), 3.0);
+  EXPECT_THROW(d.port("middle"), ModelError);
+}
+
+}  // namespace
+}  // namespace fchps

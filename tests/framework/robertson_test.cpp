@@ -1,0 +1,62 @@
+// Robertson kinetics through the framework against the SUNDIALS reference
+// output (examples/ida/serial/idaRoberts_klu.out, v6.4.1): same settings,
+// y' given at t0, no IDACalcIC, roots g1 = y1 - 1e-4 and g2 = y3 - 0.01.
+#include <gtest/gtest.h>
+
+#include "components/reference/robertson.hpp"
+#include "support.hpp"
+#include "systems/scenarios.hpp"
+
+namespace fchps {
+namespace {
+
+struct Row { double t, y1, y2, y3; };
+const Row kOutputs[] = {
+    {4.0e-01, 9.8517e-01, 3.3864e-05, 1.4794e-02}, {4.0e+00, 9.0553e-01, 2.2406e-05, 9.4452e-02},
+    {4.0e+01, 7.1579e-01, 9.1838e-06, 2.8420e-01}, {4.0e+02, 4.5044e-01, 3.2218e-06, 5.4956e-01},
+    {4.0e+03, 1.8320e-01, 8.9444e-07, 8.1680e-01}, {4.0e+04, 3.8992e-02, 1.6221e-07, 9.6101e-01},
+    {4.0e+05, 4.9369e-03, 1.9842e-08, 9.9506e-01}, {4.0e+06, 5.1693e-04, 2.0688e-09, 9.9948e-01},
+    {4.0e+07, 5.2043e-05, 2.0818e-10, 9.9995e-01}, {4.0e+08, 5.2113e-06, 2.0845e-11, 9.9999e-01},
+    {4.0e+09, 5.2515e-07, 2.1006e-12, 1.0000e+00}, {4.0e+10, 5.1251e-08, 2.0500e-13, 1.0000e+00},
+};
+const Row kRoots[] = {{2.6402e-01, 9.8997e-01, 3.4706e-05, 1.0000e-02},
+                      {2.0801e+07, 1.0000e-04, 4.0004e-10, 9.9990e-01}};
+
+TEST(Robertson, MatchesSundialsReferenceTable) {
+  const Scenario& sc = find_scenario("robertson");
+  auto run = testing::simulate(sc.build(), sc.options, {"y1", "y2", "y3"});
+  const auto& t = run.times();
+  ASSERT_EQ(t.size(), 13u);  // t0 and the 12 output times
+  const auto y1 = run.column("y1"), y2 = run.column("y2"), y3 = run.column("y3");
+  for (int k = 0; k < 12; ++k) {
+    SCOPED_TRACE("t = " + std::to_string(kOutputs[k].t));
+    EXPECT_NEAR(t[k + 1], kOutputs[k].t, 1e-9 * kOutputs[k].t);
+    EXPECT_LT(testing::relative_error(y1[k + 1], kOutputs[k].y1), 1e-3);
+    EXPECT_LT(testing::relative_error(y2[k + 1], kOutputs[k].y2), 1e-3);
+    EXPECT_LT(testing::relative_error(y3[k + 1], kOutputs[k].y3), 1e-3);
+  }
+  const auto& events = run.recorder->events();
+  ASSERT_EQ(events.size(), 2u);
+  for (int k = 0; k < 2; ++k) {
+    EXPECT_LT(testing::relative_error(events[k].t, kRoots[k].t), 1e-3);
+    EXPECT_LT(testing::relative_error(events[k].values[0], kRoots[k].y1), 1e-3);
+    EXPECT_LT(testing::relative_error(events[k].values[1], kRoots[k].y2), 1e-3);
+    EXPECT_LT(testing::relative_error(events[k].values[2], kRoots[k].y3), 1e-3);
+  }
+  EXPECT_NE(events[0].description.find("root 1"), std::string::npos);  // g2 first
+  EXPECT_NE(events[1].description.find("falling"), std::string::npos);  // g1 = y1 - 1e-4 falls
+  // With an exact Jacobian the step sequence is SUNDIALS' own.
+  const SolverStats st = run.simulation->stats();
+  EXPECT_EQ(st.steps, 375);
+  EXPECT_EQ(st.jacobian_evals, 54);
+}
+
+TEST(Robertson, MassIsConservedAlongTheTrajectory) {
+  const Scenario& sc = find_scenario("robertson");
+  auto run = testing::simulate(sc.build(), sc.options, {"y1", "y2", "y3"});
+  const auto y1 = run.column("y1"), y2 = run.column("y2"), y3 = run.column("y3");
+  for (std::size_t k = 0; k < y1.size(); ++k) EXPECT_NEAR(y1[k] + y2[k] + y3[k], 1.0, 1e-12);
+}
+
+}  // namespace
+}  // namespace fchps

@@ -1,0 +1,108 @@
+// The command-line program: list, info, run and its files, bad input.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Result {
+  int status;
+  std::string output;
+};
+
+Result fchps(const std::string& args) {
+  const std::string cmd = std::string(FCHPS_CLI) + " " + args + " 2>&1";
+  FILE* pipe = popen(cmd.c_str(), "r");
+  std::string out;
+  char buffer[4096];
+  while (std::fgets(buffer, sizeof buffer, pipe)) out += buffer;
+  const int status = pclose(pipe);
+  return {WEXITSTATUS(status), out};
+}
+
+std::string read(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+fs::path scratch(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / ("fchps_cli_test_" + name);
+  fs::remove_all(dir);
+  return dir;
+}
+
+TEST(Cli, HelpAndList) {
+  auto r = fchps("--help");
+  EXPECT_EQ(r.status, 0);
+  EXPECT_NE(r.output.find("usage:"), std::string::npos);
+  r = fchps("list");
+  EXPECT_EQ(r.status, 0);
+  for (const char* name : {"rlc", "rc", "rc_pi", "robertson", "heat2d"}) EXPECT_NE(r.output.find(name), std::string::npos);
+}
+
+TEST(Cli, InfoCountsTheDae) {
+  const auto r = fchps("info heat2d");
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("unknowns            100"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("differential      64"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("jacobian non-zeros  356"), std::string::npos) << r.output;
+}
+
+TEST(Cli, RunWritesResultsAndSummary) {
+  const fs::path dir = scratch("run");
+  const auto r = fchps("run rc --set r.R=2000 --set t_end=2 --out " + dir.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  const std::string summary = read(dir / "summary.json");
+  for (const char* key : {"\"wall_time_s\"", "\"steps\"", "\"residual_evals\"", "\"jacobian_evals\"", "\"status\": \"ok\""})
+    EXPECT_NE(summary.find(key), std::string::npos) << key << "\n" << summary;
+  const std::string csv = read(dir / "results.csv");
+  EXPECT_EQ(csv.rfind("time [s],c.v [V],r.p.i [A]\n", 0), 0u) << csv.substr(0, 80);
+  // Last row: t = 2 s with tau = R C = 2 s -> v = 10 (1 - e^-1).
+  const auto last = csv.find_last_of('\n', csv.size() - 2);
+  const std::string row = csv.substr(last + 1);
+  EXPECT_EQ(row.rfind("2,", 0), 0u) << row;
+  EXPECT_NEAR(std::stod(row.substr(2)), 10.0 * (1.0 - std::exp(-1.0)), 1e-5);
+}
+
+TEST(Cli, UnknownParameterSuggestsCloseNames) {
+  const auto r = fchps("run rc --set r.Rr=3 --out " + scratch("bad").string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("unknown parameter or setting 'r.Rr'"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("r.R"), std::string::npos) << r.output;
+}
+
+TEST(Cli, BadValuesAndScenariosAreRefused) {
+  auto r = fchps("run rc --set c.C=-1");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("'c.C'"), std::string::npos) << r.output;
+  r = fchps("run rc --set c.C=abc");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("not a number"), std::string::npos) << r.output;
+  r = fchps("run rlx");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("did you mean rlc"), std::string::npos) << r.output;
+  r = fchps("frobnicate");
+  EXPECT_EQ(r.status, 2);
+}
+
+TEST(Cli, FailedRunKeepsResultsUpToTheFailure) {
+  const fs::path dir = scratch("fail");
+  const auto r = fchps("run rlc --set max_steps=50 --out " + dir.string());
+  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_NE(r.output.find("IDA_TOO_MUCH_WORK"), std::string::npos) << r.output;
+  const std::string summary = read(dir / "summary.json");
+  EXPECT_NE(summary.find("\"status\": \"failed\""), std::string::npos) << summary;
+  const std::string csv = read(dir / "results.csv");
+  EXPECT_GT(std::count(csv.begin(), csv.end(), '\n'), 2) << csv;  // header, t0 and rows before the failure
+}
+
+}  // namespace
