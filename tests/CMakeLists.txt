@@ -9,6 +9,8 @@ add_executable(fchps_tests
   framework/robertson_test.cpp
   framework/heat2d_test.cpp
   framework/events_test.cpp
+  framework/initialization_test.cpp
+  framework/allocation_test.cpp
   components/electrical_test.cpp
   components/control_test.cpp
   systems/circuits_test.cpp
