@@ -31,9 +31,10 @@ namespace {
 TEST(HotPath, TheCounterSeesAllocations) {
   allocations = 0;
   counting = true;
-  auto* p = new std::vector<double>(100);
+  static std::vector<double>* volatile sink = nullptr;  // volatile: the pair cannot be elided
+  sink = new std::vector<double>(100);
   counting = false;
-  delete p;
+  delete sink;
   EXPECT_GE(allocations.load(), 2);
 }
 

@@ -1,0 +1,16 @@
+#!/usr/bin/env bash
+# Builds in Release and runs the benchmarks; JSON goes to bench/results/,
+# stamped with the commit. Debian's libbenchmark reports itself as a debug
+# build ("***WARNING*** Library was built as DEBUG"): the library, not our code.
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+"$root/scripts/install-deps.sh"
+build="${FCHPS_BUILD_DIR:-$root/build/release}"
+cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release >/dev/null
+cmake --build "$build" -j2 --target fchps_bench
+commit="$(git -C "$root" rev-parse --short HEAD 2>/dev/null || echo unknown)"
+mkdir -p "$root/bench/results"
+out="$root/bench/results/framework-$commit.json"
+"$build/bench/fchps_bench" --benchmark_out="$out" --benchmark_out_format=json \
+  --benchmark_context=commit="$commit" --benchmark_context=flags="$(grep CMAKE_CXX_FLAGS_RELEASE: "$build/CMakeCache.txt" | cut -d= -f2)" "$@"
+echo "wrote $out"
