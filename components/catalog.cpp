@@ -3,6 +3,7 @@
 #include "components/control/sampled_pi.hpp"
 #include "components/control/sources.hpp"
 #include "components/electrical/basic.hpp"
+#include "components/electrical/diode.hpp"
 #include "components/electrical/sensors.hpp"
 #include "components/electrical/sources.hpp"
 #include "components/reference/heat2d.hpp"
@@ -22,6 +23,7 @@ const std::vector<CatalogEntry>& component_catalog() {
       entry<electrical::Resistor>(4.7),
       entry<electrical::Capacitor>(1e-3, 2.0),
       entry<electrical::Inductor>(1e-2, 0.5),
+      entry<electrical::Diode>(),
       entry<electrical::ConstantVoltage>(12.0),
       entry<electrical::SignalVoltage>(),
       entry<electrical::ConstantCurrent>(2.0),

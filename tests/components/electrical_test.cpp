@@ -4,6 +4,7 @@
 #include "components/electrical/basic.hpp"
 #include "components/electrical/sensors.hpp"
 #include "components/electrical/sources.hpp"
+#include <cmath>
 #include <map>
 
 #include "framework/assembly.hpp"
@@ -76,6 +77,24 @@ TEST(Ground, IsTheReference) {
   EXPECT_TRUE(g.p.is_reference());
   const auto res = residuals(g, {{"p.v", 0.25}});
   EXPECT_DOUBLE_EQ(res[0], 0.25);
+}
+
+}  // namespace
+}  // namespace fchps::electrical
+
+#include "components/electrical/diode.hpp"
+
+namespace fchps::electrical {
+namespace {
+
+TEST(Diode, ShockleyLaw) {
+  Diode d("d", 1e-12, 0.025);
+  const double v = 0.6, i = 1e-12 * (std::exp(v / 0.025) - 1.0);
+  auto res = residuals(d, {{"p.v", v}, {"n.v", 0.0}, {"p.i", i}, {"n.i", -i}});
+  EXPECT_NEAR(res[1], 0.0, 1e-12 * i);
+  // Reverse bias: the current saturates at -Is.
+  res = residuals(d, {{"p.v", -1.0}, {"n.v", 0.0}, {"p.i", -1e-12}, {"n.i", 1e-12}});
+  EXPECT_NEAR(res[1], 0.0, 1e-20);
 }
 
 }  // namespace
