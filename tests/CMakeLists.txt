@@ -10,7 +10,6 @@ add_executable(fchps_tests
   framework/heat2d_test.cpp
   framework/events_test.cpp
   framework/initialization_test.cpp
-  framework/allocation_test.cpp
   components/electrical_test.cpp
   components/control_test.cpp
   systems/circuits_test.cpp
@@ -21,3 +20,11 @@ target_include_directories(fchps_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(fchps_tests PRIVATE FCHPS_CLI="$<TARGET_FILE:fchps>")
 add_dependencies(fchps_tests fchps)
 gtest_discover_tests(fchps_tests DISCOVERY_TIMEOUT 60)
+
+# The allocation counter replaces the global operator new, which would fight
+# the sanitizers' own allocator: a separate program, left out of sanitizer builds.
+if(NOT FCHPS_SANITIZE)
+  add_executable(fchps_allocation_tests framework/allocation_test.cpp)
+  target_link_libraries(fchps_allocation_tests PRIVATE fchps_systems GTest::gtest_main)
+  gtest_discover_tests(fchps_allocation_tests DISCOVERY_TIMEOUT 60)
+endif()
