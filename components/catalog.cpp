@@ -1,12 +1,21 @@
 #include "components/catalog.hpp"
 
+#include "components/control/continuous.hpp"
+#include "components/control/math.hpp"
+#include "components/control/nonlinear.hpp"
+#include "components/control/profiles.hpp"
+#include "components/control/sampled.hpp"
 #include "components/control/sampled_pi.hpp"
 #include "components/control/sources.hpp"
 #include "components/electrical/basic.hpp"
+#include "components/electrical/dcdc_converter.hpp"
 #include "components/electrical/diode.hpp"
+#include "components/electrical/power_load.hpp"
 #include "components/electrical/sensors.hpp"
 #include "components/electrical/sources.hpp"
 #include "components/reference/heat2d.hpp"
+#include "components/rotational/basic.hpp"
+#include "components/rotational/dc_motor.hpp"
 #include "components/reference/robertson.hpp"
 
 namespace fchps {
@@ -16,6 +25,9 @@ static CatalogEntry entry(Args... args) {
   auto make = [=]() -> std::unique_ptr<AtomicComponent> { return std::make_unique<T>("x", args...); };
   return {make()->type_name(), make};
 }
+
+// A static function as a generic lambda, for the catalog.
+static auto smooth_square = [](auto u) { return u * u + sin(u); };
 
 const std::vector<CatalogEntry>& component_catalog() {
   static const std::vector<CatalogEntry> catalog = {
@@ -27,11 +39,35 @@ const std::vector<CatalogEntry>& component_catalog() {
       entry<electrical::ConstantVoltage>(12.0),
       entry<electrical::SignalVoltage>(),
       entry<electrical::ConstantCurrent>(2.0),
+      entry<electrical::SignalCurrent>(),
+      entry<electrical::PowerLoad>(),
+      entry<electrical::DCDCConverter>(1e-3),
+      entry<rotational::Inertia>(0.05),
+      entry<rotational::Fixed>(),
+      entry<rotational::TorqueSource>(),
+      entry<rotational::Damper>(0.01),
+      entry<rotational::DCMotor>(0.0153, 0.0153, 0.82, 0.98),
+      entry<rotational::DCMotor>(0.0153, 0.0153, 0.82, 0.98, 1e-3),
       entry<electrical::VoltageSensor>(),
       entry<electrical::CurrentSensor>(),
       entry<control::Constant>(3.0),
       entry<control::Step>(2.0, 1.0, 0.5),
       entry<control::SampledPI>(0.5, 2.0, 0.1, -10.0, 10.0),
+      entry<control::Gain>(2.5),
+      entry<control::Sum>(std::vector<double>{1.0, -1.0, 0.5}),
+      entry<control::Product>(),
+      entry<control::Table>(std::vector<double>{0.0, 1.0, 3.0}, std::vector<double>{1.0, 2.0, -1.0}),
+      entry<control::Saturation>(-1.0, 1.2),
+      entry<control::RateLimiter>(2.0, 3.0),
+      entry<control::Integrator>(1.5, 0.2),
+      entry<control::FirstOrderLag>(2.0, 0.3),
+      entry<control::PI>(0.5, 2.0, -5.0, 5.0),
+      entry<control::ZeroOrderHold>(0.1),
+      entry<control::GaussianNoise>(0.1, 0.1, 42u),
+      entry<control::SignalRecorder>(0.1),
+      entry<control::PiecewiseConstant>(std::vector<double>{0.0, 1.0}, std::vector<double>{2.0, 3.0}),
+      entry<control::PiecewiseLinear>(std::vector<double>{0.0, 1.0}, std::vector<double>{2.0, 3.0}),
+      entry<control::StaticFunction<decltype(smooth_square)>>(smooth_square),
       entry<reference::Robertson>(),
       entry<reference::Heat2D>(6),
   };

@@ -428,7 +428,10 @@ std::vector<std::string> Assembly::all_names() const {
   return out;
 }
 
-void Assembly::reset_discrete() { discrete_ = discrete_initial_; }
+void Assembly::reset_discrete(double t0) {
+  discrete_ = discrete_initial_;
+  for (const Leaf& L : leaves_) L.component->reset(t0, discrete_.data() + L.discrete0);
+}
 
 void Assembly::start_values(double* y, double* yp) const {
   std::fill(y, y + size(), 0.0);

@@ -68,7 +68,7 @@ class Assembly {
   void start_values(double* y, double* yp) const;
   std::vector<double>& discrete() { return discrete_; }
   const std::vector<double>& discrete() const { return discrete_; }
-  void reset_discrete();
+  void reset_discrete(double t0 = 0.0);
 
   // Hot path: no allocation, no name lookup.
   void residual(double t, const double* y, const double* yp, double* r) const;

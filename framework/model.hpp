@@ -290,6 +290,9 @@ class AtomicComponent : public Component {
   // Initial values and guesses, after parameters are set. x/xp hold the
   // declared starts on entry; override to derive them from parameters.
   virtual void start(double* x, double* xp) const { (void)x; (void)xp; }
+  // Discrete states at the start time t0 (after the declared initial values),
+  // e.g. which segment of a profile t0 falls in.
+  virtual void reset(double t0, double* discrete) const { (void)t0; (void)discrete; }
 
   // Events. Time events are known breakpoints (a load step); a sampled
   // block declares its period; roots are state events located by IDA.

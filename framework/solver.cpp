@@ -210,7 +210,7 @@ SolverStats Simulation::stats() const {
 
 void Simulation::initialize() {
   const auto wall = Clock::now();
-  assembly_.reset_discrete();
+  assembly_.reset_discrete(options_.t0);
   assembly_.start_values(y_.data(), yp_.data());
   t_ = options_.t0;
 
@@ -266,8 +266,7 @@ void Simulation::initialize() {
       }
       newton(unknown_is_y, "steady-state initialization");
     }
-    for (std::size_t j = 0; j < u.size(); ++j) unknown_is_y[j] = !u[j].differential;
-    newton(unknown_is_y, "initialization");
+    consistent_start("initialization");
   }
   handle_events_at(options_.t0, /*initial=*/true);
   setup_ida();
@@ -521,9 +520,7 @@ void Simulation::handle_events_at(double t, bool initial) {
   }
   if (assembly_.discrete() == before) return;
   if (initial) {
-    std::vector<char> unknown_is_y(assembly_.size());
-    for (int j = 0; j < assembly_.size(); ++j) unknown_is_y[j] = !assembly_.unknowns()[j].differential;
-    newton(unknown_is_y, "initialization after the events at t0");
+    consistent_start("initialization after the events at t0");
   } else {
     reinitialize();
   }
@@ -532,12 +529,42 @@ void Simulation::handle_events_at(double t, bool initial) {
 void Simulation::reinitialize() {
   Impl& im = *impl_;
   im.ida_before_reinit += im.ida_counters();
-  std::vector<char> unknown_is_y(assembly_.size());
-  for (int j = 0; j < assembly_.size(); ++j) unknown_is_y[j] = !assembly_.unknowns()[j].differential;
-  newton(unknown_is_y, "re-initialization after an event");
+  consistent_start("re-initialization after an event");
   const int flag = IDAReInit(im.ida, t_, im.y, im.yp);
   if (flag < 0) fail("IDAReInit failed", flag);
   ++im.own.reinits;
+}
+
+// Algebraic unknowns and differential derivatives from F = 0 at t, then the
+// derivatives of the algebraic unknowns, which IDA's predictor and error
+// test also use (a time-dependent algebraic variable started with y' = 0
+// makes the first step fail at tight tolerances): solve once more at
+// t + dt along y_d + dt y_d' and difference.
+void Simulation::consistent_start(const char* purpose) {
+  const auto& u = assembly_.unknowns();
+  const int n = assembly_.size();
+  std::vector<char> unknown_is_y(n);
+  for (int j = 0; j < n; ++j) unknown_is_y[j] = !u[j].differential;
+  newton(unknown_is_y, purpose);
+  if (std::all_of(u.begin(), u.end(), [](const Unknown& v) { return v.differential; })) return;
+  const std::vector<double> y0 = y_, yp0 = yp_;
+  const double t0 = t_, dt = 1e-7 * (options_.t_end - options_.t0);
+  t_ = t0 + dt;
+  for (int j = 0; j < n; ++j)
+    if (u[j].differential) y_[j] += dt * yp_[j];
+  bool ok = true;
+  try {
+    newton(unknown_is_y, purpose);
+  } catch (const SolverError&) {
+    ok = false;  // leave y_a' = 0 rather than fail: IDA can still start, with small steps
+  }
+  std::vector<double> ya1 = y_;
+  y_ = y0;
+  yp_ = yp0;
+  t_ = t0;
+  if (ok)
+    for (int j = 0; j < n; ++j)
+      if (!u[j].differential) yp_[j] = (ya1[j] - y0[j]) / dt;
 }
 
 void Simulation::emit_output(double t) {

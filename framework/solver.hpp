@@ -100,6 +100,7 @@ class Simulation {
   void setup_ida();
   void handle_events_at(double t, bool initial);
   void reinitialize();
+  void consistent_start(const char* purpose);
   void emit_output(double t);
   [[noreturn]] void fail(const std::string& what, int flag);
   std::string worst_residuals(const double* r, int count) const;

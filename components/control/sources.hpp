@@ -33,6 +33,7 @@ class Step : public Atomic<Step> {
   template <class T> void equations(Local<T>& e) const { e[output] = e(y.y) - (offset() + height() * e(stepped)); }
   std::vector<double> time_events(double, double) const override { return {t_step()}; }
   void on_event(EventContext& ctx) const override { ctx.set(stepped, 1.0); }
+  void reset(double t0, double* d) const override { d[stepped.index] = t0 > t_step() ? 1.0 : 0.0; }
 
  private:
   Eq output = equation("output");

@@ -56,3 +56,23 @@ class ConstantCurrent : public Atomic<ConstantCurrent> {
 };
 
 }  // namespace fchps::electrical
+
+namespace fchps::electrical {
+
+// Drives the current i (signal input, amperes) from p through the source to n.
+class SignalCurrent : public Atomic<SignalCurrent> {
+ public:
+  explicit SignalCurrent(std::string name) : Atomic(std::move(name)) {}
+  std::string type_name() const override { return "electrical.SignalCurrent"; }
+  Pin p{*this, "p"}, n{*this, "n"};
+  RealInput i{*this, "i"};
+  template <class T> void equations(Local<T>& e) const {
+    e[current_balance] = e(p.i) + e(n.i);
+    e[current] = e(p.i) - e(i.u);
+  }
+
+ private:
+  Eq current_balance = equation("current_balance"), current = equation("current");
+};
+
+}  // namespace fchps::electrical

@@ -99,3 +99,97 @@ TEST(Diode, ShockleyLaw) {
 
 }  // namespace
 }  // namespace fchps::electrical
+
+#include "components/control/profiles.hpp"
+#include "components/control/sources.hpp"
+#include "components/electrical/dcdc_converter.hpp"
+#include "components/electrical/power_load.hpp"
+#include "support.hpp"
+
+namespace fchps::electrical {
+namespace {
+
+SolverOptions tight(double t_end, double interval) {
+  SolverOptions o;
+  o.t_end = t_end;
+  o.output_interval = interval;
+  o.rtol = 1e-10;
+  o.atol = 1e-12;
+  return o;
+}
+
+// Input source V_in, duty D fixed, resistor R at the output:
+// L dI/dt = D V_in - R I  ->  I = D V_in / R (1 - exp(-R t / L)), i_in = D I.
+TEST(DCDCConverter, AveragedModelIntoAResistor) {
+  const double V_in = 250, D = 0.4, R = 2.0, L = 1e-3;
+  auto m = std::make_unique<Composite>("m");
+  auto& stack = m->add<ConstantVoltage>("stack", V_in);
+  auto& duty = m->add<control::Constant>("duty", D);
+  auto& conv = m->add<DCDCConverter>("conv", L);
+  auto& load = m->add<Resistor>("load", R);
+  auto& ground = m->add<Ground>("ground");
+  m->connect(stack.p, conv.in_p);
+  m->connect(conv.in_n, stack.n);
+  m->connect(conv.out_p, load.p);
+  m->connect(load.n, conv.out_n);
+  m->connect(stack.n, ground.p);
+  m->connect(conv.out_n, ground.p);
+  m->connect(duty.y, conv.D);
+  auto run = testing::simulate(std::move(m), tight(5e-3, 1e-4), {"conv.I_conv", "conv.in_p.i", "load.p.v", "load.p.i"});
+  const auto I = run.column("conv.I_conv"), i_in = run.column("conv.in_p.i"), v_out = run.column("load.p.v");
+  for (std::size_t k = 1; k < I.size(); ++k) {
+    const double t = run.times()[k];
+    const double I_ref = D * V_in / R * (1 - std::exp(-R * t / L));
+    EXPECT_LT(testing::relative_error(I[k], I_ref), 1e-6) << "t = " << t;
+    EXPECT_NEAR(i_in[k], D * I[k], 1e-9 * I[k]);  // eq. (14)
+    // Lossless: power in = power out + d/dt (L I^2 / 2) = R I^2 + I (D V_in - R I).
+    EXPECT_NEAR(V_in * i_in[k], v_out[k] * I[k] + I[k] * (D * V_in - v_out[k]), 1e-9 * V_in * i_in[k]);
+  }
+}
+
+// A source V with series R feeding P: v = (V + sqrt(V^2 - 4 R P)) / 2.
+TEST(PowerLoad, DrawsItsPowerAndStopsWhenTheVoltageCollapses) {
+  const double V = 100, R = 1.0;
+  auto build = [&](std::unique_ptr<Component> power) {
+    auto m = std::make_unique<Composite>("m");
+    auto& source = m->add<ConstantVoltage>("source", V);
+    auto& r = m->add<Resistor>("r", R);
+    auto& load = m->add<PowerLoad>("load", 60.0);
+    auto& ground = m->add<Ground>("ground");
+    m->connect(source.p, r.p);
+    m->connect(r.n, load.p);
+    m->connect(load.n, source.n);
+    m->connect(source.n, ground.p);
+    (void)power;
+    return std::pair{std::move(m), &load};
+  };
+  {
+    auto [m, load] = build(nullptr);
+    auto& p = static_cast<Composite&>(*m).add<control::Constant>("p", 1500.0);
+    static_cast<Composite&>(*m).connect(p.y, load->P);
+    auto run = testing::simulate(std::move(m), tight(1.0, 0.5), {"load.p.v", "load.p.i"});
+    const double v_ref = (V + std::sqrt(V * V - 4 * R * 1500.0)) / 2;
+    for (double v : run.column("load.p.v")) EXPECT_NEAR(v, v_ref, 1e-9);
+    for (double i : run.column("load.p.i")) EXPECT_NEAR(i, 1500.0 / v_ref, 1e-9);
+  }
+  {
+    // Ramp the demand past the source's maximum V^2 / 4R = 2500 W: below v_min = 60 V the run stops, named.
+    auto [m, load] = build(nullptr);
+    auto& p = static_cast<Composite&>(*m).add<control::PiecewiseLinear>(
+        "p", std::vector<double>{0.0, 1.0}, std::vector<double>{1000.0, 3000.0});
+    static_cast<Composite&>(*m).connect(p.y, load->P);
+    try {
+      testing::simulate(std::move(m), tight(1.0, 0.01), {"load.p.v"});
+      FAIL() << "expected the collapse to stop the run";
+    } catch (const SolverError& e) {
+      const std::string msg = e.what();
+      EXPECT_NE(msg.find("power load 'load'"), std::string::npos) << msg;
+      EXPECT_NE(msg.find("collapsed below v_min = 60"), std::string::npos) << msg;
+      // v = 60 V at P = v (V - v) / R = 2400 W, reached at t = 0.7 s on the ramp.
+      EXPECT_NEAR(e.time, 0.7, 1e-6);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace fchps::electrical

@@ -1,0 +1,103 @@
+// Sampled blocks: zero-order hold, seeded Gaussian measurement noise and a
+// signal recorder. Each acts at t_k = offset + k Ts and holds its output
+// until the next sample (the solver restarts only if a held value moved).
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+#include <utility>
+#include <vector>
+
+#include "framework/model.hpp"
+
+namespace fchps::control {
+
+// y(t) = u(t_k) for t_k <= t < t_(k+1).
+class ZeroOrderHold : public Atomic<ZeroOrderHold> {
+ public:
+  ZeroOrderHold(std::string name, double period, double offset = 0.0)
+      : Atomic(std::move(name)),
+        Ts(*this, "Ts", period, "s", "sample period", Bounds::positive()),
+        offset(*this, "offset", offset, "s", "first sample time") {}
+  std::string type_name() const override { return "control.ZeroOrderHold"; }
+  RealInput u{*this, "u"};
+  RealOutput y{*this, "y"};
+  template <class T> void equations(Local<T>& e) const { e[hold] = e(y.y) - e(held); }
+  double sample_period() const override { return Ts(); }
+  double sample_offset() const override { return offset(); }
+  void on_event(EventContext& ctx) const override { ctx.set(held, ctx(u.u)); }
+
+ private:
+  Eq hold = equation("hold");
+  Discrete held = discrete("held", 0.0);
+ public:
+  Parameter Ts, offset;
+};
+
+// Gaussian N(0, 1) number number k of stream `seed`: stateless (splitmix64
+// + Box-Muller), so a run is reproducible and restartable at any sample.
+inline double gaussian_sample(uint64_t seed, uint64_t k) {
+  auto mix = [](uint64_t z) {
+    z += 0x9e3779b97f4a7c15ULL;
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+    return z ^ (z >> 31);
+  };
+  const uint64_t a = mix(seed * 0x100000001b3ULL ^ mix(2 * k)), b = mix(seed * 0x100000001b3ULL ^ mix(2 * k + 1));
+  const double u1 = (static_cast<double>(a >> 11) + 0.5) * 0x1.0p-53;  // (0, 1)
+  const double u2 = static_cast<double>(b >> 11) * 0x1.0p-53;
+  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
+}
+
+// y = u + n_k, n_k ~ N(0, sigma^2) drawn at each sample and held: a sensor
+// with white measurement noise sampled at Ts.
+class GaussianNoise : public Atomic<GaussianNoise> {
+ public:
+  GaussianNoise(std::string name, double sigma, double period, uint64_t seed)
+      : Atomic(std::move(name)),
+        sigma(*this, "sigma", sigma, "1", "standard deviation", Bounds::non_negative()),
+        Ts(*this, "Ts", period, "s", "sample period", Bounds::positive()) {
+    seed_ = seed;
+  }
+  std::string type_name() const override { return "control.GaussianNoise"; }
+  RealInput u{*this, "u"};
+  RealOutput y{*this, "y"};
+  template <class T> void equations(Local<T>& e) const { e[noisy] = e(y.y) - e(u.u) - e(noise); }
+  double sample_period() const override { return Ts(); }
+  void on_event(EventContext& ctx) const override {
+    const auto k = static_cast<uint64_t>(ctx(count));
+    ctx.set(noise, sigma() * gaussian_sample(seed_, k));
+    ctx.set(count, ctx(count) + 1.0);
+  }
+
+ private:
+  uint64_t seed_ = 0;
+  Eq noisy = equation("noisy");
+  Discrete noise = discrete("noise", 0.0);
+  Discrete count = discrete("count", 0.0);
+ public:
+  Parameter sigma, Ts;
+};
+
+// Records its input at each sample into memory (for a block-level log of a
+// signal, e.g. what a digital controller saw). Output data, not state: it
+// is kept across re-initialisations; clear() between runs.
+class SignalRecorder : public Atomic<SignalRecorder> {
+ public:
+  SignalRecorder(std::string name, double period)
+      : Atomic(std::move(name)), Ts(*this, "Ts", period, "s", "sample period", Bounds::positive()) {}
+  std::string type_name() const override { return "control.SignalRecorder"; }
+  RealInput u{*this, "u"};
+  template <class T> void equations(Local<T>&) const {}
+  double sample_period() const override { return Ts(); }
+  void on_event(EventContext& ctx) const override { samples_.emplace_back(ctx.t, ctx(u.u)); }
+  const std::vector<std::pair<double, double>>& samples() const { return samples_; }
+  void clear() { samples_.clear(); }
+
+ private:
+  mutable std::vector<std::pair<double, double>> samples_;
+ public:
+  Parameter Ts;
+};
+
+}  // namespace fchps::control
