@@ -11,4 +11,5 @@ target_include_directories(fchps_framework SYSTEM PUBLIC ${KLU_INCLUDE_DIR})
 target_link_libraries(fchps_framework PUBLIC
   SUNDIALS::ida_shared SUNDIALS::nvecserial_shared
   SUNDIALS::sunlinsolklu_shared SUNDIALS::sunmatrixsparse_shared
-  ${KLU_LIBRARY})
+  ${KLU_LIBRARY}
+  Eigen3::Eigen)

@@ -1,7 +1,12 @@
 // Small example systems: schematics written as connections.
+#include "components/control/continuous.hpp"
+#include "components/control/math.hpp"
+#include "components/control/profiles.hpp"
 #include "components/control/sampled_pi.hpp"
 #include "components/control/sources.hpp"
 #include "components/electrical/basic.hpp"
+#include "components/electrical/dcdc_converter.hpp"
+#include "components/electrical/power_load.hpp"
 #include "components/electrical/sensors.hpp"
 #include "components/electrical/sources.hpp"
 #include "systems/scenarios.hpp"
@@ -63,6 +68,72 @@ std::unique_ptr<Component> build_rc_sampled_pi() {
   sys->connect(c.n, source.n);
   sys->connect(sensor.n, ground.p);
   sys->connect(source.n, ground.p);
+  return sys;
+}
+
+}  // namespace fchps
+
+namespace fchps {
+
+using namespace electrical;
+
+// Composability check: a constant-power load on a 100 V bus, fed by a
+// supercapacitor (20 F at 150 V, 10 mOhm series resistance) through the
+// averaged DC/DC converter, whose duty cycle a PI sets to hold the bus
+// voltage. An R-C branch damps the L-C bus resonance, which a
+// constant-power load would otherwise destabilise (negative incremental
+// resistance P / v^2). Energy meters integrate load power and resistive
+// losses for the energy balance.
+std::unique_ptr<Component> build_supercap_bus() {
+  auto sys = std::make_unique<Composite>("supercap_bus");
+  // Power path.
+  auto& supercap = sys->add<Capacitor>("supercap", 20.0, 150.0);
+  auto& esr = sys->add<Resistor>("esr", 0.01);
+  auto& esr_sensor = sys->add<CurrentSensor>("esr_sensor");
+  auto& converter = sys->add<DCDCConverter>("converter", 1e-3, 0.0);
+  auto& bus = sys->add<Capacitor>("bus", 4.7e-3, 100.0);
+  auto& damper_r = sys->add<Resistor>("damper_r", 0.5);
+  auto& damper_c = sys->add<Capacitor>("damper_c", 20e-3, 100.0);
+  auto& damper_sensor = sys->add<CurrentSensor>("damper_sensor");
+  auto& load = sys->add<PowerLoad>("load", 50.0);
+  auto& ground = sys->add<Ground>("ground");
+  sys->connect(supercap.p, esr.p);
+  sys->connect(esr.n, esr_sensor.p);
+  sys->connect(esr_sensor.n, converter.in_p);
+  sys->connect(converter.out_p, bus.p);
+  sys->connect(bus.p, damper_sensor.p);
+  sys->connect(damper_sensor.n, damper_r.p);
+  sys->connect(damper_r.n, damper_c.p);
+  sys->connect(bus.p, load.p);
+  for (Port* negative : {&supercap.n, &converter.in_n, &converter.out_n, &bus.n, &damper_c.n, &load.n})
+    sys->connect(*negative, ground.p);
+  // Load demand: 2 kW, 5 kW from 2 s, 1 kW from 6 s.
+  auto& demand = sys->add<control::PiecewiseConstant>("demand", std::vector<double>{0.0, 2.0, 6.0},
+                                                      std::vector<double>{2000.0, 5000.0, 1000.0});
+  sys->connect(demand.y, load.P);
+  // Bus voltage control: D = PI(100 V - v_bus), limited to [0, 1].
+  auto& setpoint = sys->add<control::Constant>("setpoint", 100.0);
+  auto& bus_sensor = sys->add<VoltageSensor>("bus_sensor");
+  auto& pi = sys->add<control::PI>("pi", 0.02, 2.0, 0.0, 1.0, 0.0, 100.0 / 150.0);
+  sys->connect(bus.p, bus_sensor.p);
+  sys->connect(bus_sensor.n, ground.p);
+  sys->connect(setpoint.y, pi.reference);
+  sys->connect(bus_sensor.v, pi.measurement);
+  sys->connect(pi.u, converter.D);
+  // Energy meters (J): load energy and the two resistive losses.
+  auto& load_energy = sys->add<control::Integrator>("load_energy");
+  sys->connect(demand.y, load_energy.u);
+  auto meter = [&](const std::string& name, RealOutput& current, double ohm) {
+    auto& square = sys->add<control::Product>(name + "_i2");
+    auto& power = sys->add<control::Gain>(name + "_power", ohm);
+    auto& energy = sys->add<control::Integrator>(name + "_energy");
+    sys->connect(current, square.u1);
+    sys->connect(current, square.u2);
+    sys->connect(square.y, power.u);
+    sys->connect(power.y, energy.u);
+  };
+  meter("esr_loss", esr_sensor.i, 0.01);
+  meter("damper_loss", damper_sensor.i, 0.5);
   return sys;
 }
 

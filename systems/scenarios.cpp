@@ -24,6 +24,11 @@ const std::vector<Scenario>& scenarios() {
                  {"c.v", "r.p.i"}});
     s.push_back({"rc_pi", "sampled PI controller (Ts = 50 ms) regulating an RC circuit to 5 V", build_rc_sampled_pi,
                  options(5.0, 0.05, 1e-8, 1e-10), {"pi.u", "c.v", "r.p.i"}});
+    s.push_back({"supercap-bus",
+                 "constant-power load fed by a supercapacitor through the DC/DC converter, PI on the bus voltage",
+                 build_supercap_bus, options(10.0, 0.01, 1e-8, 1e-8),
+                 {"bus.v", "supercap.v", "converter.I_conv", "pi.u", "demand.y", "load_energy.y", "esr_loss_energy.y",
+                  "damper_loss_energy.y"}});
     {
       SolverOptions o = options(4e10, 0, 1e-4, 1e-6);
       o.init = InitMode::Given;

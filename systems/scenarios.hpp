@@ -27,5 +27,6 @@ const Scenario& find_scenario(const std::string& name);  // ModelError with clos
 std::unique_ptr<Component> build_rc_charge();
 std::unique_ptr<Component> build_rlc_step();
 std::unique_ptr<Component> build_rc_sampled_pi();
+std::unique_ptr<Component> build_supercap_bus();
 
 }  // namespace fchps

@@ -14,6 +14,8 @@ add_executable(fchps_tests
   components/control_test.cpp
   components/rotational_test.cpp
   systems/circuits_test.cpp
+  systems/supercap_bus_test.cpp
+  components/ekf_test.cpp
   systems/cli_test.cpp
 )
 target_link_libraries(fchps_tests PRIVATE fchps_systems GTest::gtest_main)
