@@ -1,6 +1,7 @@
 #include "components/catalog.hpp"
 
 #include "components/control/continuous.hpp"
+#include "components/control/ekf_block.hpp"
 #include "components/control/math.hpp"
 #include "components/control/nonlinear.hpp"
 #include "components/control/profiles.hpp"
@@ -25,6 +26,14 @@ static CatalogEntry entry(Args... args) {
   auto make = [=]() -> std::unique_ptr<AtomicComponent> { return std::make_unique<T>("x", args...); };
   return {make()->type_name(), make};
 }
+
+// A one-state model for the EKF block's catalog instance.
+struct CatalogDecay {
+  static constexpr int nx = 1, nu = 1, ny = 1;
+  template <class T> void f(const T* x, const double* u, T* dxdt) const { dxdt[0] = u[0] - x[0]; }
+  template <class T> void h(const T* x, const double*, T* y) const { y[0] = x[0]; }
+};
+using CatalogEKF = control::EKFBlock<CatalogDecay>;
 
 // A static function as a generic lambda, for the catalog.
 static auto smooth_square = [](auto u) { return u * u + sin(u); };
@@ -68,6 +77,8 @@ const std::vector<CatalogEntry>& component_catalog() {
       entry<control::PiecewiseConstant>(std::vector<double>{0.0, 1.0}, std::vector<double>{2.0, 3.0}),
       entry<control::PiecewiseLinear>(std::vector<double>{0.0, 1.0}, std::vector<double>{2.0, 3.0}),
       entry<control::StaticFunction<decltype(smooth_square)>>(smooth_square),
+      entry<CatalogEKF>(CatalogDecay{}, CatalogEKF::Filter::Options{0.1}, CatalogEKF::Vx(1.0), CatalogEKF::Mx(1.0),
+                        CatalogEKF::Mx(0.01), CatalogEKF::My(0.1)),
       entry<reference::Robertson>(),
       entry<reference::Heat2D>(6),
   };

@@ -16,6 +16,7 @@ add_executable(fchps_tests
   systems/circuits_test.cpp
   systems/supercap_bus_test.cpp
   components/ekf_test.cpp
+  components/ekf_block_test.cpp
   systems/cli_test.cpp
 )
 target_link_libraries(fchps_tests PRIVATE fchps_systems GTest::gtest_main)

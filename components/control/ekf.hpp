@@ -103,6 +103,14 @@ class ExtendedKalmanFilter {
 
   const Vx& state() const { return x_; }
   const Mx& covariance() const { return P_; }
+  // Restores an estimate kept elsewhere (a signal block keeps x and P as
+  // discrete states of the simulation, so that a run is restartable).
+  void set_estimate(const Vx& x, const Mx& P) {
+    require(x.allFinite(), "x must be finite");
+    require(is_covariance(P, false), "P must be finite, symmetric and positive semi-definite");
+    x_ = x;
+    P_ = symmetrised(P);
+  }
   const Options& options() const { return options_; }
 
   // The discrete map x_(k+1) = phi(x_k, u_k) (substeps RK4 steps over Ts) and
