@@ -7,6 +7,7 @@ packages=(
   libeigen3-dev            # small dense linear algebra (controllers, tests)
   libsundials-dev          # IDA 6.4.1 (+ KLU linear solver module)
   libsuitesparse-dev       # KLU, AMD, COLAMD
+  liblapacke-dev           # LAPACK Schur form and Sylvester solver for the Riccati equation
   libgtest-dev             # unit tests
   libbenchmark-dev         # bench/
 )

@@ -17,6 +17,8 @@ add_executable(fchps_tests
   systems/supercap_bus_test.cpp
   components/ekf_test.cpp
   components/ekf_block_test.cpp
+  components/lqr_block_test.cpp
+  components/care_test.cpp
   systems/cli_test.cpp
 )
 target_link_libraries(fchps_tests PRIVATE fchps_systems GTest::gtest_main)

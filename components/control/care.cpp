@@ -1,6 +1,7 @@
-// Factorizations go through LAPACK, products and triangular solves through
-// Eigen. (Eigen 3.4's own eigen-solvers and rcond estimators also draw false
-// -Wmaybe-uninitialized warnings from GCC 12 at -O2.)
+// Schur forms, eigenvalues, singular values, balancing and the triangular
+// Sylvester solve go through LAPACK; products, Cholesky and LU solves through
+// Eigen. (Eigen 3.4's own eigen-solvers and rcond estimators would also draw
+// false -Wmaybe-uninitialized warnings from GCC 12 at -O2.)
 #include "components/control/care.hpp"
 
 #include <algorithm>
@@ -46,8 +47,9 @@ VectorXd symmetric_eigenvalues(MatrixXd M) {
 VectorXd singular_values(MatrixXd M) {
   const lapack_int n = dim(M);
   VectorXd s(n), superb(std::max<lapack_int>(n - 1, 1));
-  if (LAPACKE_dgesvd(LAPACK_COL_MAJOR, 'N', 'N', n, n, M.data(), n, s.data(), nullptr, 1, nullptr, 1, superb.data()) != 0)
-    fail("singular value decomposition (dgesvd) failed");
+  const lapack_int info =
+      LAPACKE_dgesvd(LAPACK_COL_MAJOR, 'N', 'N', n, n, M.data(), n, s.data(), nullptr, 1, nullptr, 1, superb.data());
+  if (info != 0) fail("singular value decomposition (dgesvd) failed");
   return s;
 }
 
@@ -149,24 +151,52 @@ MatrixXd solve_lyapunov(const MatrixXd& Ac, const MatrixXd& C, const std::string
 CareSolution solve_care(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, const MatrixXd& R) {
   const Problem p = check(A, B, Q, R);
   const Index n = A.rows();
+  const auto N = static_cast<lapack_int>(2 * n);
 
-  // Substituting X = s X' gives the CARE for (A, sG, Q/s); s balances
-  // ||sG||_1 = ||Q/s||_1. Without it, when Q and G differ by orders of
-  // magnitude the stable subspace is nearly orthogonal to [I; 0] (X' large,
-  // U11 nearly singular) and digits are lost in X = U21 U11^-1.
-  const double qn = norm1(p.Q), gn = norm1(p.G);
-  const double s = (qn > 0 && gn > 0) ? std::sqrt(qn / gn) : 1.0;
+  // Symplectic balancing (Benner 2001, as SciPy does): new state coordinates
+  // E x with E diagonal, powers of two (exact), chosen from LAPACK's balancing
+  // of |H|. It turns H into [E A E^-1, -E G E; -E^-1 Q E^-1, ...] and X into
+  // E^-1 X E^-1. States of very different magnitudes (the power-split model
+  // mixes entries of 1e4 and 1e-5, its X spans 1e-2 to 1e8) otherwise cost
+  // most digits of the small entries of X.
   MatrixXd H(2 * n, 2 * n);
-  H << p.A, -s * p.G, -p.Q / s, -p.A.transpose();
+  H << p.A, -p.G, -p.Q, -p.A.transpose();
+  MatrixXd M = H.cwiseAbs();
+  M.diagonal().setZero();
+  VectorXd d(2 * n);
+  lapack_int ilo = 0, ihi = 0;
+  if (LAPACKE_dgebal(LAPACK_COL_MAJOR, 'S', N, M.data(), N, &ilo, &ihi, d.data()) != 0)
+    fail("balancing (dgebal) failed");
+  VectorXd e(n);
+  for (Index i = 0; i < n; ++i) {
+    e(i) = std::exp2(std::round((std::log2(d(n + i)) - std::log2(d(i))) / 2));
+    // A decoupled state (a zero row or column of |H|, e.g. B = 0 and n = 1)
+    // gets no usable balancing factor: leave its units alone.
+    if (!std::isfinite(e(i)) || e(i) == 0.0) e(i) = 1.0;
+  }
+  const MatrixXd Ab = e.asDiagonal() * p.A * e.cwiseInverse().asDiagonal();
+  const MatrixXd Gb = e.asDiagonal() * p.G * e.asDiagonal();
+  const MatrixXd Qb = e.cwiseInverse().asDiagonal() * p.Q * e.cwiseInverse().asDiagonal();
+
+  // SLICOT's scaling (SB02MD), on the balanced data: X = s X' with X' solving
+  // the CARE for (A, sG, Q/s), s balancing ||sG||_1 = ||Q/s||_1. When Q and G
+  // differ by orders of magnitude, the stable subspace is otherwise nearly
+  // orthogonal to [I; 0] (X' large, U11 nearly singular) and digits are lost
+  // in X = U21 U11^-1. Balancing largely covers this (the tests pass without
+  // the scaling, not without the balancing); the scaling is cheap insurance.
+  const double qn = norm1(Qb), gn = norm1(Gb);
+  const double s = (qn > 0 && gn > 0) ? std::sqrt(qn / gn) : 1.0;
+  H << Ab, -s * Gb, -Qb / s, -Ab.transpose();
   const double h_norm = norm1(H);
 
   const Schur S = schur(std::move(H), true);
   // Backward-stable eigenvalues are exact for H + E, ||E|| ~ eps ||H||. A
   // Hamiltonian eigenvalue on the axis is (at least) double and generically
-  // defective, so rounding moves it off the axis by up to ~sqrt(eps) ||H||:
-  // anything that close is indistinguishable from an axis eigenvalue.
+  // defective, so rounding moves it off the axis by O(sqrt(eps) ||H||) (up to
+  // 0.3 sqrt(eps) ||H|| seen on rotated test problems): anything within
+  // 10 sqrt(eps) ||H|| is indistinguishable from an axis eigenvalue.
   const double axis = S.re.cwiseAbs().minCoeff();
-  if (axis <= std::sqrt(eps) * h_norm)
+  if (axis <= 10 * std::sqrt(eps) * h_norm)
     fail("the Hamiltonian has eigenvalues on or numerically near the imaginary axis (|Re(lambda)| = " + num(axis) +
          "): (A, B) not stabilizable or (Q, A) not detectable");
   if (S.info != 0)  // 2n+1: could not reorder; 2n+2: rounding moved eigenvalues across after reordering
@@ -175,15 +205,20 @@ CareSolution solve_care(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q,
     fail("the Hamiltonian has " + std::to_string(S.stable) + " stable eigenvalues, expected " + std::to_string(n));
 
   // The stable invariant subspace span[U11; U21] is the graph of X' = U21 U11^-1
-  // when U11 is invertible (and then sigma_min(U11) = 1 / sqrt(1 + ||X'||_2^2)).
+  // when U11 is invertible. X' inherits a relative error of about
+  // eps cond(U11); past 1e-3 / eps nothing useful is left, and an exactly
+  // singular U11 (no stabilizing solution) computes as cond ~ 1e15 to inf.
   // Solved as U11^T X'^T = U21^T rather than through an inverse.
   const MatrixXd U11 = S.U.topLeftCorner(n, n), U21 = S.U.bottomLeftCorner(n, n);
   const VectorXd sigma = singular_values(U11);
-  if (!(sigma(n - 1) >= eps * sigma(0)))
-    fail("U11 is singular (condition number " + num(sigma(0) / sigma(n - 1)) +
+  // [U11; U21] has orthonormal columns, so sigma(0) <= 1; comparing with 1
+  // also catches U11 = 0 when n = 1 (where sigma(0) = sigma(n-1)).
+  if (!(sigma(n - 1) >= 1e3 * eps * std::max(sigma(0), 1.0)))
+    fail("U11 is singular (condition number " +
+         num(sigma(n - 1) > 0 ? sigma(0) / sigma(n - 1) : std::numeric_limits<double>::infinity()) +
          "): no stabilizing solution, (A, B) not stabilizable");
   const MatrixXd Xs = U11.transpose().partialPivLu().solve(U21.transpose()).transpose();
-  return finish(p, s * (Xs + Xs.transpose()) / 2, 0);
+  return finish(p, s * e.asDiagonal() * ((Xs + Xs.transpose()) / 2) * e.asDiagonal(), 0);
 }
 
 CareSolution refine_care(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, const MatrixXd& R,
@@ -200,9 +235,9 @@ CareSolution refine_care(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q
     const MatrixXd K = p.R_chol.solve(p.B.transpose() * X);
     // Kleinman: if A - B K0 is Hurwitz, so is every later closed loop, and the
     // iterates converge to the stabilizing solution, quadratically near it.
-    const MatrixXd next =
-        solve_lyapunov(p.A - p.B * K, -(p.Q + K.transpose() * p.R * K),
-                       k == 1 ? "X0 is not stabilizing" : "Newton-Kleinman lost stability at iteration " + std::to_string(k));
+    const std::string unstable =
+        k == 1 ? "X0 is not stabilizing" : "Newton-Kleinman lost stability at iteration " + std::to_string(k);
+    const MatrixXd next = solve_lyapunov(p.A - p.B * K, -(p.Q + K.transpose() * p.R * K), unstable);
     change = (next - X).norm() / std::max(1.0, next.norm());
     X = next;
     if (change <= tol) return finish(p, X, k);

@@ -29,16 +29,19 @@ struct CareSolution {
 };
 
 // Laub's Schur method on the Hamiltonian [A, -G; -Q, -A^T], G = B R^-1 B^T,
-// after SLICOT's scaling (G' = sG, Q' = Q/s, s = sqrt(||Q||_1 / ||G||_1),
-// X = s X'): ordered real Schur form (LAPACK dgees, Re(lambda) < 0 first),
-// X = U21 U11^-1 by an LU solve, symmetrised. A (n x n), B (n x m), Q (n x n,
-// symmetric, may be indefinite), R (m x m, symmetric positive definite).
-// Throws CareError for bad dimensions, non-finite entries, non-symmetric Q
-// or R, R not positive definite, Hamiltonian eigenvalues on or within
-// sqrt(eps) ||H||_1 of the imaginary axis ("(A, B) not stabilizable or
-// (Q, A) not detectable"), a stable eigenvalue count other than n, U11
-// singular ((A, B) not stabilizable), a residual that is large against the
-// size of the terms, or a closed loop A - B K that is not Hurwitz.
+// after symplectic balancing (a diagonal, power-of-two change of state
+// coordinates, as in SciPy) and SLICOT's scaling (G' = sG, Q' = Q/s,
+// s = sqrt(||Q||_1 / ||G||_1), X = s X'): ordered real Schur form (LAPACK
+// dgees, Re(lambda) < 0 first), X = U21 U11^-1 by an LU solve, symmetrised.
+// A is n x n, B n x m, Q n x n symmetric (positive semidefinite in the LQ
+// setting, which the diagnoses below assume), R m x m symmetric positive
+// definite. Throws CareError for bad dimensions, non-finite entries,
+// non-symmetric Q or R, R not positive definite, Hamiltonian eigenvalues
+// within 10 sqrt(eps) ||H||_1 of the imaginary axis ("(A, B) not
+// stabilizable or (Q, A) not detectable"), a stable eigenvalue count other
+// than n, U11 singular (cond > 1e-3 / eps: (A, B) not stabilizable), a
+// residual above 1e-8 times the size of the equation's terms, or a closed
+// loop A - B K that is not Hurwitz.
 CareSolution solve_care(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const Eigen::MatrixXd& Q,
                         const Eigen::MatrixXd& R);
 
@@ -48,8 +51,9 @@ CareSolution solve_care(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, cons
 // ||X+ - X||_F <= tol max(1, ||X+||_F). Throws CareError for the input
 // errors above, if A - B K0 is not Hurwitz (X0 not stabilizing), if
 // stability is lost on the way, or if it does not converge in
-// max_iterations. The result passes the same residual and closed-loop checks
-// as solve_care and reports newton_iterations.
+// max_iterations (X0 is symmetrised first; max_iterations < 1 or tol <= 0 is
+// an input error). The result passes the same residual and closed-loop
+// checks as solve_care and reports newton_iterations.
 CareSolution refine_care(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const Eigen::MatrixXd& Q,
                          const Eigen::MatrixXd& R, const Eigen::MatrixXd& X0, int max_iterations = 30,
                          double tol = 1e-13);

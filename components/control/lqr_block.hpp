@@ -1,0 +1,165 @@
+// Gain-scheduled LQ state feedback as a signal block:
+//   u = sat(u_bar - K (x - x_bar)),  K = R^-1 B^T P,  P from the CARE of (A, B, Q, R),
+// with (x_bar, u_bar) the model's equilibrium for the scheduling signals s
+// and A, B the model's Jacobians there, from AD. The law is continuous (an
+// algebraic equation of the DAE); at each check instant (period Ts) the
+// block compares s with the values of the last solve and re-solves when one
+// moved by more than `threshold` relative (the paper: 1 % of P_load or
+// v_st). Re-solves warm-start Newton-Kleinman from the previous P and fall
+// back to the Schur method; if both fail the block keeps its previous gain
+// and counts the failure (`failed_solves`, last reason in last_failure()).
+//
+// Model: static constexpr int nx, nu, ns;
+//   template <class T> void f(const T* x, const T* u, const double* s, T* dxdt) const;
+//   void equilibrium(const double* s, double* x_bar, double* u_bar) const;
+#pragma once
+
+#include <cmath>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "components/control/care.hpp"
+#include "framework/model.hpp"
+#include "framework/solver.hpp"
+
+namespace fchps::control {
+
+template <class Model>
+class LQRBlock : public Atomic<LQRBlock<Model>> {
+  using Base = Atomic<LQRBlock<Model>>;
+  static constexpr int nx = Model::nx, nu = Model::nu, ns = Model::ns;
+  using D = Dual<nx + nu>;
+
+ public:
+  LQRBlock(std::string name, Model model, Eigen::MatrixXd Q, Eigen::MatrixXd R, double period,
+           std::vector<double> u_min, std::vector<double> u_max, double threshold = 0.01)
+      : Base(std::move(name)),
+        Ts(*this, "Ts", period, "s", "scheduling check period", Bounds::positive()),
+        threshold(*this, "threshold", threshold, "1", "relative change of s that triggers a re-solve", Bounds::positive()),
+        model_(std::move(model)),
+        Q_(std::move(Q)),
+        R_(std::move(R)),
+        u_min_(std::move(u_min)),
+        u_max_(std::move(u_max)) {
+    if (Q_.rows() != nx || Q_.cols() != nx || R_.rows() != nu || R_.cols() != nu)
+      throw ModelError("LQR '" + this->name() + "': Q must be " + std::to_string(nx) + "x" + std::to_string(nx) +
+                       " and R " + std::to_string(nu) + "x" + std::to_string(nu));
+    if (static_cast<int>(u_min_.size()) != nu || static_cast<int>(u_max_.size()) != nu)
+      throw ModelError("LQR '" + this->name() + "': give one u_min and one u_max per input");
+    for (int k = 0; k < nx; ++k) x_.push_back(std::make_unique<RealInput>(*this, "x" + std::to_string(k)));
+    for (int k = 0; k < ns; ++k) s_.push_back(std::make_unique<RealInput>(*this, "s" + std::to_string(k)));
+    for (int k = 0; k < nu; ++k) {
+      u_.push_back(std::make_unique<RealOutput>(*this, "u" + std::to_string(k)));
+      law_.push_back(this->equation("law_u" + std::to_string(k)));
+      u_bar_.push_back(this->discrete("u_bar" + std::to_string(k), 0.0));
+    }
+    for (int k = 0; k < nx; ++k) x_bar_.push_back(this->discrete("x_bar" + std::to_string(k), 0.0));
+    for (int k = 0; k < nu * nx; ++k) K_.push_back(this->discrete("K" + std::to_string(k), 0.0));
+    for (int k = 0; k < nx * nx; ++k) P_.push_back(this->discrete("P" + std::to_string(k), 0.0));
+    for (int k = 0; k < ns; ++k) s_last_.push_back(this->discrete("s_solved" + std::to_string(k), 0.0));
+    solves_ = this->discrete("solves", 0.0);
+    failed_ = this->discrete("failed_solves", 0.0);
+  }
+  std::string type_name() const override { return "control.LQR"; }
+
+  RealInput& x(int k) const { return *x_.at(k); }
+  RealInput& s(int k) const { return *s_.at(k); }
+  RealOutput& u(int k) const { return *u_.at(k); }
+  Discrete solves() const { return solves_; }
+  Discrete failed_solves() const { return failed_; }
+  const std::string& last_failure() const { return last_failure_; }
+
+  template <class T> void equations(Local<T>& e) const {
+    for (int i = 0; i < nu; ++i) {
+      T v = T(e(u_bar_[i]));
+      for (int j = 0; j < nx; ++j) v -= e(K_[i * nx + j]) * (e(x_[j]->u) - e(x_bar_[j]));
+      e[law_[i]] = e(u_[i]->y) - select(v > u_max_[i], T(u_max_[i]), select(v < u_min_[i], T(u_min_[i]), v));
+    }
+  }
+  double sample_period() const override { return Ts(); }
+
+  void on_event(EventContext& ctx) const override {
+    double s[ns > 0 ? ns : 1];
+    bool moved = ctx(solves_) == 0.0;
+    for (int k = 0; k < ns; ++k) {
+      s[k] = ctx(s_[k]->u);
+      const double last = ctx(s_last_[k]);
+      moved = moved || std::abs(s[k] - last) > threshold() * std::max(std::abs(last), 1e-12);
+    }
+    if (moved) solve(ctx, s);
+  }
+
+  // A, B of the model at (x, u, s), by forward AD: columns j < nx are d/dx_j, the rest d/du.
+  void linearize(const double* x, const double* u, const double* s, Eigen::MatrixXd& A, Eigen::MatrixXd& B) const {
+    D X[nx], U[nu > 0 ? nu : 1], F[nx];
+    for (int j = 0; j < nx; ++j) {
+      X[j] = D(x[j]);
+      X[j].d[j] = 1.0;
+    }
+    for (int j = 0; j < nu; ++j) {
+      U[j] = D(u[j]);
+      U[j].d[nx + j] = 1.0;
+    }
+    model_.f(X, U, s, F);
+    A.resize(nx, nx);
+    B.resize(nx, nu);
+    for (int i = 0; i < nx; ++i) {
+      for (int j = 0; j < nx; ++j) A(i, j) = F[i].d[j];
+      for (int j = 0; j < nu; ++j) B(i, j) = F[i].d[nx + j];
+    }
+  }
+
+ private:
+  void solve(EventContext& ctx, const double* s) const {
+    double x_bar[nx], u_bar[nu > 0 ? nu : 1];
+    model_.equilibrium(s, x_bar, u_bar);
+    Eigen::MatrixXd A, B;
+    linearize(x_bar, u_bar, s, A, B);
+    const bool have_gain = ctx(solves_) > 0.0;
+    CareSolution solution;
+    try {
+      if (have_gain) {
+        Eigen::MatrixXd P0(nx, nx);
+        for (int k = 0; k < nx * nx; ++k) P0(k / nx, k % nx) = ctx(P_[k]);
+        try {
+          solution = refine_care(A, B, Q_, R_, P0);
+        } catch (const CareError&) {
+          solution = solve_care(A, B, Q_, R_);
+        }
+      } else {
+        solution = solve_care(A, B, Q_, R_);
+      }
+    } catch (const CareError& e) {
+      last_failure_ = e.what();
+      if (!have_gain)
+        throw SolverError("LQR '" + this->path() + "': no gain at t = " + std::to_string(ctx.t) + " s: " + e.what(),
+                          ctx.t);
+      ctx.set(failed_, ctx(failed_) + 1.0);  // keep the previous gain and equilibrium
+      for (int k = 0; k < ns; ++k) ctx.set(s_last_[k], s[k]);
+      return;
+    }
+    for (int k = 0; k < nx; ++k) ctx.set(x_bar_[k], x_bar[k]);
+    for (int k = 0; k < nu; ++k) ctx.set(u_bar_[k], u_bar[k]);
+    for (int k = 0; k < nu * nx; ++k) ctx.set(K_[k], solution.K(k / nx, k % nx));
+    for (int k = 0; k < nx * nx; ++k) ctx.set(P_[k], solution.X(k / nx, k % nx));
+    for (int k = 0; k < ns; ++k) ctx.set(s_last_[k], s[k]);
+    ctx.set(solves_, ctx(solves_) + 1.0);
+  }
+
+ public:
+  Parameter Ts, threshold;
+
+ private:
+  Model model_;
+  Eigen::MatrixXd Q_, R_;
+  std::vector<double> u_min_, u_max_;
+  std::vector<std::unique_ptr<RealInput>> x_, s_;
+  std::vector<std::unique_ptr<RealOutput>> u_;
+  std::vector<Eq> law_;
+  std::vector<Discrete> u_bar_, x_bar_, K_, P_, s_last_;
+  Discrete solves_, failed_;
+  mutable std::string last_failure_;
+};
+
+}  // namespace fchps::control
