@@ -2,6 +2,7 @@
 
 #include "components/control/continuous.hpp"
 #include "components/control/ekf_block.hpp"
+#include "components/control/lqr_block.hpp"
 #include "components/control/math.hpp"
 #include "components/control/nonlinear.hpp"
 #include "components/control/profiles.hpp"
@@ -34,6 +35,17 @@ struct CatalogDecay {
   template <class T> void h(const T* x, const double*, T* y) const { y[0] = x[0]; }
 };
 using CatalogEKF = control::EKFBlock<CatalogDecay>;
+
+// A scheduled scalar plant for the LQR block's catalog instance.
+struct CatalogScalarPlant {
+  static constexpr int nx = 1, nu = 1, ns = 1;
+  template <class T> void f(const T* x, const T* u, const double* s, T* dxdt) const { dxdt[0] = s[0] * x[0] + u[0]; }
+  void equilibrium(const double* s, double* x_bar, double* u_bar) const {
+    x_bar[0] = 1.0;
+    u_bar[0] = -s[0];
+  }
+};
+using CatalogLQR = control::LQRBlock<CatalogScalarPlant>;
 
 // A static function as a generic lambda, for the catalog.
 static auto smooth_square = [](auto u) { return u * u + sin(u); };
@@ -79,6 +91,8 @@ const std::vector<CatalogEntry>& component_catalog() {
       entry<control::StaticFunction<decltype(smooth_square)>>(smooth_square),
       entry<CatalogEKF>(CatalogDecay{}, CatalogEKF::Filter::Options{0.1}, CatalogEKF::Vx(1.0), CatalogEKF::Mx(1.0),
                         CatalogEKF::Mx(0.01), CatalogEKF::My(0.1)),
+      entry<CatalogLQR>(CatalogScalarPlant{}, Eigen::MatrixXd::Identity(1, 1), Eigen::MatrixXd::Identity(1, 1), 0.1,
+                        std::vector<double>{-2.0}, std::vector<double>{2.0}),
       entry<reference::Robertson>(),
       entry<reference::Heat2D>(6),
   };
