@@ -3,7 +3,11 @@
 #include <ida/ida.h>
 #include <klu.h>
 #include <nvector/nvector_serial.h>
+#include <sunlinsol/sunlinsol_band.h>
+#include <sunlinsol/sunlinsol_dense.h>
 #include <sunlinsol/sunlinsol_klu.h>
+#include <sunmatrix/sunmatrix_band.h>
+#include <sunmatrix/sunmatrix_dense.h>
 #include <sunmatrix/sunmatrix_sparse.h>
 
 #include <algorithm>
@@ -56,6 +60,7 @@ struct Simulation::Impl {
   SUNMatrix J = nullptr;
   SUNLinearSolver LS = nullptr;
   std::vector<double> ones, cj;  // Jacobian seeds: a_j = 1, b_j = cj
+  std::vector<double> csc_values;  // for the dense and band solvers: CSC values, then scattered
   SolverStats ida_before_reinit;  // IDA's counters reset at IDAReInit: keep the sums
   SolverStats own;                // counters and timers kept by fchps itself
   std::string last_error;
@@ -110,13 +115,13 @@ int klu_initialize_keeping_analysis(SUNLinearSolver S) {
 
 int klu_setup_counted(SUNLinearSolver S, SUNMatrix A) {
   Simulation::Impl* im = impl_of(S);
-  auto* content = static_cast<SUNLinearSolverContent_KLU>(S->content);
-  const bool first = content->first_factorize != 0;
+  const bool klu = im->options->linear_solver == LinearSolver::KLU;
+  const bool first = klu ? static_cast<SUNLinearSolverContent_KLU>(S->content)->first_factorize != 0 : true;
   const auto start = Clock::now();
   const int flag = im->klu_setup(S, A);
   im->own.linear_setup_time_s += seconds_since(start);
   if (first) {
-    ++im->own.klu_analyses;
+    im->own.klu_analyses += klu;
     ++im->own.klu_factorizations;
   } else {
     ++im->own.klu_refactorizations;
@@ -142,16 +147,26 @@ int ida_jacobian(sunrealtype t, sunrealtype cj, N_Vector y, N_Vector yp, N_Vecto
   auto* im = static_cast<Simulation::Impl*>(user);
   const auto start = Clock::now();
   const SparsityPattern& p = im->assembly->pattern();
-  // IDA zeroes the whole sparse matrix, index arrays included, before each call.
-  std::copy(p.colptr.begin(), p.colptr.end(), SUNSparseMatrix_IndexPointers(J));
-  std::copy(p.rowind.begin(), p.rowind.end(), SUNSparseMatrix_IndexValues(J));
+  const LinearSolver solver = im->options->linear_solver;
+  double* values = im->csc_values.data();
+  if (solver == LinearSolver::KLU) {
+    // IDA zeroes the whole sparse matrix, index arrays included, before each call.
+    std::copy(p.colptr.begin(), p.colptr.end(), SUNSparseMatrix_IndexPointers(J));
+    std::copy(p.rowind.begin(), p.rowind.end(), SUNSparseMatrix_IndexValues(J));
+    values = SUNSparseMatrix_Data(J);
+  }
   std::fill(im->cj.begin(), im->cj.end(), cj);
   if (im->options->jacobian == JacobianMethod::AutomaticDifferentiation)
-    im->assembly->jacobian(t, N_VGetArrayPointer(y), N_VGetArrayPointer(yp), im->ones.data(), im->cj.data(),
-                           SUNSparseMatrix_Data(J));
+    im->assembly->jacobian(t, N_VGetArrayPointer(y), N_VGetArrayPointer(yp), im->ones.data(), im->cj.data(), values);
   else
     im->assembly->jacobian_fd(t, N_VGetArrayPointer(y), N_VGetArrayPointer(yp), im->ones.data(), im->cj.data(),
-                              SUNSparseMatrix_Data(J), /*central=*/false);
+                              values, /*central=*/false);
+  if (solver != LinearSolver::KLU)  // scatter the same entries into the dense or band matrix (zeroed by IDA)
+    for (int64_t c = 0; c < p.cols; ++c)
+      for (int64_t k = p.colptr[c]; k < p.colptr[c + 1]; ++k) {
+        if (solver == LinearSolver::Dense) SM_ELEMENT_D(J, p.rowind[k], c) = values[k];
+        else SM_ELEMENT_B(J, p.rowind[k], c) = values[k];
+      }
   im->own.jacobian_time_s += seconds_since(start);
   return 0;
 }
@@ -322,17 +337,38 @@ void Simulation::setup_ida() {
     check(IDASetConstraints(im.ida, im.constraints), "IDASetConstraints");
   }
   if (assembly_.root_count() > 0) check(IDARootInit(im.ida, assembly_.root_count(), ida_roots), "IDARootInit");
-  im.J = SUNSparseMatrix(n, n, assembly_.pattern().nnz(), CSC_MAT, im.ctx);
-  im.LS = SUNLinSol_KLU(im.y, im.J, im.ctx);
-  if (!im.LS) throw SolverError("SUNLinSol_KLU could not be created", t_);
-  SUNLinSol_KLUSetOrdering(im.LS, options_.klu_ordering);
+  const SparsityPattern& P = assembly_.pattern();
+  switch (options_.linear_solver) {
+    case LinearSolver::KLU:
+      im.J = SUNSparseMatrix(n, n, P.nnz(), CSC_MAT, im.ctx);
+      im.LS = SUNLinSol_KLU(im.y, im.J, im.ctx);
+      if (im.LS) SUNLinSol_KLUSetOrdering(im.LS, options_.klu_ordering);
+      break;
+    case LinearSolver::Dense:
+      im.J = SUNDenseMatrix(n, n, im.ctx);
+      im.LS = SUNLinSol_Dense(im.y, im.J, im.ctx);
+      break;
+    case LinearSolver::Band: {
+      int64_t upper = 0, lower = 0;
+      for (int64_t c = 0; c < P.cols; ++c)
+        for (int64_t k = P.colptr[c]; k < P.colptr[c + 1]; ++k) {
+          upper = std::max(upper, c - P.rowind[k]);
+          lower = std::max(lower, P.rowind[k] - c);
+        }
+      im.J = SUNBandMatrix(n, upper, lower, im.ctx);
+      im.LS = SUNLinSol_Band(im.y, im.J, im.ctx);
+      break;
+    }
+  }
+  if (!im.LS) throw SolverError("the linear solver could not be created", t_);
+  im.csc_values.assign(P.nnz(), 0.0);
   {
     std::lock_guard<std::mutex> lock(registry_mutex);
     registry()[im.LS] = &im;
   }
   im.klu_initialize = im.LS->ops->initialize;
   im.klu_setup = im.LS->ops->setup;
-  im.LS->ops->initialize = klu_initialize_keeping_analysis;
+  if (options_.linear_solver == LinearSolver::KLU) im.LS->ops->initialize = klu_initialize_keeping_analysis;
   im.LS->ops->setup = klu_setup_counted;
   check(IDASetLinearSolver(im.ida, im.LS, im.J), "IDASetLinearSolver");
   check(IDASetJacFn(im.ida, ida_jacobian), "IDASetJacFn");
@@ -580,7 +616,7 @@ void Simulation::fail(const std::string& what, int flag) {
   if (im.ida) IDAGetCurrentTime(im.ida, &t_fail);
   msg << what << " at t = " << t_fail << " s: " << flag_name(flag);
   if (!im.last_error.empty()) msg << " (" << im.last_error << ")";
-  if (im.LS && (flag == IDA_LSETUP_FAIL || flag == IDA_LSOLVE_FAIL || flag == IDA_CONV_FAIL)) {
+  if (im.LS && options_.linear_solver == LinearSolver::KLU && (flag == IDA_LSETUP_FAIL || flag == IDA_LSOLVE_FAIL || flag == IDA_CONV_FAIL)) {
     const auto* common = SUNLinSol_KLUGetCommon(im.LS);
     if (common && common->status == KLU_SINGULAR && common->singular_col >= 0 && common->singular_col < n)
       msg << "; KLU found the Jacobian singular at unknown '" << u[common->singular_col].name << "'";

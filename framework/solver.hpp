@@ -26,6 +26,8 @@ enum class InitMode {
   Given,        // trust the components' y and y' (as the SUNDIALS examples do)
 };
 enum class JacobianMethod { AutomaticDifferentiation, ColoredFiniteDifferences };
+// KLU is the product; dense and band LU exist to measure what sparsity buys.
+enum class LinearSolver { KLU, Dense, Band };
 
 struct SolverOptions {
   double t0 = 0.0;
@@ -38,6 +40,7 @@ struct SolverOptions {
   long max_steps = 500000;
   InitMode init = InitMode::Consistent;
   std::vector<std::string> steady_states;  // for SteadyState; empty = all differential states
+  LinearSolver linear_solver = LinearSolver::KLU;
   int klu_ordering = 0;                    // 0 AMD, 1 COLAMD, 2 natural
   JacobianMethod jacobian = JacobianMethod::AutomaticDifferentiation;
   bool reuse_klu_analysis = true;  // keep KLU's symbolic analysis across IDAReInit

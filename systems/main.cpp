@@ -32,7 +32,8 @@ run options:
   --set name=value   a model parameter by path (e.g. r.R=2.2) or a solver setting:
                      t0, t_end, rtol, atol, output_interval, max_step, max_steps,
                      klu_ordering (0 AMD, 1 COLAMD, 2 natural), jacobian (ad|fd),
-                     init (consistent|steady|given), reuse_klu_analysis (0|1)
+                     init (consistent|steady|given), reuse_klu_analysis (0|1),
+                     linear_solver (klu|dense|band; dense and band for comparison)
   --record pattern   variables to record (names or globs; repeatable; default per scenario)
   --out DIR          output directory (default: results/<scenario>)
 
@@ -59,7 +60,7 @@ double parse_number(const std::string& key, const std::string& text) {
 const std::vector<std::string>& solver_keys() {
   static const std::vector<std::string> keys = {"t0",        "t_end",     "rtol",         "atol",
                                                 "output_interval", "max_step",  "max_steps",    "klu_ordering",
-                                                "jacobian",  "init",      "reuse_klu_analysis"};
+                                                "jacobian",  "init",      "reuse_klu_analysis", "linear_solver"};
   return keys;
 }
 
@@ -77,6 +78,11 @@ bool apply_solver_setting(SolverOptions& o, const std::string& key, const std::s
     if (value == "ad") o.jacobian = JacobianMethod::AutomaticDifferentiation;
     else if (value == "fd") o.jacobian = JacobianMethod::ColoredFiniteDifferences;
     else throw UsageError("--set jacobian: expected 'ad' or 'fd', got '" + value + "'");
+  } else if (key == "linear_solver") {
+    if (value == "klu") o.linear_solver = LinearSolver::KLU;
+    else if (value == "dense") o.linear_solver = LinearSolver::Dense;
+    else if (value == "band") o.linear_solver = LinearSolver::Band;
+    else throw UsageError("--set linear_solver: expected klu, dense or band, got '" + value + "'");
   } else if (key == "init") {
     if (value == "consistent") o.init = InitMode::Consistent;
     else if (value == "steady") o.init = InitMode::SteadyState;

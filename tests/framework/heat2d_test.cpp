@@ -49,3 +49,28 @@ TEST(Heat2D, StencilIsFoundByTracingAndColoured) {
 
 }  // namespace
 }  // namespace fchps
+
+namespace fchps {
+namespace {
+
+// Dense and band LU (kept for benchmarks) solve the same Newton systems as
+// KLU: the same steps and the same trajectory to round-off.
+TEST(Heat2D, LinearSolversAgree) {
+  const Scenario& sc = find_scenario("heat2d");
+  std::vector<std::vector<double>> finals;
+  std::vector<long> steps;
+  for (LinearSolver ls : {LinearSolver::KLU, LinearSolver::Dense, LinearSolver::Band}) {
+    SolverOptions o = sc.options;
+    o.linear_solver = ls;
+    auto run = testing::simulate(sc.build(), o, {"u[*]"});
+    finals.push_back(run.recorder->rows()[6]);  // t = 0.32
+    steps.push_back(run.simulation->stats().steps);
+  }
+  for (int k = 1; k < 3; ++k) {
+    EXPECT_EQ(steps[k], steps[0]);
+    for (std::size_t i = 0; i < finals[0].size(); ++i) EXPECT_NEAR(finals[k][i], finals[0][i], 1e-12);
+  }
+}
+
+}  // namespace
+}  // namespace fchps
