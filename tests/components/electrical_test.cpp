@@ -193,3 +193,29 @@ TEST(PowerLoad, DrawsItsPowerAndStopsWhenTheVoltageCollapses) {
 
 }  // namespace
 }  // namespace fchps::electrical
+
+namespace fchps::electrical {
+namespace {
+
+// A signal-driven current source into a resistor: v = R i, following the signal's step.
+TEST(SignalCurrent, DrivesItsInputIntoTheNetwork) {
+  auto m = std::make_unique<Composite>("m");
+  auto& step = m->add<control::Step>("step", 2.0, 0.5, 1.0);
+  auto& source = m->add<SignalCurrent>("source");
+  auto& r = m->add<Resistor>("r", 3.0);
+  auto& g = m->add<Ground>("g");
+  m->connect(step.y, source.i);
+  // Current leaves the source at n into r.p, returns through r.n to the source's p.
+  m->connect(source.n, r.p);
+  m->connect(r.n, source.p);
+  m->connect(r.n, g.p);
+  auto run = testing::simulate(std::move(m), tight(1.0, 0.25), {"r.p.v", "r.p.i"});
+  const auto v = run.column("r.p.v");
+  for (std::size_t k = 0; k < v.size(); ++k) {
+    const double i = run.times()[k] <= 0.5 ? 1.0 : 3.0;  // offset 1 A, +2 A at 0.5 s (left limit at 0.5)
+    EXPECT_NEAR(v[k], 3.0 * i, 1e-9) << "t = " << run.times()[k];
+  }
+}
+
+}  // namespace
+}  // namespace fchps::electrical
