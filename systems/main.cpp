@@ -184,11 +184,21 @@ int cmd_list() {
   return 0;
 }
 
-int cmd_info(const Command& c) {
+// The scenario's model and options with the command line's --set applied.
+struct Prepared {
+  const Scenario& scenario;
+  std::unique_ptr<Component> model;
+  SolverOptions options;
+};
+Prepared prepare(const Command& c) {
   const Scenario& sc = find_scenario(c.scenario);
-  auto model = sc.build();
-  SolverOptions options = sc.options;
-  apply_sets(c, *model, options);
+  Prepared p{sc, sc.build(), sc.options};
+  apply_sets(c, *p.model, p.options);
+  return p;
+}
+
+int cmd_info(const Command& c) {
+  auto [sc, model, options] = prepare(c);
   Assembly a(*model);
   std::cout << "scenario            " << sc.name << "  (" << sc.description << ")\n"
             << "components          " << a.component_count() << "\n"
@@ -205,10 +215,7 @@ int cmd_info(const Command& c) {
 }
 
 int cmd_run(const Command& c) {
-  const Scenario& sc = find_scenario(c.scenario);
-  auto model = sc.build();
-  SolverOptions options = sc.options;
-  apply_sets(c, *model, options);
+  auto [sc, model, options] = prepare(c);
   const fs::path out = c.out.empty() ? fs::path("results") / sc.name : fs::path(c.out);
   std::error_code ec;
   fs::create_directories(out, ec);

@@ -1,6 +1,7 @@
 // Test helpers: run a model and read recorded columns.
 #pragma once
 
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -22,5 +23,12 @@ struct Run {
 Run simulate(std::unique_ptr<Component> model, const SolverOptions& options, const std::vector<std::string>& record);
 
 double relative_error(double value, double reference);
+
+// Tight tolerances (rtol 1e-10, atol 1e-12) for comparisons with analytic solutions.
+SolverOptions tight(double t_end, double output_interval);
+
+// Residuals of one component alone at local values given by variable name.
+std::vector<double> local_residuals(const AtomicComponent& c, const std::map<std::string, double>& x,
+                                    const std::map<std::string, double>& xp = {});
 
 }  // namespace fchps::testing

@@ -4,7 +4,9 @@
 #pragma once
 
 #include <algorithm>
+#include <cmath>
 #include <fstream>
+#include <memory>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -40,13 +42,28 @@ inline std::pair<std::vector<double>, std::vector<double>> read_profile_csv(cons
   return {t, v};
 }
 
-class Profile {
+// What both profiles share: the (t, v) table, its breakpoints as time
+// events and the current segment as a discrete state. Derived writes its
+// equations from segment k.
+template <class Derived>
+class Profile : public Atomic<Derived> {
+ public:
+  static std::unique_ptr<Derived> from_csv(std::string name, const std::string& path) {
+    auto [t, v] = read_profile_csv(path);
+    return std::make_unique<Derived>(std::move(name), std::move(t), std::move(v));
+  }
+  RealOutput y{*this, "y"};
+  std::vector<double> time_events(double, double) const override { return t_; }
+  void on_event(EventContext& ctx) const override { ctx.set(k, segment(ctx.t)); }
+  void reset(double t0, double* d) const override { d[k.index] = segment(t0); }
+
  protected:
-  Profile(const std::string& owner, std::vector<double> t, std::vector<double> v) : t_(std::move(t)), v_(std::move(v)) {
+  Profile(std::string name, std::vector<double> t, std::vector<double> v)
+      : Atomic<Derived>(std::move(name)), t_(std::move(t)), v_(std::move(v)) {
     if (t_.empty() || t_.size() != v_.size())
-      throw ModelError("profile '" + owner + "' needs equally many times and values (at least one)");
-    for (std::size_t k = 1; k < t_.size(); ++k)
-      if (!(t_[k] > t_[k - 1])) throw ModelError("profile '" + owner + "': times must increase strictly");
+      throw ModelError("profile '" + this->name() + "' needs equally many times and values (at least one)");
+    for (std::size_t i = 1; i < t_.size(); ++i)
+      if (!(t_[i] > t_[i - 1])) throw ModelError("profile '" + this->name() + "': times must increase strictly");
   }
   // Segment of time t: last k with t_k <= t, or 0 before the first breakpoint.
   double segment(double t) const {
@@ -55,42 +72,25 @@ class Profile {
     return it == t_.begin() ? 0.0 : static_cast<double>(it - t_.begin() - 1);
   }
   std::vector<double> t_, v_;
+  Eq output = this->equation("output");
+  Discrete k = this->discrete("segment", 0.0);
 };
 
 // y = v_k on [t_k, t_(k+1)); v_0 before t_0.
-class PiecewiseConstant : public Atomic<PiecewiseConstant>, Profile {
+class PiecewiseConstant : public Profile<PiecewiseConstant> {
  public:
   PiecewiseConstant(std::string name, std::vector<double> times, std::vector<double> values)
-      : Atomic(name), Profile(name, std::move(times), std::move(values)) {}
-  static std::unique_ptr<PiecewiseConstant> from_csv(std::string name, const std::string& path) {
-    auto [t, v] = read_profile_csv(path);
-    return std::make_unique<PiecewiseConstant>(std::move(name), std::move(t), std::move(v));
-  }
+      : Profile(std::move(name), std::move(times), std::move(values)) {}
   std::string type_name() const override { return "control.PiecewiseConstant"; }
-  RealOutput y{*this, "y"};
-  template <class T> void equations(Local<T>& e) const {
-    e[output] = e(y.y) - v_[static_cast<std::size_t>(e(k))];
-  }
-  std::vector<double> time_events(double, double) const override { return t_; }
-  void on_event(EventContext& ctx) const override { ctx.set(k, segment(ctx.t)); }
-  void reset(double t0, double* d) const override { d[k.index] = segment(t0); }
-
- private:
-  Eq output = equation("output");
-  Discrete k = discrete("segment", 0.0);
+  template <class T> void equations(Local<T>& e) const { e[output] = e(y.y) - v_[static_cast<std::size_t>(e(k))]; }
 };
 
 // Linear between (t_k, v_k); constant before t_0 and after the last point.
-class PiecewiseLinear : public Atomic<PiecewiseLinear>, Profile {
+class PiecewiseLinear : public Profile<PiecewiseLinear> {
  public:
   PiecewiseLinear(std::string name, std::vector<double> times, std::vector<double> values)
-      : Atomic(name), Profile(name, std::move(times), std::move(values)) {}
-  static std::unique_ptr<PiecewiseLinear> from_csv(std::string name, const std::string& path) {
-    auto [t, v] = read_profile_csv(path);
-    return std::make_unique<PiecewiseLinear>(std::move(name), std::move(t), std::move(v));
-  }
+      : Profile(std::move(name), std::move(times), std::move(values)) {}
   std::string type_name() const override { return "control.PiecewiseLinear"; }
-  RealOutput y{*this, "y"};
   template <class T> void equations(Local<T>& e) const {
     const auto s = static_cast<std::size_t>(e(k));
     const bool before = value_of(e.t) < t_.front() || t_.size() == 1;
@@ -101,13 +101,6 @@ class PiecewiseLinear : public Atomic<PiecewiseLinear>, Profile {
       e[output] = e(y.y) - (v_[s] + slope * (e.t - t_[s]));
     }
   }
-  std::vector<double> time_events(double, double) const override { return t_; }
-  void on_event(EventContext& ctx) const override { ctx.set(k, segment(ctx.t)); }
-  void reset(double t0, double* d) const override { d[k.index] = segment(t0); }
-
- private:
-  Eq output = equation("output");
-  Discrete k = discrete("segment", 0.0);
 };
 
 }  // namespace fchps::control

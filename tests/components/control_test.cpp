@@ -80,24 +80,10 @@ TEST(Constant, HoldsItsValue) {
 namespace fchps::control {
 namespace {
 
-SolverOptions tight(double t_end, double interval) {
-  SolverOptions o;
-  o.t_end = t_end;
-  o.output_interval = interval;
-  o.rtol = 1e-10;
-  o.atol = 1e-12;
-  return o;
-}
+using testing::tight;
 
-// Residual of a block at local values given by name.
-double residual_of(const AtomicComponent& c, const std::map<std::string, double>& x, int row = 0,
-                   const std::map<std::string, double>& xp = {}) {
-  const Assembly a = Assembly::isolated(c);
-  std::vector<double> y(a.size(), 0.0), yp(a.size(), 0.0), r(a.equation_count());
-  for (const auto& [name, v] : x) y.at(a.find(name)) = v;
-  for (const auto& [name, v] : xp) yp.at(a.find(name)) = v;
-  a.residual(0.0, y.data(), yp.data(), r.data());
-  return r.at(row);
+double residual_of(const AtomicComponent& c, const std::map<std::string, double>& x, int row = 0) {
+  return testing::local_residuals(c, x).at(row);
 }
 
 TEST(StaticBlocks, GainSumProductFunctionTable) {

@@ -8,19 +8,14 @@
 #include <map>
 
 #include "framework/assembly.hpp"
+#include "support.hpp"
 
 namespace fchps::electrical {
 namespace {
 
-// Residuals of one component at given local values (by local variable name).
 std::vector<double> residuals(const AtomicComponent& c, const std::map<std::string, double>& x,
                               const std::map<std::string, double>& xp = {}) {
-  const Assembly a = Assembly::isolated(c);
-  std::vector<double> y(a.size(), 0.0), yp(a.size(), 0.0), r(a.equation_count());
-  for (const auto& [name, v] : x) y.at(a.find(name)) = v;
-  for (const auto& [name, v] : xp) yp.at(a.find(name)) = v;
-  a.residual(0.0, y.data(), yp.data(), r.data());
-  return r;
+  return testing::local_residuals(c, x, xp);
 }
 
 TEST(Resistor, OhmsLaw) {
@@ -109,14 +104,7 @@ TEST(Diode, ShockleyLaw) {
 namespace fchps::electrical {
 namespace {
 
-SolverOptions tight(double t_end, double interval) {
-  SolverOptions o;
-  o.t_end = t_end;
-  o.output_interval = interval;
-  o.rtol = 1e-10;
-  o.atol = 1e-12;
-  return o;
-}
+using testing::tight;
 
 // Input source V_in, duty D fixed, resistor R at the output:
 // L dI/dt = D V_in - R I  ->  I = D V_in / R (1 - exp(-R t / L)), i_in = D I.

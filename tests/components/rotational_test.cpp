@@ -13,14 +13,7 @@
 namespace fchps::rotational {
 namespace {
 
-SolverOptions tight(double t_end, double interval) {
-  SolverOptions o;
-  o.t_end = t_end;
-  o.output_interval = interval;
-  o.rtol = 1e-10;
-  o.atol = 1e-12;
-  return o;
-}
+using testing::tight;
 
 // v = R i + k_v w and J dw/dt = eta k_t i - d w: a first-order speed response
 //   w(t) = w_inf (1 - exp(-t / tau)),  1/tau = (eta k_t k_v / R + d) / J,  w_inf = eta k_t V / R * tau / J.

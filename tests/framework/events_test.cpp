@@ -11,14 +11,7 @@
 namespace fchps {
 namespace {
 
-SolverOptions tight(double t_end, double interval) {
-  SolverOptions o;
-  o.t_end = t_end;
-  o.output_interval = interval;
-  o.rtol = 1e-10;
-  o.atol = 1e-12;
-  return o;
-}
+using testing::tight;
 
 // The rc_pi system by hand: between samples the source holds u_k, so the
 // capacitor relaxes exactly: v_(k+1) = u_k + (v_k - u_k) exp(-Ts / RC).

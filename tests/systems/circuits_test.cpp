@@ -10,14 +10,7 @@
 namespace fchps {
 namespace {
 
-SolverOptions tight(double t_end, double interval) {
-  SolverOptions o;
-  o.t_end = t_end;
-  o.output_interval = interval;
-  o.rtol = 1e-10;
-  o.atol = 1e-12;
-  return o;
-}
+using testing::tight;
 
 TEST(Circuits, RCChargingIsExponential) {
   auto run = testing::simulate(build_rc_charge(), tight(5.0, 0.05), {"c.v", "r.p.i"});
