@@ -4,6 +4,9 @@
 // bench/README.md, never in tests.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
+#include <cmath>
+
 #include "components/reference/heat2d.hpp"
 #include "framework/recorder.hpp"
 #include "systems/scenarios.hpp"
@@ -62,6 +65,45 @@ void BM_JacobianColoredFD(benchmark::State& state) {
   }
   b.label(state);
 }
+// The dense baseline: one residual per unknown (what a dense difference-quotient Jacobian costs).
+void BM_JacobianDenseFD(benchmark::State& state) {
+  Bench b(static_cast<int>(state.range(0)));
+  const int n = b.a->size();
+  std::vector<double> r0(n), r1(n), y = b.y, dense(static_cast<std::size_t>(n) * n);
+  for (auto _ : state) {
+    b.a->residual(0.0, y.data(), b.yp.data(), r0.data());
+    for (int j = 0; j < n; ++j) {
+      const double saved = y[j], h = 1.5e-8 * std::max(1.0, std::abs(saved));
+      y[j] += h;
+      b.a->residual(0.0, y.data(), b.yp.data(), r1.data());
+      y[j] = saved;
+      for (int i = 0; i < n; ++i) dense[static_cast<std::size_t>(j) * n + i] = (r1[i] - r0[i]) / h;
+    }
+    benchmark::DoNotOptimize(dense.data());
+  }
+  b.label(state);
+}
+
+// Whole Heat2D runs with each linear solver: arg 0 = m, arg 1 = 0 KLU-AMD, 1 KLU-COLAMD, 2 dense, 3 band.
+void BM_LinearSolver(benchmark::State& state) {
+  const int m = static_cast<int>(state.range(0)), which = static_cast<int>(state.range(1));
+  SolverStats last;
+  for (auto _ : state) {
+    reference::Heat2D heat("heat", m);
+    Assembly a(heat);
+    SolverOptions o = find_scenario("heat2d").options;
+    o.linear_solver = which <= 1 ? LinearSolver::KLU : (which == 2 ? LinearSolver::Dense : LinearSolver::Band);
+    o.klu_ordering = which == 1 ? 1 : 0;
+    Simulation sim(a, o);
+    sim.run();
+    last = sim.stats();
+  }
+  state.SetLabel(which == 0 ? "KLU-AMD" : which == 1 ? "KLU-COLAMD" : which == 2 ? "dense LU" : "band LU");
+  state.counters["unknowns"] = m * m;
+  state.counters["steps"] = static_cast<double>(last.steps);
+  state.counters["setup_share"] = last.linear_setup_time_s / last.wall_time_s;
+}
+
 void BM_Run(benchmark::State& state) {
   const int which = static_cast<int>(state.range(0));
   SolverStats last;
@@ -83,7 +125,14 @@ void BM_Run(benchmark::State& state) {
 BENCHMARK(BM_Residual)->Arg(0)->Arg(10)->Arg(40)->Arg(60);
 BENCHMARK(BM_JacobianAD)->Arg(0)->Arg(10)->Arg(40)->Arg(60);
 BENCHMARK(BM_JacobianColoredFD)->Arg(0)->Arg(10)->Arg(40)->Arg(60);
+BENCHMARK(BM_JacobianDenseFD)->Arg(0)->Arg(10)->Arg(40);
 BENCHMARK(BM_Run)->Arg(0)->Arg(10)->Arg(40)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_LinearSolver)
+    ->ArgsProduct({{10, 20, 30}, {0, 1, 2, 3}})
+    ->Args({60, 0})
+    ->Args({60, 1})
+    ->Args({60, 3})
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace fchps
