@@ -1,5 +1,6 @@
 #include "components/catalog.hpp"
 
+#include "components/battery/p2d_cell.hpp"
 #include "components/control/continuous.hpp"
 #include "components/control/ekf_block.hpp"
 #include "components/control/lqr_block.hpp"
@@ -93,6 +94,7 @@ const std::vector<CatalogEntry>& component_catalog() {
                         CatalogEKF::Mx(0.01), CatalogEKF::My(0.1)),
       entry<CatalogLQR>(CatalogScalarPlant{}, Eigen::MatrixXd::Identity(1, 1), Eigen::MatrixXd::Identity(1, 1), 0.1,
                         std::vector<double>{-2.0}, std::vector<double>{2.0}),
+      entry<battery::P2DCell>(),
       entry<reference::Robertson>(),
       entry<reference::Heat2D>(6),
   };

@@ -213,8 +213,8 @@ enum class EventKind { Time, Sample, Root };
 class EventContext {
  public:
   EventContext(double t, EventKind kind, int which, const double* y, const double* yp,
-               double* discrete, const int32_t* global_index)
-      : t(t), kind(kind), which(which), y_(y), yp_(yp), d_(discrete), g_(global_index) {}
+               double* discrete, const int32_t* global_index, std::string* stop_reason = nullptr)
+      : t(t), kind(kind), which(which), y_(y), yp_(yp), d_(discrete), g_(global_index), stop_(stop_reason) {}
   const double t;
   const EventKind kind;
   const int which;  // root index for Root events
@@ -222,12 +222,18 @@ class EventContext {
   double der(Var v) const { return yp_[g_[v.index]]; }
   double operator()(Discrete d) const { return d_[d.index]; }
   void set(Discrete d, double value) { d_[d.index] = value; }
+  // Ends the run here, successfully (a discharge reaching its cut-off
+  // voltage); the reason goes into the results. Errors throw instead.
+  void stop(const std::string& reason) {
+    if (stop_ && stop_->empty()) *stop_ = reason;
+  }
 
  private:
   const double* y_;
   const double* yp_;
   double* d_;
   const int32_t* g_;
+  std::string* stop_;
 };
 
 // ---------------------------------------------------------------- components

@@ -228,6 +228,7 @@ void Simulation::initialize() {
   assembly_.reset_discrete(options_.t0);
   assembly_.start_values(y_.data(), yp_.data());
   t_ = options_.t0;
+  stop_reason_.clear();
 
   // Schedules: outputs, known time events, sample instants.
   outputs_.clear();
@@ -501,13 +502,18 @@ void Simulation::advance_to(double target) {
         for (int k = 0; k < L.component->root_count(); ++k) {
           if (!found[L.root0 + k]) continue;
           EventContext ctx(t_, EventKind::Root, k, y_.data(), yp_.data(), assembly_.discrete().data() + L.discrete0,
-                           L.global.data());
+                           L.global.data(), &stop_reason_);
           L.component->on_event(ctx);
           ++im.own.events;
           for (Observer* o : observers_)
             o->event(t_, "root " + std::to_string(k) + " of '" + L.component->path() + "' (" +
                              (found[L.root0 + k] > 0 ? "rising" : "falling") + ")", y_.data());
         }
+      if (!stop_reason_.empty()) {
+        emit_output(t_);  // the final state, at the stop
+        for (Observer* o : observers_) o->event(t_, "stop: " + stop_reason_, y_.data());
+        break;
+      }
       if (assembly_.discrete() != before) reinitialize();
       continue;
     }
@@ -516,6 +522,11 @@ void Simulation::advance_to(double target) {
       ++next_output_;
     }
     if (t_ >= t_stop - eps && t_ < options_.t_end - eps) handle_events_at(t_stop, /*initial=*/false);
+    if (!stop_reason_.empty()) {
+      if (next_output_ == 0 || outputs_[next_output_ - 1] != t_) emit_output(t_);
+      for (Observer* o : observers_) o->event(t_, "stop: " + stop_reason_, y_.data());
+      break;
+    }
   }
   im.own.wall_time_s += seconds_since(wall);
 }
@@ -538,7 +549,7 @@ void Simulation::handle_events_at(double t, bool initial) {
       const auto mine = L.component->time_events(options_.t0, options_.t_end);
       if (std::none_of(mine.begin(), mine.end(), [&](double te) { return std::abs(te - t) <= eps; })) continue;
       EventContext ctx(t, EventKind::Time, 0, y_.data(), yp_.data(), assembly_.discrete().data() + L.discrete0,
-                       L.global.data());
+                       L.global.data(), &stop_reason_);
       L.component->on_event(ctx);
       ++impl_->own.events;
       notify(*L.component, EventKind::Time, "time event");
@@ -547,7 +558,7 @@ void Simulation::handle_events_at(double t, bool initial) {
     if (!(next_sample_[k] <= t + eps)) continue;
     const auto& L = leaves[k];
     EventContext ctx(t, EventKind::Sample, 0, y_.data(), yp_.data(), assembly_.discrete().data() + L.discrete0,
-                     L.global.data());
+                     L.global.data(), &stop_reason_);
     L.component->on_event(ctx);
     ++impl_->own.events;
     const double period = L.component->sample_period();

@@ -86,6 +86,8 @@ class Simulation {
   void advance_to(double t);
 
   double time() const { return t_; }
+  // Why the run ended before t_end (an event's stop request), or empty.
+  const std::string& stop_reason() const { return stop_reason_; }
   const std::vector<double>& y() const { return y_; }
   const std::vector<double>& yp() const { return yp_; }
   SolverStats stats() const;
@@ -119,6 +121,7 @@ class Simulation {
   std::vector<double> time_events_;
   std::size_t next_time_event_ = 0;
   std::vector<double> next_sample_;  // per leaf, +inf if not sampled
+  std::string stop_reason_;
   std::unique_ptr<Impl> impl_;
 };
 

@@ -2,6 +2,7 @@
 //   fchps list | info <scenario> | run <scenario> [--set k=v]... [--record glob]... [--out DIR]
 #include <sys/stat.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
@@ -129,9 +130,12 @@ Command parse(int argc, char** argv) {
   return c;
 }
 
-// Applies --set: solver settings first, then model parameters by path.
-void apply_sets(const Command& c, Component& model, SolverOptions& options) {
+// --set keys: scenario settings choose how the model is built; solver
+// settings and component parameters (by path) are applied after.
+void apply_sets(const Command& c, const Scenario& sc, Component& model, SolverOptions& options) {
   for (const auto& [key, value] : c.sets) {
+    if (std::any_of(sc.settings.begin(), sc.settings.end(), [&](const ScenarioSetting& s) { return s.name == key; }))
+      continue;  // used when building
     if (apply_solver_setting(options, key, value)) continue;
     try {
       Parameter& p = model.parameter(key);
@@ -141,6 +145,7 @@ void apply_sets(const Command& c, Component& model, SolverOptions& options) {
       if (msg.rfind("unknown parameter", 0) == 0) {
         auto names = model.parameter_paths();
         names.insert(names.end(), solver_keys().begin(), solver_keys().end());
+        for (const auto& setting : sc.settings) names.push_back(setting.name);
         const auto near = close_matches(key, names);
         msg = "--set: unknown parameter or setting '" + key + "'";
         if (!near.empty()) msg += "; did you mean " + join_names(near) + "?";
@@ -180,7 +185,12 @@ std::string json_number(double v) {
 }
 
 int cmd_list() {
-  for (const auto& s : scenarios()) std::cout << s.name << "\t" << s.description << "\n";
+  for (const auto& s : scenarios()) {
+    std::cout << s.name << "\t" << s.description << "\n";
+    for (const auto& setting : s.settings)
+      std::cout << "\t  --set " << setting.name << "=" << setting.value << "  [" << setting.unit << "] "
+                << setting.description << "\n";
+  }
   return 0;
 }
 
@@ -192,8 +202,12 @@ struct Prepared {
 };
 Prepared prepare(const Command& c) {
   const Scenario& sc = find_scenario(c.scenario);
-  Prepared p{sc, sc.build(), sc.options};
-  apply_sets(c, *p.model, p.options);
+  Settings chosen;
+  for (const auto& [key, value] : c.sets)
+    for (const auto& setting : sc.settings)
+      if (setting.name == key) chosen[key] = parse_number(key, value);
+  Prepared p{sc, sc.build(chosen), sc.options_for(chosen)};
+  apply_sets(c, sc, *p.model, p.options);
   return p;
 }
 
@@ -233,11 +247,20 @@ int cmd_run(const Command& c) {
     message = e.what();
   }
   const SolverStats st = sim.stats();
+  std::vector<std::pair<std::string, double>> extra;
+  if (sc.summarize && !recorder.times().empty()) {
+    try {
+      extra = sc.summarize(recorder, sim);
+    } catch (const std::exception& e) {
+      std::cerr << "fchps: summary figures unavailable: " << e.what() << "\n";
+    }
+  }
   std::ofstream js(out / "summary.json");
   js << "{\n"
      << "  \"scenario\": \"" << json_escape(sc.name) << "\",\n"
      << "  \"status\": \"" << status << "\",\n"
      << "  \"message\": \"" << json_escape(message) << "\",\n"
+     << "  \"stop_reason\": \"" << json_escape(sim.stop_reason()) << "\",\n"
      << "  \"t_end\": " << json_number(options.t_end) << ",\n"
      << "  \"t_reached\": " << json_number(sim.time()) << ",\n"
      << "  \"wall_time_s\": " << json_number(st.wall_time_s) << ",\n"
@@ -259,9 +282,12 @@ int cmd_run(const Command& c) {
      << "  \"differential\": " << assembly.differential_count() << ",\n"
      << "  \"jacobian_nonzeros\": " << assembly.pattern().nnz() << ",\n"
      << "  \"components\": " << assembly.component_count() << ",\n"
-     << "  \"recorded\": " << recorder.times().size() << "\n"
-     << "}\n";
+     << "  \"recorded\": " << recorder.times().size();
+  for (const auto& [key, value] : extra) js << ",\n  \"" << json_escape(key) << "\": " << json_number(value);
+  js << "\n}\n";
   js.close();
+  if (!sim.stop_reason().empty()) std::cout << "stopped: " << sim.stop_reason() << "\n";
+  for (const auto& [key, value] : extra) std::cout << key << " = " << value << "\n";
   std::cout << sc.name << ": " << status << ", t = " << sim.time() << " s, " << st.steps << " steps, "
             << st.residual_evals << " residuals, " << st.jacobian_evals << " Jacobians, " << st.wall_time_s * 1e3
             << " ms; wrote " << (out / "results.csv").string() << " and " << (out / "summary.json").string() << "\n";

@@ -1,10 +1,37 @@
 #include "systems/scenarios.hpp"
 
+#include <algorithm>
+#include <cmath>
+
+#include "components/battery/p2d_cell.hpp"
 #include "components/reference/heat2d.hpp"
 #include "components/reference/robertson.hpp"
 #include "framework/text.hpp"
+#include "systems/battery_systems.hpp"
 
 namespace fchps {
+
+Settings Scenario::resolve(const Settings& overrides) const {
+  Settings s;
+  for (const auto& d : settings) s[d.name] = d.value;
+  for (const auto& [key, value] : overrides) {
+    if (!s.count(key)) throw ModelError("scenario '" + name + "' has no setting '" + key + "'");
+    s[key] = value;
+  }
+  return s;
+}
+
+SolverOptions Scenario::options_for(const Settings& overrides) const {
+  SolverOptions o = options;
+  if (adjust) adjust(resolve(overrides), o);
+  return o;
+}
+
+// A builder that takes no settings.
+template <class F>
+static std::function<std::unique_ptr<Component>(const Settings&)> plain(F f) {
+  return [f](const Settings&) { return std::unique_ptr<Component>(f()); };
+}
 
 static SolverOptions options(double t_end, double interval, double rtol, double atol) {
   SolverOptions o;
@@ -19,14 +46,15 @@ const std::vector<Scenario>& scenarios() {
   static const std::vector<Scenario> list = [] {
     std::vector<Scenario> s;
     s.push_back({"rlc", "1 V step at 1 ms into a series RLC circuit (underdamped); the current main job",
-                 build_rlc_step, options(0.02, 1e-4, 1e-8, 1e-10), {"step.y", "c.v", "l.i", "r.p.v"}});
-    s.push_back({"rc", "10 V source charging 1 mF through 1 kOhm", build_rc_charge, options(5.0, 0.05, 1e-8, 1e-10),
+                 plain(build_rlc_step), options(0.02, 1e-4, 1e-8, 1e-10), {"step.y", "c.v", "l.i", "r.p.v"}});
+    s.push_back({"rc", "10 V source charging 1 mF through 1 kOhm", plain(build_rc_charge), options(5.0, 0.05, 1e-8, 1e-10),
                  {"c.v", "r.p.i"}});
-    s.push_back({"rc_pi", "sampled PI controller (Ts = 50 ms) regulating an RC circuit to 5 V", build_rc_sampled_pi,
+    s.push_back({"rc_pi", "sampled PI controller (Ts = 50 ms) regulating an RC circuit to 5 V",
+                 plain(build_rc_sampled_pi),
                  options(5.0, 0.05, 1e-8, 1e-10), {"pi.u", "c.v", "r.p.i"}});
     s.push_back({"supercap-bus",
                  "constant-power load fed by a supercapacitor through the DC/DC converter, PI on the bus voltage",
-                 build_supercap_bus, options(10.0, 0.01, 1e-8, 1e-8),
+                 plain(build_supercap_bus), options(10.0, 0.01, 1e-8, 1e-8),
                  {"bus.v", "supercap.v", "converter.I_conv", "pi.u", "demand.y", "load_energy.y", "esr_loss_energy.y",
                   "damper_loss_energy.y"}});
     {
@@ -35,15 +63,51 @@ const std::vector<Scenario>& scenarios() {
       o.stop_at_end = false;  // as idaRoberts_klu: step past the last output and interpolate
       for (int k = 0; k < 12; ++k) o.output_times.push_back(0.4 * std::pow(10.0, k));
       s.push_back({"robertson", "Robertson kinetics DAE (SUNDIALS idaRoberts_klu)",
-                   [] { return std::unique_ptr<Component>(std::make_unique<reference::Robertson>("robertson")); }, o,
+                   plain([] { return std::make_unique<reference::Robertson>("robertson"); }), o,
                    {"*"}});
     }
     {
       SolverOptions o = options(10.24, 0, 0.0, 1e-8);
       o.output_times = {0.01, 0.02, 0.04, 0.08, 0.16, 0.32, 0.64, 1.28, 2.56, 5.12, 10.24};
       s.push_back({"heat2d", "2-D heat equation DAE on a 10x10 grid (SUNDIALS idaHeat2D_klu)",
-                   [] { return std::unique_ptr<Component>(std::make_unique<reference::Heat2D>("heat", 10)); }, o,
+                   plain([] { return std::make_unique<reference::Heat2D>("heat", 10); }), o,
                    {"*"}});
+    }
+    {
+      Scenario c;
+      c.name = "cell-discharge";
+      c.description = "Smith 6 Ah P2D cell (300 states): constant-current discharge to the cut-off voltage";
+      c.settings = {{"c_rate", 1.0, "1/h", "discharge current in C (1C = 6 A)"},
+                    {"soc0", 1.0, "1", "start state of charge (cathode based)"},
+                    {"v_cut", 2.8, "V", "cut-off voltage: the run stops there"},
+                    {"n_neg", 12, "1", "finite volumes in the negative electrode"},
+                    {"n_sep", 12, "1", "finite volumes in the separator"},
+                    {"n_pos", 12, "1", "finite volumes in the positive electrode"},
+                    {"n_r", 11, "1", "radial nodes per particle"}};
+      c.builder = [](const Settings& s) {
+        battery::P2DMesh mesh{static_cast<int>(s.at("n_neg")), static_cast<int>(s.at("n_sep")),
+                              static_cast<int>(s.at("n_pos")), static_cast<int>(s.at("n_r"))};
+        auto model = build_cell_discharge(s.at("c_rate"), s.at("soc0"), mesh);
+        model->set_parameter("cell.v_min", s.at("v_cut"));
+        return model;
+      };
+      c.options = options(4500.0, 30.0, 1e-6, 1e-8);
+      c.adjust = [](const Settings& s, SolverOptions& o) {
+        const double rate = std::max(std::abs(s.at("c_rate")), 1e-3);
+        o.t_end = 1.25 * 3600.0 / rate;  // past the capacity: the cut-off ends the run
+        o.output_interval = 30.0 / rate;
+      };
+      c.record = {"cell.v", "cell.i", "cell.soc", "cell.soc_n"};
+      c.summarize = [](const Recorder& r, const Simulation& sim) {
+        const auto i = r.column("cell.i"), v = r.column("cell.v");
+        const auto& t = r.times();
+        double charge = 0;  // C, trapezoid over the outputs (exact at constant current)
+        for (std::size_t k = 1; k < t.size(); ++k) charge += 0.5 * (i[k] + i[k - 1]) * (t[k] - t[k - 1]);
+        return std::vector<std::pair<std::string, double>>{
+            {"capacity_Ah", charge / 3600.0}, {"v_start_V", v.front()}, {"v_end_V", v.back()},
+            {"t_cutoff_s", sim.stop_reason().empty() ? -1.0 : sim.time()}};
+      };
+      s.push_back(std::move(c));
     }
     return s;
   }();

@@ -19,6 +19,7 @@ add_executable(fchps_tests
   components/ekf_block_test.cpp
   components/lqr_block_test.cpp
   components/care_test.cpp
+  components/battery_test.cpp
   systems/cli_test.cpp
 )
 target_link_libraries(fchps_tests PRIVATE fchps_systems GTest::gtest_main)

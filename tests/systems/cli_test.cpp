@@ -106,3 +106,24 @@ TEST(Cli, FailedRunKeepsResultsUpToTheFailure) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(Cli, ScenarioSettingsShapeTheRunAndItsSummary) {
+  const fs::path dir = scratch("cell");
+  const auto r = fchps("run cell-discharge --set c_rate=10 --out " + dir.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  const std::string summary = read(dir / "summary.json");
+  EXPECT_NE(summary.find("\"status\": \"ok\""), std::string::npos) << summary;
+  EXPECT_NE(summary.find("reached the cut-off v_min = 2.8 V"), std::string::npos) << summary;
+  const auto at = summary.find("\"capacity_Ah\": ");
+  ASSERT_NE(at, std::string::npos) << summary;
+  const double capacity = std::stod(summary.substr(at + 15));
+  EXPECT_GT(capacity, 3.5);  // 10C: 60 A for ~232 s, diffusion-limited well below 6 Ah
+  EXPECT_LT(capacity, 4.2);
+  const auto bad = fchps("run cell-discharge --set c_rat=2");
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_NE(bad.output.find("did you mean c_rate"), std::string::npos) << bad.output;
+}
+
+}  // namespace

@@ -1,0 +1,412 @@
+// Pseudo-two-dimensional (Doyle-Fuller-Newman) lithium-ion cell, Di Domenico
+// et al. 2010, eqs. (3)-(11), isothermal, as one two-pin electrical element.
+//
+// Sign conventions. As every two-pin element, p.i flows into p and out of n
+// (p.i + n.i = 0); the discharge current is I = n.i = -p.i (I > 0
+// discharges). x runs from the negative current collector (x = 0) through
+// the separator to the positive collector (x = L). The kinetic unknown is the
+// interfacial current density i_int = F j [A/m^2], j [mol m^-2 s^-1] the
+// molar pore-wall flux, positive out of the solid (deintercalation); the
+// paper's volumetric current is j^Li = a_s i_int. (A/m^2 rather than
+// mol m^-2 s^-1 keeps the unknown O(1), which finite differences and the
+// absolute tolerance need.)
+//
+// Discretisation: cell-centred finite volumes in x (N_n / N_s / N_p uniform
+// cells per region) and, at every electrode cell, one spherical particle of
+// N_r radial nodes (vertex-centred control volumes, the last on the
+// surface). Every flux is computed once per face and added to the two
+// cells it separates, with harmonic
+// (series-resistance) face coefficients, so solid lithium, electrolyte
+// lithium and charge are conserved to round-off. The collector current
+// enters only as the Neumann flux of phi_s at x = 0 and x = L: no row
+// couples the whole cell.
+//
+// Unknowns per electrode cell i: c_s at N_r radial nodes (differential), c_e
+// (differential), phi_s, phi_e, i_int, theta_se (surface stoichiometry) and
+// theta_bulk (particle mean stoichiometry), all algebraic except c_s, c_e;
+// separator cells carry c_e and phi_e. Outputs: v = p.v - n.v, i (discharge
+// current), soc (cathode bulk), soc_n (anode bulk).
+//
+// SOC = (theta_0% - mean theta_p) / (theta_0% - theta_100%) from the cathode:
+// the Smith windows do not conserve lithium (battery.md 1.2: 6.02 Ah cathode
+// vs 7.19 Ah anode window), so the two electrodes' SOCs drift apart at
+// I (1/Q_n - 1/Q_p); the cathode window is the cell's rated capacity and
+// the electrode the Di Domenico EKF estimates. soc_n is the anode's, for
+// models (SPMeT, fastDFN) that use it. Both start at soc0.
+//
+// The contact resistance R_f [Ohm m^2] is lumped at the positive terminal:
+// v = phi_s(L) - phi_s(0) - R_f I / A. The whole model is at temperature T.
+//
+// Charge balances are pure Neumann problems whose rows sum to zero
+// identically (telescoping fluxes, a_s i_int cancelling between phases, I/A
+// in at x = 0 and out at x = L). One row is therefore redundant: the ionic
+// balance of the last cell is dropped; phi_e's level is fixed by the
+// kinetics, phi_s's by the terminals (phi_s(0) = n.v).
+#pragma once
+
+#include <cmath>
+#include <sstream>
+#include <string>
+
+#include "components/battery/smith_cell.hpp"
+#include "components/electrical/pin.hpp"
+#include "framework/solver.hpp"
+
+namespace fchps::battery {
+
+// Cells per region and radial nodes per particle. The default gives exactly
+// 300 differential states, the order of Smith's finite-volume model quoted
+// by the paper: (N_n + N_p) N_r + (N_n + N_s + N_p) = 24 * 11 + 36 = 300.
+struct P2DMesh {
+  int n_neg = 12, n_sep = 12, n_pos = 12, n_r = 11;
+  int cells() const { return n_neg + n_sep + n_pos; }
+  int differential_states() const { return (n_neg + n_pos) * n_r + cells(); }
+};
+
+// A positive value smooth in x with a floor: 0.5 (x + sqrt(x^2 + d^2)) = x
+// for x >> d, d^2 / (4|x|) for x << -d. Keeps sqrt/pow/log of
+// concentrations and their derivatives finite should an iterate leave the
+// physical range (never reached in a run: the roots stop it first).
+template <class T>
+T smooth_positive(const T& x, double d) {
+  return 0.5 * (x + sqrt(x * x + d * d));
+}
+
+class P2DCell : public Atomic<P2DCell> {
+ public:
+  P2DCell(std::string name, const CellParams& c = smith_cell(), P2DMesh mesh = {}, double soc_start = 1.0)
+      : Atomic(std::move(name)),
+        mesh_(check(mesh)),
+        L_n(*this, "L_n", c.neg.L, "m", "negative electrode thickness", Bounds::positive()),
+        L_s(*this, "L_s", c.L_sep, "m", "separator thickness", Bounds::positive()),
+        L_p(*this, "L_p", c.pos.L, "m", "positive electrode thickness", Bounds::positive()),
+        R_s_n(*this, "R_s_n", c.neg.R_s, "m", "negative particle radius", Bounds::positive()),
+        R_s_p(*this, "R_s_p", c.pos.R_s, "m", "positive particle radius", Bounds::positive()),
+        eps_s_n(*this, "eps_s_n", c.neg.eps_s, "1", "negative active volume fraction", Bounds::range(0, 1)),
+        eps_s_p(*this, "eps_s_p", c.pos.eps_s, "1", "positive active volume fraction", Bounds::range(0, 1)),
+        eps_e_n(*this, "eps_e_n", c.neg.eps_e, "1", "negative electrode porosity", Bounds::range(0, 1)),
+        eps_e_s(*this, "eps_e_s", c.eps_e_sep, "1", "separator porosity", Bounds::range(0, 1)),
+        eps_e_p(*this, "eps_e_p", c.pos.eps_e, "1", "positive electrode porosity", Bounds::range(0, 1)),
+        sigma_n(*this, "sigma_n", c.neg.sigma, "S/m", "negative solid conductivity (eff. = eps_s sigma)", Bounds::positive()),
+        sigma_p(*this, "sigma_p", c.pos.sigma, "S/m", "positive solid conductivity (eff. = eps_s sigma)", Bounds::positive()),
+        D_s_n(*this, "D_s_n", c.neg.D_s, "m2/s", "negative solid diffusivity", Bounds::positive()),
+        D_s_p(*this, "D_s_p", c.pos.D_s, "m2/s", "positive solid diffusivity", Bounds::positive()),
+        c_max_n(*this, "c_max_n", c.neg.c_s_max, "mol/m3", "negative maximum solid concentration", Bounds::positive()),
+        c_max_p(*this, "c_max_p", c.pos.c_s_max, "mol/m3", "positive maximum solid concentration", Bounds::positive()),
+        k_n(*this, "k_n", c.neg.k, "A m-2 (mol m-3)^-1.5", "negative exchange-current rate constant", Bounds::positive()),
+        k_p(*this, "k_p", c.pos.k, "A m-2 (mol m-3)^-1.5", "positive exchange-current rate constant", Bounds::positive()),
+        theta0_n(*this, "theta0_n", c.neg.theta_0, "1", "negative stoichiometry at 0 % SOC", Bounds::range(0, 1)),
+        theta100_n(*this, "theta100_n", c.neg.theta_100, "1", "negative stoichiometry at 100 % SOC", Bounds::range(0, 1)),
+        theta0_p(*this, "theta0_p", c.pos.theta_0, "1", "positive stoichiometry at 0 % SOC", Bounds::range(0, 1)),
+        theta100_p(*this, "theta100_p", c.pos.theta_100, "1", "positive stoichiometry at 100 % SOC", Bounds::range(0, 1)),
+        t_plus(*this, "t_plus", c.t_plus, "1", "transference number", Bounds::range(0, 1)),
+        D_e(*this, "D_e", c.D_e, "m2/s", "electrolyte diffusivity", Bounds::positive()),
+        c_e0(*this, "c_e0", c.c_e0, "mol/m3", "initial electrolyte concentration", Bounds::positive()),
+        alpha_a(*this, "alpha_a", c.alpha_a, "1", "anodic transfer coefficient", Bounds::positive()),
+        alpha_c(*this, "alpha_c", c.alpha_c, "1", "cathodic transfer coefficient", Bounds::positive()),
+        A(*this, "A", c.area, "m2", "electrode plate area", Bounds::positive()),
+        R_f(*this, "R_f", c.R_f, "Ohm m2", "collector contact resistance (R_f / A in series)", Bounds::non_negative()),
+        T(*this, "T", c.T, "K", "temperature (isothermal)", Bounds::positive()),
+        brug(*this, "brug", c.bruggeman, "1", "Bruggeman exponent", Bounds::positive()),
+        kappa_b(*this, "kappa_b", c.kappa_exponent_coeff, "1", "b in kappa = 1.58 c exp(b c^1.4), c in mol/L"),
+        a_s_eps_e(*this, "a_s_eps_e", c.a_s_from_eps_e ? 1.0 : 0.0, "1",
+                  "1: a_s = 3 eps_e / R_s (paper as printed), 0: 3 eps_s / R_s", Bounds::range(0, 1)),
+        soc0(*this, "soc0", soc_start, "1", "initial SOC (both electrodes uniform in their windows)", Bounds::range(0, 1)),
+        v_min(*this, "v_min", 2.8, "V", "discharge cut-off: the run stops below it", Bounds::positive()),
+        v_max(*this, "v_max", 4.3, "V", "charge cut-off: the run stops above it", Bounds::positive()),
+        theta_margin(*this, "theta_margin", 1e-4, "1",
+                     "the run stops when a surface stoichiometry leaves (margin, 1 - margin)", Bounds::range(0, 0.5)),
+        c_e_min(*this, "c_e_min", 1.0, "mol/m3", "the run stops when c_e falls below it", Bounds::non_negative()) {}
+
+  std::string type_name() const override { return "battery.P2DCell"; }
+  const P2DMesh& mesh() const { return mesh_; }
+
+  electrical::Pin p{*this, "p"}, n{*this, "n"};
+
+ private:
+  P2DMesh mesh_;
+  static P2DMesh check(P2DMesh m) {
+    if (m.n_neg < 1 || m.n_sep < 1 || m.n_pos < 1 || m.n_r < 2)
+      throw ModelError("P2DCell: every region needs >= 1 cell and a particle >= 2 radial nodes");
+    return m;
+  }
+  const int Nn = mesh_.n_neg, Ns = mesh_.n_sep, Np = mesh_.n_pos, Nr = mesh_.n_r, Nx = Nn + Ns + Np;
+
+ public:
+  // c_s_n[i * N_r + k]: radial node k (0 = centre, N_r - 1 = surface) of the particle of negative cell i (0 at x = 0).
+  VarArray c_s_n = variable_array("c_s_n", Nn * Nr, {.unit = "mol/m3", .nominal = 1e4});
+  VarArray c_s_p = variable_array("c_s_p", Np * Nr, {.unit = "mol/m3", .nominal = 1e4});
+  VarArray c_e = variable_array("c_e", Nx, {.unit = "mol/m3", .nominal = 1e3});  // all cells, x = 0 .. L
+  VarArray phi_e = variable_array("phi_e", Nx, {.unit = "V"});
+  VarArray phi_s_n = variable_array("phi_s_n", Nn, {.unit = "V"});
+  VarArray phi_s_p = variable_array("phi_s_p", Np, {.unit = "V"});
+  // Interfacial current density F j, positive out of the solid (anode on discharge).
+  VarArray i_int_n = variable_array("i_int_n", Nn, {.unit = "A/m2", .nominal = 1.0});
+  VarArray i_int_p = variable_array("i_int_p", Np, {.unit = "A/m2", .nominal = 1.0});
+  VarArray theta_se_n = variable_array("theta_se_n", Nn, {.nominal = 0.5, .description = "surface stoichiometry c_se / c_s_max"});
+  VarArray theta_se_p = variable_array("theta_se_p", Np, {.nominal = 0.5, .description = "surface stoichiometry c_se / c_s_max"});
+  VarArray theta_n = variable_array("theta_n", Nn, {.nominal = 0.5, .description = "particle bulk stoichiometry"});
+  VarArray theta_p = variable_array("theta_p", Np, {.nominal = 0.5, .description = "particle bulk stoichiometry"});
+  Var v = variable("v", {.unit = "V", .description = "terminal voltage p.v - n.v"});
+  Var i = variable("i", {.unit = "A", .description = "discharge current n.i = -p.i"});
+  Var soc = variable("soc", {.description = "SOC from the cathode bulk stoichiometry"});
+  Var soc_n = variable("soc_n", {.description = "SOC from the anode bulk stoichiometry"});
+
+ private:
+  EqArray solid_n = equation_array("solid_diffusion_n", Nn * Nr), solid_p = equation_array("solid_diffusion_p", Np * Nr);
+  EqArray electrolyte = equation_array("electrolyte_diffusion", Nx);
+  EqArray ionic = equation_array("ionic_charge", Nx - 1);
+  EqArray electronic_n = equation_array("electronic_charge_n", Nn), electronic_p = equation_array("electronic_charge_p", Np);
+  EqArray kinetics_n = equation_array("butler_volmer_n", Nn), kinetics_p = equation_array("butler_volmer_p", Np);
+  EqArray surface_n = equation_array("surface_n", Nn), surface_p = equation_array("surface_p", Np);
+  EqArray bulk_n = equation_array("bulk_n", Nn), bulk_p = equation_array("bulk_p", Np);
+  Eq current_balance = equation("current_balance"), terminal_n = equation("terminal_n"),
+     terminal_p = equation("terminal_p"), voltage = equation("voltage"), current = equation("current"),
+     soc_p_def = equation("soc_cathode"), soc_n_def = equation("soc_anode");
+
+ public:
+  Parameter L_n, L_s, L_p, R_s_n, R_s_p, eps_s_n, eps_s_p, eps_e_n, eps_e_s, eps_e_p, sigma_n, sigma_p, D_s_n, D_s_p,
+      c_max_n, c_max_p, k_n, k_p, theta0_n, theta100_n, theta0_p, theta100_p, t_plus, D_e, c_e0, alpha_a, alpha_c,
+      A, R_f, T, brug, kappa_b, a_s_eps_e, soc0, v_min, v_max, theta_margin, c_e_min;
+
+  // Specific interfacial areas [1/m] (correction 1 unless a_s_eps_e = 1).
+  double a_s_n() const { return 3.0 * (a_s_eps_e() > 0.5 ? eps_e_n() : eps_s_n()) / R_s_n(); }
+  double a_s_p() const { return 3.0 * (a_s_eps_e() > 0.5 ? eps_e_p() : eps_s_p()) / R_s_p(); }
+  // Cathode window capacity [Ah], the reference of soc.
+  double capacity_cathode_Ah() const {
+    return eps_s_p() * L_p() * A() * kFaraday * c_max_p() * (theta0_p() - theta100_p()) / 3600.0;
+  }
+  double capacity_anode_Ah() const {
+    return eps_s_n() * L_n() * A() * kFaraday * c_max_n() * (theta100_n() - theta0_n()) / 3600.0;
+  }
+  // Stoichiometries at the start (uniform state at soc0).
+  double theta_n_start() const { return theta0_n() + soc0() * (theta100_n() - theta0_n()); }
+  double theta_p_start() const { return theta0_p() + soc0() * (theta100_p() - theta0_p()); }
+
+  template <class S> void equations(Local<S>& e) const {
+    const double F = kFaraday, f = F / (kGas * T());
+    const S I = e(n.i);  // discharge current, A
+    const double Ia_coeff = 1.0 / A();  // I / A: collector current density
+
+    // ---- eq. (8): solid diffusion in every particle; eqs. (9)-(11) kinetics
+    particles(e, c_s_n, i_int_n, theta_se_n, theta_n, solid_n, surface_n, bulk_n, Nn, R_s_n(), D_s_n(), c_max_n());
+    particles(e, c_s_p, i_int_p, theta_se_p, theta_p, solid_p, surface_p, bulk_p, Np, R_s_p(), D_s_p(), c_max_p());
+    kinetics<S, true>(e, f, phi_s_n, i_int_n, theta_se_n, kinetics_n, 0, Nn, k_n(), c_max_n());
+    kinetics<S, false>(e, f, phi_s_p, i_int_p, theta_se_p, kinetics_p, Nn + Ns, Np, k_p(), c_max_p());
+
+    // ---- eqs. (4), (6): electronic charge, i_s = -sigma_eff dphi_s/dx,
+    // d i_s/dx = -a_s i_int; i_s = I/A at both collectors, 0 at the separator.
+    electronic(e, phi_s_n, i_int_n, electronic_n, Nn, L_n() / Nn, eps_s_n() * sigma_n(), a_s_n());
+    electronic(e, phi_s_p, i_int_p, electronic_p, Np, L_p() / Np, eps_s_p() * sigma_p(), a_s_p());
+    e[electronic_n[0]] -= Ia_coeff * I;       // I/A enters at x = 0
+    e[electronic_p[Np - 1]] += Ia_coeff * I;  // and leaves at x = L
+
+    // ---- eqs. (3), (5), (7): electrolyte mass and charge over all cells.
+    // Row of cell i: (flux out - flux in) - source = 0, each face flux once.
+    const double diff_pot = 2.0 * kGas * T() / F * (1.0 - t_plus());  // -kappa_D / kappa_eff
+    const double dl = 1e-6 * c_e0();                                  // floor of c_e in kappa, log
+    S kap_prev{}, lnc_prev{};
+    double rd_prev = 0.0, dx_prev = 0.0;
+    for (int k = 0; k < Nx; ++k) {
+      const Cell c = cell(k);
+      const S ce = smooth_positive(e(c_e[k]), dl);
+      const S kap = pow(c.eps_e, brug()) * kappa(ce, kappa_b());  // kappa_eff
+      const S lnc = log(ce);
+      const double rd = c.dx / (2.0 * pow(c.eps_e, brug()) * D_e());  // half-cell diffusion resistance
+      S source_mol{}, source_charge{};
+      if (c.region == 0) {
+        source_charge = c.a_s * c.dx * e(i_int_n[c.local]);  // A/m^2
+        source_mol = (1.0 - t_plus()) / F * source_charge;     // mol m^-2 s^-1
+      } else if (c.region == 2) {
+        source_charge = c.a_s * c.dx * e(i_int_p[c.local]);
+        source_mol = (1.0 - t_plus()) / F * source_charge;
+      }
+      e[electrolyte[k]] = c.eps_e * c.dx * e.der(c_e[k]) - source_mol;
+      if (k < Nx - 1) e[ionic[k]] = -source_charge;
+      if (k > 0) {  // face between k-1 and k
+        const S N_face = -(e(c_e[k]) - e(c_e[k - 1])) / (rd_prev + rd);  // mol m^-2 s^-1, +x
+        e[electrolyte[k - 1]] += N_face;
+        e[electrolyte[k]] -= N_face;
+        const S R_face = dx_prev / (2.0 * kap_prev) + c.dx / (2.0 * kap);  // Ohm m^2, harmonic mean
+        const S i_face = -((e(phi_e[k]) - e(phi_e[k - 1])) - diff_pot * (lnc - lnc_prev)) / R_face;  // A/m^2
+        e[ionic[k - 1]] += i_face;
+        if (k < Nx - 1) e[ionic[k]] -= i_face;
+      }
+      kap_prev = kap;
+      lnc_prev = lnc;
+      rd_prev = rd;
+      dx_prev = c.dx;
+    }
+
+    // ---- terminals: phi_s extrapolated to the collectors; R_f lumped at p.
+    const double dxn = L_n() / Nn, dxp = L_p() / Np;
+    e[current_balance] = e(p.i) + e(n.i);
+    e[terminal_n] = e(n.v) - (e(phi_s_n[0]) + Ia_coeff * I * dxn / (2.0 * eps_s_n() * sigma_n()));
+    e[terminal_p] = e(p.v) - (e(phi_s_p[Np - 1]) - Ia_coeff * I * dxp / (2.0 * eps_s_p() * sigma_p()) -
+                              R_f() * Ia_coeff * I);
+    e[voltage] = e(v) - (e(p.v) - e(n.v));
+    e[current] = e(i) - I;
+    S mean_p{}, mean_n{};
+    for (int k = 0; k < Np; ++k) mean_p += e(theta_p[k]);
+    for (int k = 0; k < Nn; ++k) mean_n += e(theta_n[k]);
+    e[soc_p_def] = e(soc) - (theta0_p() - mean_p / double(Np)) / (theta0_p() - theta100_p());
+    e[soc_n_def] = e(soc_n) - (mean_n / double(Nn) - theta0_n()) / (theta100_n() - theta0_n());
+  }
+
+  // Uniform state at soc0; potentials from the OCPs (phi_s = n.v in the
+  // anode, phi_e = n.v - U_n, phi_s = n.v + U_p - U_n in the cathode) and
+  // j = 0: the initial Newton then only has to add the small overpotentials,
+  // whatever the applied current (the exchange capacity a_s L i0 ~ 3e3 A/m^2
+  // dwarfs 6 A/m^2 at 1C).
+  void start(double* x, double*) const override {
+    const double tn = theta_n_start(), tp = theta_p_start();
+    const double un = U_n(tn), up = U_p(tp), v0 = x[n.v.index];
+    for (int k = 0; k < c_s_n.size(); ++k) x[c_s_n[k].index] = tn * c_max_n();
+    for (int k = 0; k < c_s_p.size(); ++k) x[c_s_p[k].index] = tp * c_max_p();
+    for (int k = 0; k < Nx; ++k) {
+      x[c_e[k].index] = c_e0();
+      x[phi_e[k].index] = v0 - un;
+    }
+    for (int k = 0; k < Nn; ++k) {
+      x[phi_s_n[k].index] = v0;
+      x[theta_se_n[k].index] = x[theta_n[k].index] = tn;
+    }
+    for (int k = 0; k < Np; ++k) {
+      x[phi_s_p[k].index] = v0 + up - un;
+      x[theta_se_p[k].index] = x[theta_p[k].index] = tp;
+    }
+    if (x[p.v.index] == v0) x[p.v.index] = v0 + up - un;
+    x[v.index] = up - un;
+    x[soc.index] = x[soc_n.index] = soc0();
+  }
+
+  // Roots: 0 v - v_min, 1 v_max - v, then per electrode cell the surface
+  // stoichiometry margins (anode low/high, cathode low/high), then c_e.
+  int root_count() const override { return 2 + 2 * (Nn + Np) + Nx; }
+  void roots(const Local<double>& e, double* g) const override {
+    g[0] = e(v) - v_min();
+    g[1] = v_max() - e(v);
+    int r = 2;
+    for (int k = 0; k < Nn; ++k) {
+      g[r++] = e(theta_se_n[k]) - theta_margin();
+      g[r++] = 1.0 - theta_margin() - e(theta_se_n[k]);
+    }
+    for (int k = 0; k < Np; ++k) {
+      g[r++] = e(theta_se_p[k]) - theta_margin();
+      g[r++] = 1.0 - theta_margin() - e(theta_se_p[k]);
+    }
+    for (int k = 0; k < Nx; ++k) g[r++] = e(c_e[k]) - c_e_min();
+  }
+  void on_event(EventContext& ctx) const override {
+    std::ostringstream msg;
+    msg << "battery cell '" << path() << "': ";
+    const int w = ctx.which;
+    if (w == 0) {
+      msg << "terminal voltage reached the cut-off v_min = " << v_min() << " V";
+    } else if (w == 1) {
+      msg << "terminal voltage reached the charge cut-off v_max = " << v_max() << " V";
+    } else if (w < 2 + 2 * Nn) {
+      const int k = (w - 2) / 2;
+      msg << "anode surface stoichiometry theta_se_n[" << k << "] = " << ctx(theta_se_n[k]) << " left ("
+          << theta_margin() << ", " << 1 - theta_margin() << ") (" << ((w - 2) % 2 ? "saturation" : "depletion") << ")";
+    } else if (w < 2 + 2 * (Nn + Np)) {
+      const int k = (w - 2 - 2 * Nn) / 2;
+      msg << "cathode surface stoichiometry theta_se_p[" << k << "] = " << ctx(theta_se_p[k]) << " left ("
+          << theta_margin() << ", " << 1 - theta_margin() << ") (" << ((w - 2) % 2 ? "saturation" : "depletion") << ")";
+    } else {
+      const int k = w - 2 - 2 * (Nn + Np);
+      msg << "electrolyte concentration c_e[" << k << "] fell below c_e_min = " << c_e_min() << " mol/m3";
+    }
+    msg << " at t = " << ctx.t << " s (v = " << ctx(v) << " V, i = " << ctx(i) << " A, soc = " << ctx(soc) << ")";
+    // Reaching a voltage cut-off is how a discharge ends; leaving the
+    // physical range of a concentration is an error.
+    if (w <= 1) ctx.stop(msg.str());
+    else throw SolverError(msg.str(), ctx.t);
+  }
+
+ private:
+  struct Cell {
+    int region, local;  // 0 negative, 1 separator, 2 positive; index within the region
+    double dx, eps_e, a_s;
+  };
+  Cell cell(int k) const {
+    if (k < Nn) return {0, k, L_n() / Nn, eps_e_n(), a_s_n()};
+    if (k < Nn + Ns) return {1, k - Nn, L_s() / Ns, eps_e_s(), 0.0};
+    return {2, k - Nn - Ns, L_p() / Np, eps_e_p(), a_s_p()};
+  }
+
+  // Eq. (8) in conservative form, vertex-centred: N_r nodes r_k = k dr,
+  // dr = R_s / (N_r - 1), node 0 at the centre, node N_r - 1 on the surface;
+  // node k owns the shell between the midpoints (clipped to [0, R_s]), of
+  // volume V_k (4 pi dropped). d/dt (V_k c_k) = r_in^2 N_in - r_out^2 N_out,
+  // N = -D_s dc/dr at midpoints, N(R_s) = j = i_int / F. The surface node is c_se itself,
+  // so a current step does not move c_se at t = 0+ (a cell-centred outer
+  // shell extrapolated with j dr / 2D would, by ~10 mV at 1C).
+  // theta_bulk = sum V_k c_k / (R^3 / 3) / c_max.
+  static double node_volume(int k, int nr, double dr) {
+    const double r0 = k == 0 ? 0.0 : (k - 0.5) * dr, r1 = k == nr - 1 ? (nr - 1) * dr : (k + 0.5) * dr;
+    return (r1 * r1 * r1 - r0 * r0 * r0) / 3.0;
+  }
+  template <class S>
+  void particles(Local<S>& e, VarArray cs, VarArray j, VarArray th_se, VarArray th_bulk, EqArray rows, EqArray surf,
+                 EqArray bulk, int cells, double R, double D, double c_max) const {
+    const double dr = R / (Nr - 1), v_total = R * R * R / 3.0;
+    for (int q = 0; q < cells; ++q) {
+      const int o = q * Nr;
+      S mass{};
+      double vol_prev = 0.0;
+      for (int k = 0; k < Nr; ++k) {
+        const double vol = node_volume(k, Nr, dr);
+        e[rows[o + k]] = e.der(cs[o + k]);
+        if (k > 0) {  // face at the midpoint between nodes k-1 and k
+          const double rf = (k - 0.5) * dr;
+          const S Q = -D * rf * rf * (e(cs[o + k]) - e(cs[o + k - 1])) / dr;
+          e[rows[o + k - 1]] += Q / vol_prev;
+          e[rows[o + k]] -= Q / vol;
+        }
+        mass += vol * e(cs[o + k]);
+        vol_prev = vol;
+      }
+      e[rows[o + Nr - 1]] += R * R * e(j[q]) / (kFaraday * vol_prev);
+      e[surf[q]] = e(th_se[q]) - e(cs[o + Nr - 1]) / c_max;
+      e[bulk[q]] = e(th_bulk[q]) - mass / (v_total * c_max);
+    }
+  }
+
+  // Eqs. (9)-(11): i_int = F j = i0 [exp(alpha_a f eta) - exp(-alpha_c f eta)],
+  // eta = phi_s - phi_e - U(theta_se), i0 = k c_e^aa (c_max - c_se)^aa c_se^ac
+  // (correction 3). Concentrations pass a smooth floor (1e-6 c_max, 1e-6 c_e0).
+  template <class S, bool negative>
+  void kinetics(Local<S>& e, double f, VarArray phis, VarArray j, VarArray th_se, EqArray rows, int x0, int cells,
+                double k_rate, double c_max) const {
+    const double d_th = 1e-6, d_ce = 1e-6 * c_e0();
+    for (int q = 0; q < cells; ++q) {
+      // theta and the vacancy fraction 1 - theta pass a smooth floor, so
+      // U_n's 1/x and the square roots stay finite at any iterate (exact in
+      // the physical range up to 1e-12 / theta).
+      const S th = smooth_positive(e(th_se[q]), d_th);
+      const S vac = smooth_positive(1.0 - e(th_se[q]), d_th);
+      const S ce = smooth_positive(e(c_e[x0 + q]), d_ce);
+      S U{};
+      if constexpr (negative) U = U_n(th); else U = U_p(th);
+      const S eta = e(phis[q]) - e(phi_e[x0 + q]) - U;
+      const S i0 = k_rate * pow(ce, alpha_a()) * pow(vac * c_max, alpha_a()) * pow(th * c_max, alpha_c());
+      e[rows[q]] = e(j[q]) - i0 * (limited_exp(alpha_a() * f * eta) - limited_exp(-alpha_c() * f * eta));
+    }
+  }
+
+  // Eqs. (4), (6) in one electrode: row q = i_s,out - i_s,in + a_s i_int dx,
+  // interior faces only (the collector flux is added by the caller).
+  template <class S>
+  void electronic(Local<S>& e, VarArray phis, VarArray j, EqArray rows, int cells, double dx, double sigma_eff,
+                  double a_s) const {
+    for (int q = 0; q < cells; ++q) e[rows[q]] = a_s * dx * e(j[q]);
+    for (int q = 1; q < cells; ++q) {
+      const S i_face = -sigma_eff * (e(phis[q]) - e(phis[q - 1])) / dx;
+      e[rows[q - 1]] += i_face;
+      e[rows[q]] -= i_face;
+    }
+  }
+};
+
+}  // namespace fchps::battery
