@@ -9,6 +9,7 @@
 
 #include "components/reference/heat2d.hpp"
 #include "framework/recorder.hpp"
+#include "systems/battery_systems.hpp"
 #include "systems/scenarios.hpp"
 
 namespace fchps {
@@ -121,6 +122,36 @@ void BM_Run(benchmark::State& state) {
   state.counters["jacobian_share"] = last.jacobian_time_s / last.wall_time_s;
   state.counters["klu_share"] = last.linear_setup_time_s / last.wall_time_s;
 }
+
+// A 1C discharge of the Smith cell to 2.8 V at several meshes (x cells per
+// region and radial nodes); arg 0 = the default 300-state mesh.
+void BM_CellDischarge1C(benchmark::State& state) {
+  static const battery::P2DMesh meshes[] = {{12, 12, 12, 11}, {10, 5, 10, 10}, {20, 10, 20, 20}, {40, 20, 40, 20},
+                                            {80, 40, 80, 40}};
+  const battery::P2DMesh mesh = meshes[state.range(0)];
+  SolverStats last;
+  double t_cut = 0;
+  int unknowns = 0;
+  for (auto _ : state) {
+    auto model = build_cell_discharge(1.0, 1.0, mesh);
+    Assembly a(*model);
+    SolverOptions o = find_scenario("cell-discharge").options_for();
+    Simulation sim(a, o);
+    sim.run();
+    last = sim.stats();
+    t_cut = sim.time();
+    unknowns = a.size();
+  }
+  state.SetLabel(std::to_string(mesh.n_neg) + "/" + std::to_string(mesh.n_sep) + "/" + std::to_string(mesh.n_pos) +
+                 " r" + std::to_string(mesh.n_r));
+  state.counters["unknowns"] = unknowns;
+  state.counters["steps"] = static_cast<double>(last.steps);
+  state.counters["capacity_Ah"] = 6.0 * t_cut / 3600.0;
+  state.counters["klu_share"] = last.linear_setup_time_s / last.wall_time_s;
+  state.counters["jacobian_share"] = last.jacobian_time_s / last.wall_time_s;
+  state.counters["residual_share"] = last.residual_time_s / last.wall_time_s;
+}
+BENCHMARK(BM_CellDischarge1C)->DenseRange(0, 4)->Unit(benchmark::kMillisecond);
 
 BENCHMARK(BM_Residual)->Arg(0)->Arg(10)->Arg(40)->Arg(60);
 BENCHMARK(BM_JacobianAD)->Arg(0)->Arg(10)->Arg(40)->Arg(60);
