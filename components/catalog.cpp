@@ -1,6 +1,8 @@
 #include "components/catalog.hpp"
 
 #include "components/battery/p2d_cell.hpp"
+#include "components/battery/pack.hpp"
+#include "components/battery/spm.hpp"
 #include "components/control/continuous.hpp"
 #include "components/control/ekf_block.hpp"
 #include "components/control/lqr_block.hpp"
@@ -95,6 +97,8 @@ const std::vector<CatalogEntry>& component_catalog() {
       entry<CatalogLQR>(CatalogScalarPlant{}, Eigen::MatrixXd::Identity(1, 1), Eigen::MatrixXd::Identity(1, 1), 0.1,
                         std::vector<double>{-2.0}, std::vector<double>{2.0}),
       entry<battery::P2DCell>(),
+      entry<battery::PackScaler>(28.0, 1.0),
+      entry<battery::SpmCell<4>>(),
       entry<reference::Robertson>(),
       entry<reference::Heat2D>(6),
   };

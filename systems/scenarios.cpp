@@ -7,6 +7,7 @@
 #include "components/reference/heat2d.hpp"
 #include "components/reference/robertson.hpp"
 #include "framework/text.hpp"
+#include "systems/battery_pack_systems.hpp"
 #include "systems/battery_systems.hpp"
 
 namespace fchps {
@@ -107,7 +108,43 @@ const std::vector<Scenario>& scenarios() {
             {"capacity_Ah", charge / 3600.0}, {"v_start_V", v.front()}, {"v_end_V", v.back()},
             {"t_cutoff_s", sim.stop_reason().empty() ? -1.0 : sim.time()}};
       };
-      s.push_back(std::move(c));
+      s.push_back(c);
+      // The same protocol on packs and on the reduced model.
+      Scenario pack = c;
+      pack.name = "paper-pack-discharge";
+      pack.description = "the paper's 10 Ah pack (28 Smith cells in series, area scaled to 10 Ah) discharged from 80 % SOC";
+      pack.settings = {{"c_rate", 1.0, "1/h", "discharge current in C (1C = 10 A)"},
+                       {"soc0", 0.8, "1", "start state of charge (cathode based)"}};
+      pack.builder = [](const Settings& st) { return build_paper_pack_discharge(st.at("c_rate"), st.at("soc0")); };
+      pack.adjust = [](const Settings& st, SolverOptions& o) {
+        const double rate = std::max(std::abs(st.at("c_rate")), 1e-3);
+        o.t_end = 1.25 * 3600.0 * st.at("soc0") / rate;
+        o.output_interval = 30.0 / rate;
+      };
+      pack.record = {"pack.scale.v", "pack.scale.i", "pack.cell.soc"};
+      pack.summarize = nullptr;
+      s.push_back(pack);
+      Scenario string = c;
+      string.name = "series-string";
+      string.description = "K individually modelled P2D cells in series with a seeded parameter spread";
+      string.settings = {{"K", 4, "1", "cells in series"},
+                         {"c_rate", 1.0, "1/h", "discharge current in C (1C = 6 A)"},
+                         {"spread", 0.03, "1", "relative spread of area, D_s_n and R_f between cells"}};
+      string.builder = [](const Settings& st) {
+        return build_series_string(static_cast<int>(st.at("K")), st.at("c_rate"), 1.0, st.at("spread"));
+      };
+      string.adjust = c.adjust;
+      string.record = {"string.cell0.v", "string.cell0.soc"};
+      string.summarize = nullptr;
+      s.push_back(string);
+      Scenario spm = c;
+      spm.name = "spm-discharge";
+      spm.description = "single-particle model of the Smith cell (4 cathode shells), constant-current discharge";
+      spm.settings = {{"c_rate", 1.0, "1/h", "discharge current in C (1C = 6 A)"},
+                      {"soc0", 1.0, "1", "start state of charge (cathode based)"}};
+      spm.builder = [](const Settings& st) { return build_spm_discharge(st.at("c_rate"), st.at("soc0")); };
+      spm.record = {"cell.v", "cell.i", "cell.soc"};
+      s.push_back(spm);
     }
     return s;
   }();

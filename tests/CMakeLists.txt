@@ -20,6 +20,8 @@ add_executable(fchps_tests
   components/lqr_block_test.cpp
   components/care_test.cpp
   components/battery_test.cpp
+  components/battery_pack_test.cpp
+  components/battery_spm_test.cpp
   systems/cli_test.cpp
 )
 target_link_libraries(fchps_tests PRIVATE fchps_systems GTest::gtest_main)
