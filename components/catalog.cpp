@@ -13,6 +13,14 @@
 #include "components/control/sampled_pi.hpp"
 #include "components/control/sources.hpp"
 #include "components/electrical/basic.hpp"
+#include "components/fuelcell/performance.hpp"
+#include "components/fuelcell/stack.hpp"
+#include "components/gas/boundaries.hpp"
+#include "components/gas/compressor.hpp"
+#include "components/gas/conditioning.hpp"
+#include "components/gas/restrictions.hpp"
+#include "components/gas/sensors.hpp"
+#include "components/gas/volumes.hpp"
 #include "components/electrical/dcdc_converter.hpp"
 #include "components/electrical/diode.hpp"
 #include "components/electrical/power_load.hpp"
@@ -99,6 +107,22 @@ const std::vector<CatalogEntry>& component_catalog() {
       entry<battery::P2DCell>(),
       entry<battery::PackScaler>(28.0, 1.0),
       entry<battery::SpmCell<4>>(),
+      entry<gas::Ambient>(),
+      entry<gas::HydrogenTank>(),
+      entry<gas::IsothermalVolume>(),
+      entry<gas::ManifoldVolume>(),
+      entry<gas::MoistVolume>(),
+      entry<gas::MoistVolume>(std::array<bool, 3>{false, false, true}),
+      entry<gas::LinearOrifice>(),
+      entry<gas::Nozzle>(),
+      entry<gas::ProportionalValve>(),
+      entry<gas::Cooler>(),
+      entry<gas::Humidifier>(),
+      entry<gas::Compressor>(),
+      entry<gas::PressureSensor>(),
+      entry<gas::MassFlowSensor>(),
+      entry<fuelcell::Stack>(),
+      entry<fuelcell::OxygenExcessRatio>(),
       entry<reference::Robertson>(),
       entry<reference::Heat2D>(6),
   };

@@ -246,6 +246,26 @@ void Assembly::flatten(const Component& root) {
                      type->unreferenced_hint + ")");
   }
 
+  // Exposed ports are reachable by their outer names too: "fc.lambda_O2"
+  // for a signal, "fc.p.v" / "fc.p.i" for a pin.
+  std::unordered_map<const Component*, std::size_t> leaf_of;
+  for (std::size_t li = 0; li < leaves_.size(); ++li) leaf_of[leaves_[li].component] = li;
+  root.visit([&](const Component& c) {
+    const auto* composite = dynamic_cast<const Composite*>(&c);
+    if (!composite) return;
+    const std::string base = composite->path();
+    for (const auto& [outer, port] : composite->exposed()) {
+      auto it = leaf_of.find(&port->owner());
+      if (it == leaf_of.end()) continue;
+      const std::string stem = base.empty() ? outer : base + "." + outer;
+      const bool signal = port->type().domain == "signal";
+      for (int k = 0; k < port->size(); ++k) {
+        const int g = leaves_[it->second].global[port->var(k).index];
+        unknowns_[g].aliases.push_back(signal ? stem : stem + "." + port->type().vars[k].name);
+      }
+    }
+  });
+
   for (int k = 0; k < size(); ++k) {
     by_name_[unknowns_[k].name] = k;
     for (const auto& alias : unknowns_[k].aliases) by_name_[alias] = k;

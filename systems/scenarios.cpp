@@ -2,13 +2,16 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 
 #include "components/battery/p2d_cell.hpp"
 #include "components/reference/heat2d.hpp"
 #include "components/reference/robertson.hpp"
 #include "framework/text.hpp"
 #include "systems/battery_pack_systems.hpp"
+#include "systems/battery_profile_systems.hpp"
 #include "systems/battery_systems.hpp"
+#include "systems/fuelcell_systems.hpp"
 
 namespace fchps {
 
@@ -58,6 +61,23 @@ const std::vector<Scenario>& scenarios() {
                  plain(build_supercap_bus), options(10.0, 0.01, 1e-8, 1e-8),
                  {"bus.v", "supercap.v", "converter.I_conv", "pi.u", "demand.y", "load_energy.y", "esr_loss_energy.y",
                   "damper_loss_energy.y"}});
+    {
+      Scenario fc;
+      fc.name = "fc-steady";
+      fc.description = "PEM fuel cell system (9 states) at a fixed stack current and motor voltage, steady start";
+      fc.settings = {{"I_st", 191.0, "A", "stack current"}, {"v_cm", 164.0, "V", "compressor motor voltage"}};
+      fc.builder = [](const Settings& st) { return build_fc_steady(st.at("I_st"), st.at("v_cm")); };
+      fc.options = fc_options(10.0, 0.25);
+      fc.record = fc_record();
+      s.push_back(fc);
+      Scenario step;
+      step.name = "fc-step";
+      step.description = "fuel cell system: stack current 100 -> 150 -> 191 -> 250 A, v_cm by the feed-forward law (eq. 16)";
+      step.builder = plain(build_fc_step);
+      step.options = fc_options(20.0, 0.25);
+      step.record = fc_record();
+      s.push_back(step);
+    }
     {
       SolverOptions o = options(4e10, 0, 1e-4, 1e-6);
       o.init = InitMode::Given;
@@ -137,6 +157,26 @@ const std::vector<Scenario>& scenarios() {
       string.record = {"string.cell0.v", "string.cell0.soc"};
       string.summarize = nullptr;
       s.push_back(string);
+      Scenario profile = c;
+      profile.name = "cell-profile";
+      profile.description =
+          "P2D cell under a current profile from CSV (time_s,current_A; positive discharges): $FCHPS_CELL_PROFILE, "
+          "default tests/data/pulse_profile.csv (5C pulse, rest, 5C charge, rest)";
+      profile.settings = {{"soc0", 0.8, "1", "start state of charge (cathode based)"},
+                          {"v_cut", 2.8, "V", "discharge cut-off voltage"},
+                          {"v_max", 4.3, "V", "charge cut-off voltage"}};
+      profile.builder = [](const Settings& st) {
+        const char* env = std::getenv("FCHPS_CELL_PROFILE");
+        const std::string path = env ? env : std::string(FCHPS_SOURCE_DIR) + "/tests/data/pulse_profile.csv";
+        auto model = build_cell_profile(path, st.at("soc0"));
+        model->set_parameter("cell.v_min", st.at("v_cut"));
+        model->set_parameter("cell.v_max", st.at("v_max"));
+        return model;
+      };
+      profile.options = options(5580.0, 10.0, 1e-6, 1e-8);
+      profile.adjust = nullptr;
+      profile.record = {"cell.v", "cell.i", "cell.soc", "cell.soc_n", "profile.y"};
+      s.push_back(profile);
       Scenario spm = c;
       spm.name = "spm-discharge";
       spm.description = "single-particle model of the Smith cell (4 cathode shells), constant-current discharge";

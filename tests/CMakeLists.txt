@@ -22,6 +22,9 @@ add_executable(fchps_tests
   components/battery_test.cpp
   components/battery_pack_test.cpp
   components/battery_spm_test.cpp
+  components/battery_validation_test.cpp
+  components/gas_test.cpp
+  components/fuelcell_test.cpp
   systems/cli_test.cpp
 )
 target_link_libraries(fchps_tests PRIVATE fchps_systems GTest::gtest_main)

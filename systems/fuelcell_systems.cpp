@@ -1,0 +1,62 @@
+#include "systems/fuelcell_systems.hpp"
+
+#include "components/control/math.hpp"
+#include "components/control/profiles.hpp"
+#include "components/control/sources.hpp"
+#include "components/electrical/basic.hpp"
+#include "components/electrical/sources.hpp"
+#include "components/fuelcell/fuel_cell_system.hpp"
+
+namespace fchps {
+
+std::unique_ptr<Component> build_fc_steady(double I_st, double v_cm) {
+  auto sys = std::make_unique<Composite>("fc_steady");
+  auto& fc = sys->add<fuelcell::FuelCellSystem>("fc");
+  auto& load = sys->add<electrical::ConstantCurrent>("load", I_st);
+  auto& ground = sys->add<electrical::Ground>("ground");
+  auto& motor_voltage = sys->add<control::Constant>("v_cm", v_cm);
+  // The load draws I_st from the stack's + pin back into its - pin.
+  sys->connect(fc.p(), load.p);
+  sys->connect(load.n, fc.n());
+  sys->connect(fc.n(), ground.p);
+  sys->connect(motor_voltage.y, fc.v_cm());
+  return sys;
+}
+
+std::unique_ptr<Component> build_fc_step() {
+  auto sys = std::make_unique<Composite>("fc_step");
+  auto& fc = sys->add<fuelcell::FuelCellSystem>("fc");
+  auto& demand = sys->add<control::PiecewiseConstant>("I_st", kFcStepTimes, kFcStepCurrents);
+  auto& load = sys->add<electrical::SignalCurrent>("load");
+  auto& ground = sys->add<electrical::Ground>("ground");
+  // Feed-forward compressor voltage (paper eq. 16): v_cm = 20.16 V + 0.712 V/A I_st.
+  auto feed_forward = [](auto I) { return 20.16 + 0.712 * I; };
+  auto& ff = sys->add<control::StaticFunction<decltype(feed_forward)>>("v_cm_ff", feed_forward);
+  sys->connect(demand.y, load.i);
+  sys->connect(demand.y, ff.u);
+  sys->connect(ff.y, fc.v_cm());
+  sys->connect(fc.p(), load.p);
+  sys->connect(load.n, fc.n());
+  sys->connect(fc.n(), ground.p);
+  return sys;
+}
+
+SolverOptions fc_options(double t_end, double output_interval) {
+  SolverOptions o;
+  o.t_end = t_end;
+  o.output_interval = output_interval;
+  o.rtol = 1e-8;
+  o.atol = 1e-8;  // times each unknown's nominal (gas ports: 1e-3 Pa, 1e-10 kg/s)
+  o.init = InitMode::SteadyState;
+  o.steady_states = fuelcell::FuelCellSystem::steady_state_names("fc.");
+  return o;
+}
+
+std::vector<std::string> fc_record() {
+  // Outer port names of the FuelCellSystem where it exposes them; the 9 states by their parts.
+  return {"fc.lambda_O2", "fc.v_st", "fc.P_net", "fc.P_st", "fc.P_cm", "fc.W_cp", "fc.p_sm", "fc.stack.I_st",
+          "fc.shaft.w", "fc.ca.m_O2", "fc.ca.m_N2", "fc.ca.m_w", "fc.an.m_H2", "fc.an.m_w", "fc.sm.p", "fc.sm.m",
+          "fc.rm.p"};
+}
+
+}  // namespace fchps

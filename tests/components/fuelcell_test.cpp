@@ -1,0 +1,286 @@
+// The composed 9-state PEM fuel cell system (components/fuelcell) against
+// the B1 reference point of fuel-cell.md §2, the stack's voltage and
+// membrane terms by hand, and the load-step scenario.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "components/control/continuous.hpp"
+#include "components/fuelcell/fuel_cell_system.hpp"
+#include "framework/assembly.hpp"
+#include "framework/solver.hpp"
+#include "support.hpp"
+#include "systems/fuelcell_systems.hpp"
+
+namespace fchps {
+namespace {
+
+namespace b1 = fuelcell::pukrushpan2004;
+using testing::relative_error;
+
+TEST(FuelCell, NineStatesEmergeFromTheParts) {
+  auto model = build_fc_steady();
+  Assembly a(*model);
+  EXPECT_EQ(a.differential_count(), 9);
+  for (const char* s : {"fc.ca.m_O2", "fc.an.m_H2", "fc.ca.m_N2", "fc.shaft.w", "fc.sm.p", "fc.sm.m", "fc.an.m_w",
+                        "fc.ca.m_w", "fc.rm.p"}) {
+    const int j = a.find(s);
+    ASSERT_GE(j, 0) << s;
+    EXPECT_TRUE(a.unknowns()[j].differential) << s;
+  }
+  // Outer ports of the composite.
+  fuelcell::FuelCellSystem fc("fc");
+  for (const char* p : {"p", "n", "v_cm", "W_cp", "p_sm", "v_st", "lambda_O2", "P_st", "P_cm", "P_net"})
+    EXPECT_NO_THROW(fc.port(p)) << p;
+  std::printf("FuelCellSystem + load: %d unknowns (%d differential), %d equations, %lld Jacobian non-zeros, "
+              "%d components, %d AD sweeps\n",
+              a.size(), a.differential_count(), a.equation_count(), static_cast<long long>(a.pattern().nnz()),
+              a.component_count(), a.total_sweeps());
+}
+
+struct SteadyPoint {
+  std::unique_ptr<Component> model;
+  std::unique_ptr<Assembly> a;
+  std::unique_ptr<Simulation> sim;
+  double operator[](const std::string& name) const { return sim->y()[a->find(name)]; }
+  double der(const std::string& name) const { return sim->yp()[a->find(name)]; }
+};
+
+SteadyPoint steady(double I, double v_cm) {
+  SteadyPoint s;
+  s.model = build_fc_steady(I, v_cm);
+  s.a = std::make_unique<Assembly>(*s.model);
+  s.sim = std::make_unique<Simulation>(*s.a, fc_options(1.0, 0.5));
+  s.sim->initialize();
+  return s;
+}
+
+TEST(FuelCell, ReproducesTheB1ReferencePoint) {
+  const auto s = steady(191.0, 164.0);
+  const double p_ca = s["fc.ca.port.p_O2"] + s["fc.ca.port.p_N2"] + s["fc.ca.port.p_v"];
+  const double p_an = s["fc.an.port.p_H2"] + s["fc.an.port.p_v"];
+  struct Check { const char* what; double value, reference; };
+  const Check checks[] = {
+      {"lambda_O2", s["fc.lambda_O2.lambda"], 2.122},
+      {"v_st [V]", s["fc.stack.v_st"], 243.57},
+      {"P_st [kW]", s["fc.stack.P_st"] / 1e3, 46.52},
+      {"P_cm [kW]", s["fc.P_cm.y"] / 1e3, 6.953},
+      {"P_net [kW]", s["fc.P_net.y"] / 1e3, 39.57},
+      {"W_cp [g/s]", s["fc.comp.W"] * 1e3, 55.51},
+      {"omega_cp [krpm]", s["fc.shaft.w"] * 60 / (2 * M_PI) / 1e3, 80.66},
+      {"p_sm [bar]", s["fc.sm.p"] / 1e5, 2.266},
+      {"p_ca [bar]", p_ca / 1e5, 2.113},
+      {"p_rm [bar]", s["fc.rm.p"] / 1e5, 1.847},
+      {"p_an [bar]", p_an / 1e5, 2.117},
+      {"p_O2 [bar]", s["fc.ca.port.p_O2"] / 1e5, 0.2021},
+      {"p_H2 [bar]", s["fc.an.port.p_H2"] / 1e5, 1.755},
+      {"T_cp [K]", s["fc.sm.port.T"], 394.5},  // at steady state T_sm = T_cp,out (§1.5)
+      {"I_cm [A]", s["fc.motor.i"], 42.40},
+      {"m_O2 [g]", s["fc.ca.m_O2"] * 1e3, 2.2026},
+      {"m_H2 [g]", s["fc.an.m_H2"] * 1e3, 0.60256},
+      {"m_N2 [g]", s["fc.ca.m_N2"] * 1e3, 13.712},
+      {"m_sm [g]", s["fc.sm.m"] * 1e3, 40.040},
+      {"m_w,an [g]", s["fc.an.m_w"] * 1e3, 1.1107},
+  };
+  for (const auto& c : checks) {
+    EXPECT_LT(relative_error(c.value, c.reference), 0.005) << c.what << ": " << c.value << " vs " << c.reference;
+    std::printf("  %-16s %10.5g   reference %10.5g   (%+.3f %%)\n", c.what, c.value, c.reference,
+                100 * (c.value / c.reference - 1));
+  }
+  // The cathode holds liquid water that is never removed: m_w,ca grows by ~7.1 g/s (§1.14),
+  // while the 8 other states are at equilibrium.
+  EXPECT_NEAR(s.der("fc.ca.m_w"), 7.1e-3, 0.1e-3);
+  // Saturated cathode (the smooth vapour cap is within 5 Pa of p_sat here).
+  EXPECT_NEAR(s["fc.ca.port.p_v"], gas::p_sat_nguyen_white(b1::T_st), 5.0);
+  for (const auto& name : fuelcell::FuelCellSystem::steady_state_names("fc."))
+    EXPECT_LT(std::abs(s.der(name)), 1e-9 * std::abs(s[name])) << name;  // per second
+  // Mass balances at equilibrium: return-manifold inflow = outflow, anode water in = membrane transport.
+  EXPECT_NEAR(s["fc.ca_out.b.W_N2"] + s["fc.rm_out.a.W_N2"] + s["fc.ca_out.b.W_O2"] + s["fc.rm_out.a.W_O2"] +
+                  s["fc.ca_out.b.W_v"] + s["fc.rm_out.a.W_v"],
+              0.0, 1e-12);
+  EXPECT_NEAR(-s["fc.valve.b.W_v"], s["fc.stack.anode.W_v"], 1e-12);
+}
+
+TEST(FuelCell, FeedForwardStaticMapMatchesTheReference) {
+  // fuel-cell.md: with v_cm = 20.16 + 0.712 I_st, B1 keeps lambda_O2 between
+  // 1.88 and 2.09 over 50-300 A, and gives about 235 V at 250 A.
+  double lo = 10, hi = 0;
+  for (double I : {50.0, 100.0, 150.0, 191.0, 250.0, 300.0}) {
+    const auto s = steady(I, 20.16 + 0.712 * I);
+    const double lambda = s["fc.lambda_O2.lambda"];
+    lo = std::min(lo, lambda);
+    hi = std::max(hi, lambda);
+    if (I == 250.0) {
+      EXPECT_NEAR(s["fc.stack.v_st"], 235.0, 0.01 * 235.0);
+    }
+    std::printf("  I_st %5.0f A  v_cm %6.2f V  lambda_O2 %.4f  v_st %7.2f V  P_net %6.2f kW\n", I, 20.16 + 0.712 * I,
+                lambda, s["fc.stack.v_st"], s["fc.P_net.y"] / 1e3);
+  }
+  EXPECT_NEAR(lo, 1.88, 0.005);
+  EXPECT_NEAR(hi, 2.09, 0.005);
+}
+
+TEST(FuelCell, VoltageTermsAtTheReferencePoint) {
+  // §2 pressures; i = 191 A / 280 cm^2.
+  const double p_sat = gas::p_sat_nguyen_white(b1::T_st);
+  const auto v = fuelcell::cell_voltage(b1::T_st, 20210.0, 175510.0, 211300.0, p_sat, 191.0 / 280.0);
+  EXPECT_LT(relative_error(v.E, 1.1783), 0.001) << v.E;
+  EXPECT_LT(relative_error(v.v_act, 0.4210), 0.002) << v.v_act;
+  EXPECT_LT(relative_error(v.v_ohm, 0.1075), 0.002) << v.v_ohm;
+  EXPECT_LT(relative_error(v.v_conc, 0.0106), 0.01) << v.v_conc;
+  EXPECT_LT(relative_error(v.c2, 0.401), 0.005) << v.c2;  // X >= 2 branch
+  EXPECT_GT(v.X, 2.0);
+  // sigma_m = 0.08093 S/cm, R_ohm = 0.1575 Ohm cm^2 with lambda_m = 14 (§1.11).
+  EXPECT_LT(relative_error(v.v_ohm / (191.0 / 280.0), 0.1575), 0.001);
+  EXPECT_NEAR(381 * v.v_fc(), 243.57, 0.005 * 243.57);
+  // The c2 blend at X = 2 is continuous (a jump would stop IDA) and exact away from it.
+  const double pO2_at_X2 = (2.0 - p_sat * 1e-5) * 0.1173e5;
+  auto at = [&](double pO2) { return fuelcell::cell_voltage(b1::T_st, pO2, 175510.0, 211300.0, p_sat, 0.68).v_fc(); };
+  EXPECT_LT(std::abs(at(pO2_at_X2 * (1 + 1e-9)) - at(pO2_at_X2 * (1 - 1e-9))), 1e-7);
+}
+
+TEST(FuelCell, MembraneWaterFluxByHand) {
+  const double T = b1::T_st, i = 191.0 / 280.0, a_an = 0.765, a_ca = 1.0;
+  const auto m = fuelcell::membrane_flux(T, a_an, a_ca, i);
+  auto lam = [](double a) { return 0.043 + 17.81 * a - 39.85 * a * a + 36 * a * a * a; };
+  const double lm = lam(0.5 * (a_an + a_ca));  // erratum 7: lambda of the mean activity
+  EXPECT_NEAR(m.lambda_m, lm, 1e-12);
+  const double n_d = 0.0029 * lm * lm + 0.05 * lm;
+  const double D_w = 1.25e-6 * std::exp(2416 * (1 / 303.0 - 1 / T));  // lambda_m >= 4.5
+  const double N_v = n_d * i / 96485 - D_w * 0.002 / 1.1 * (lam(a_ca) - lam(a_an)) / 0.01275;
+  EXPECT_NEAR(m.N_v, N_v, 1e-12 * std::abs(N_v));
+  EXPECT_NEAR(lam(1.0), 14.0, 0.01);
+}
+
+TEST(FuelCell, FeedForwardLoadStepsKeepTheOxygenExcessRatioNearTwo) {
+  auto run = testing::simulate(build_fc_step(), fc_options(20.0, 0.25), fc_record());
+  const auto& t = run.times();
+  const auto lambda = run.column("fc.lambda_O2"), v = run.column("fc.v_st"), I = run.column("fc.stack.I_st");
+  const auto W = run.column("fc.W_cp"), p_rm = run.column("fc.rm.p"), P_net = run.column("fc.P_net");
+  ASSERT_NEAR(t.back(), 20.0, 1e-9);
+  std::vector<double> v_end, W_end;
+  for (std::size_t k = 0; k < t.size(); ++k) {
+    EXPECT_GT(lambda[k], 1.5) << "t = " << t[k];  // no oxygen starvation with the feed-forward law
+    EXPECT_LT(lambda[k], 2.5) << "t = " << t[k];
+    const bool settled = std::fmod(t[k], 5.0) == 4.75;  // end of each 5 s level
+    if (!settled) continue;
+    EXPECT_NEAR(I[k], kFcStepCurrents[std::min<std::size_t>(3, static_cast<std::size_t>(t[k] / 5.0))], 1e-9);
+    // fuel-cell.md: in B1 the feed-forward keeps lambda_O2 in 1.88-2.09 at steady state.
+    EXPECT_GT(lambda[k], 1.88) << "t = " << t[k];
+    EXPECT_LT(lambda[k], 2.09) << "t = " << t[k];
+    EXPECT_GT(P_net[k], 0.0);
+    v_end.push_back(v[k]);
+    W_end.push_back(W[k]);
+  }
+  ASSERT_EQ(v_end.size(), 4u);
+  for (int k = 1; k < 4; ++k) {
+    EXPECT_LT(v_end[k], v_end[k - 1]);  // polarisation: more current, lower voltage
+    EXPECT_GT(W_end[k], W_end[k - 1]);  // more air for more current
+  }
+  // The return-manifold throttle is subcritical at 100 A and choked at 250 A:
+  // the run crosses both nozzle branches (§1.8).
+  EXPECT_GT(b1::p_atm / p_rm.front(), 0.5283);
+  EXPECT_LT(b1::p_atm / p_rm.back(), 0.5283);
+  std::printf("  step: %zu outputs, %ld steps, %.3f s wall\n", t.size(), run.simulation->stats().steps,
+              run.simulation->stats().wall_time_s);
+}
+
+// The load-step system with integrators on the cathode's boundary flows (the
+// inner flow sensors ca_in and ca_exh and the stack's O2 consumption):
+// m_O2 + int(W_out + W_rct - W_in) and m_N2 + int(W_out - W_in) are linear
+// invariants of the DAE, which BDF keeps to the Newton tolerance.
+TEST(FuelCell, CathodeSpeciesAreConservedOverTheLoadSteps) {
+  auto sys = build_fc_step();
+  auto& root = static_cast<Composite&>(*sys);
+  auto& fc = static_cast<Composite&>(*root.child("fc"));
+  auto integrate = [&](const std::string& name, const char* part, const char* output) {
+    auto& integ = root.add<control::Integrator>(name);
+    root.connect(fc.child(part)->port(output), integ.u);
+  };
+  integrate("O2_in", "ca_in", "W_O2");
+  integrate("O2_out", "ca_exh", "W_O2");
+  integrate("O2_rct", "stack", "W_O2_rct");
+  integrate("N2_in", "ca_in", "W_N2");
+  integrate("N2_out", "ca_exh", "W_N2");
+  auto o = fc_options(20.0, 0.25);
+  o.rtol = 1e-9;
+  auto run = testing::simulate(std::move(sys), o,
+                               {"fc.ca.m_O2", "fc.ca.m_N2", "O2_in.y", "O2_out.y", "O2_rct.y", "N2_in.y", "N2_out.y"});
+  const auto m_O2 = run.column("fc.ca.m_O2"), m_N2 = run.column("fc.ca.m_N2");
+  const auto O2_in = run.column("O2_in.y"), O2_out = run.column("O2_out.y"), O2_rct = run.column("O2_rct.y");
+  const auto N2_in = run.column("N2_in.y"), N2_out = run.column("N2_out.y");
+  double worst_O2 = 0, worst_N2 = 0;
+  for (std::size_t k = 0; k < m_O2.size(); ++k) {
+    const double O2 = m_O2[k] + O2_out[k] + O2_rct[k] - O2_in[k], N2 = m_N2[k] + N2_out[k] - N2_in[k];
+    worst_O2 = std::max(worst_O2, std::abs(O2 - m_O2[0]) / O2_in.back());
+    worst_N2 = std::max(worst_N2, std::abs(N2 - m_N2[0]) / N2_in.back());
+  }
+  // Relative to the mass that flowed in over 20 s (0.72 kg N2, 0.22 kg O2).
+  EXPECT_GT(N2_in.back(), 0.5);
+  EXPECT_LE(worst_O2, 1e-8);
+  EXPECT_LE(worst_N2, 1e-8);
+  std::printf("  cathode balance over 20 s: O2 %.2e, N2 %.2e (relative to the throughput)\n", worst_O2, worst_N2);
+}
+
+// AD against central finite differences plus a dense pattern check at the
+// random points tests/framework/jacobian_test.cpp uses (catalog seeds 1-3 and
+// 7, scenario seed 11; unknowns = nominal x U(0.5, 1.5)).
+void expect_jacobian_matches(Assembly& a, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(0.5, 1.5), sgn(-1.0, 1.0);
+  const int n = a.size();
+  std::vector<double> y, yp, A(n, 1.0), B(n, 37.5), ad(a.pattern().nnz()), fd(a.pattern().nnz());
+  for (int j = 0; j < n; ++j) {
+    y.push_back(a.unknowns()[j].nominal * u(rng));
+    yp.push_back(a.unknowns()[j].nominal * sgn(rng));
+  }
+  a.jacobian(0.3, y.data(), yp.data(), A.data(), B.data(), ad.data());
+  a.jacobian_fd(0.3, y.data(), yp.data(), A.data(), B.data(), fd.data(), true);
+  const auto& P = a.pattern();
+  std::vector<double> scale(a.equation_count(), 1.0);
+  for (int64_t k = 0; k < P.nnz(); ++k) scale[P.rowind[k]] = std::max(scale[P.rowind[k]], std::abs(ad[k]));
+  for (int col = 0; col < n; ++col)
+    for (int64_t k = P.colptr[col]; k < P.colptr[col + 1]; ++k) {
+      ASSERT_TRUE(std::isfinite(ad[k]));
+      EXPECT_LT(std::abs(ad[k] - fd[k]) / scale[P.rowind[k]], 1e-6)
+          << a.equation_names()[P.rowind[k]] << " / " << a.unknowns()[col].name << ": AD " << ad[k] << " FD " << fd[k];
+    }
+  const int rows = a.equation_count();
+  std::vector<double> r0(rows), r1(rows);
+  a.residual(0.3, y.data(), yp.data(), r0.data());
+  for (int j = 0; j < n; ++j)
+    for (int which = 0; which < 2; ++which) {
+      double& v = which == 0 ? y[j] : yp[j];
+      const double saved = v, h = 1e-6 * std::max(1.0, std::abs(v));
+      v += h;
+      a.residual(0.3, y.data(), yp.data(), r1.data());
+      v = saved;
+      for (int i = 0; i < rows; ++i) {
+        if (std::abs(r1[i] - r0[i]) > 1e-12 * std::max(1.0, std::abs(r0[i]))) {
+          EXPECT_GE(a.pattern().slot(i, j), 0) << a.equation_names()[i] << " depends on " << a.unknowns()[j].name;
+        }
+      }
+    }
+}
+
+TEST(FuelCell, StackAndRatioJacobiansMatchFiniteDifferences) {
+  fuelcell::Stack stack("x");
+  fuelcell::OxygenExcessRatio ratio("x");
+  for (const AtomicComponent* c : {static_cast<const AtomicComponent*>(&stack), static_cast<const AtomicComponent*>(&ratio)}) {
+    SCOPED_TRACE(c->type_name());
+    Assembly a = Assembly::isolated(*c);
+    for (unsigned seed : {1u, 2u, 3u, 7u}) expect_jacobian_matches(a, seed);
+  }
+}
+
+TEST(FuelCell, AssembledJacobiansMatchFiniteDifferences) {
+  for (auto build : {+[] { return build_fc_steady(); }, +[] { return build_fc_step(); }}) {
+    auto model = build();
+    Assembly a(*model);
+    for (unsigned seed : {11u, 12u}) expect_jacobian_matches(a, seed);
+  }
+}
+
+}  // namespace
+}  // namespace fchps
