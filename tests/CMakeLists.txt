@@ -25,6 +25,7 @@ add_executable(fchps_tests
   components/battery_validation_test.cpp
   components/gas_test.cpp
   components/fuelcell_test.cpp
+  components/fuelcell_linearization_test.cpp
   systems/cli_test.cpp
 )
 target_link_libraries(fchps_tests PRIVATE fchps_systems GTest::gtest_main)
