@@ -9,6 +9,7 @@
 
 #include "components/reference/heat2d.hpp"
 #include "framework/recorder.hpp"
+#include "systems/battery_pack_systems.hpp"
 #include "systems/battery_systems.hpp"
 #include "systems/scenarios.hpp"
 
@@ -152,6 +153,52 @@ void BM_CellDischarge1C(benchmark::State& state) {
   state.counters["residual_share"] = last.residual_time_s / last.wall_time_s;
 }
 BENCHMARK(BM_CellDischarge1C)->DenseRange(0, 4)->Unit(benchmark::kMillisecond);
+
+// Residual and AD Jacobian of the default P2D cell (443 unknowns in its circuit), and Jacobian / residual.
+void BM_CellResidualAndJacobian(benchmark::State& state) {
+  auto model = build_cell_discharge(1.0, 1.0);
+  Assembly a(*model);
+  const int n = a.size();
+  std::vector<double> y(n), yp(n), r(n), ones(n, 1.0), cj(n, 25.0), values(a.pattern().nnz());
+  a.start_values(y.data(), yp.data());
+  const bool jacobian = state.range(0) == 1;
+  for (auto _ : state) {
+    if (jacobian) a.jacobian(0.0, y.data(), yp.data(), ones.data(), cj.data(), values.data());
+    else a.residual(0.0, y.data(), yp.data(), r.data());
+    benchmark::ClobberMemory();
+  }
+  state.SetLabel(jacobian ? "AD Jacobian" : "residual");
+  state.counters["unknowns"] = n;
+  state.counters["nnz"] = static_cast<double>(a.pattern().nnz());
+  state.counters["sweeps"] = a.total_sweeps();
+}
+BENCHMARK(BM_CellResidualAndJacobian)->Arg(0)->Arg(1);
+
+// Scaling with the number of individually modelled cells in series: wall time
+// per simulated second of a 1C discharge (first 600 s), coarse 6/3/6 r6 cells.
+void BM_SeriesStringScaling(benchmark::State& state) {
+  const int K = static_cast<int>(state.range(0));
+  SolverStats last;
+  int unknowns = 0;
+  for (auto _ : state) {
+    auto model = build_series_string(K, 1.0, 1.0, 0.0, battery::P2DMesh{6, 3, 6, 6});
+    Assembly a(*model);
+    SolverOptions o;
+    o.t_end = 600.0;
+    o.output_interval = 60.0;
+    o.rtol = 1e-6;
+    o.atol = 1e-8;
+    Simulation sim(a, o);
+    sim.run();
+    last = sim.stats();
+    unknowns = a.size();
+  }
+  state.counters["cells"] = K;
+  state.counters["unknowns"] = unknowns;
+  state.counters["steps"] = static_cast<double>(last.steps);
+  state.counters["wall_per_sim_s"] = last.wall_time_s / 600.0;
+}
+BENCHMARK(BM_SeriesStringScaling)->Arg(1)->Arg(4)->Arg(16)->Arg(64)->Unit(benchmark::kMillisecond);
 
 BENCHMARK(BM_Residual)->Arg(0)->Arg(10)->Arg(40)->Arg(60);
 BENCHMARK(BM_JacobianAD)->Arg(0)->Arg(10)->Arg(40)->Arg(60);

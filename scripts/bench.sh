@@ -14,3 +14,9 @@ out="$root/bench/results/framework-$commit.json"
 "$build/bench/fchps_bench" --benchmark_out="$out" --benchmark_out_format=json \
   --benchmark_context=commit="$commit" --benchmark_context=flags="$(grep CMAKE_CXX_FLAGS_RELEASE: "$build/CMakeCache.txt" | cut -d= -f2)" "$@"
 echo "wrote $out"
+# Markdown summary and scaling plot (Debian's python3 with matplotlib).
+if ! /usr/bin/python3 -c "import matplotlib" 2>/dev/null; then
+  SUDO=""; [[ $(id -u) -ne 0 ]] && SUDO="sudo"
+  $SUDO apt-get install -y -qq python3-matplotlib >/dev/null || echo "bench: python3-matplotlib unavailable, no plot"
+fi
+/usr/bin/python3 "$root/scripts/bench_report.py" "$out" && echo "wrote $out.md and $out-scaling.png"
