@@ -1,6 +1,10 @@
 #include "support.hpp"
 
+#include <gtest/gtest.h>
+
+#include <algorithm>
 #include <cmath>
+#include <random>
 
 namespace fchps::testing {
 
@@ -32,6 +36,47 @@ std::vector<double> local_residuals(const AtomicComponent& c, const std::map<std
   for (const auto& [name, v] : xp) yp.at(a.find(name)) = v;
   a.residual(0.0, y.data(), yp.data(), r.data());
   return r;
+}
+
+// AD against central finite differences, and a dense check that the traced
+// pattern holds every dependency, at the random points the catalog test uses
+// (seeds 1-3, unknowns = nominal x U(0.5, 1.5)).
+void expect_jacobian_matches(Assembly& a, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(0.5, 1.5), s(-1.0, 1.0);
+  const int n = a.size();
+  std::vector<double> y, yp, A(n, 1.0), B(n, 37.5), ad(a.pattern().nnz()), fd(a.pattern().nnz());
+  for (int j = 0; j < n; ++j) {
+    y.push_back(a.unknowns()[j].nominal * u(rng));
+    yp.push_back(a.unknowns()[j].nominal * s(rng));
+  }
+  a.jacobian(0.3, y.data(), yp.data(), A.data(), B.data(), ad.data());
+  a.jacobian_fd(0.3, y.data(), yp.data(), A.data(), B.data(), fd.data(), true);
+  const auto& P = a.pattern();
+  std::vector<double> scale(a.equation_count(), 1.0);
+  for (int64_t k = 0; k < P.nnz(); ++k) scale[P.rowind[k]] = std::max(scale[P.rowind[k]], std::abs(ad[k]));
+  for (int col = 0; col < n; ++col)
+    for (int64_t k = P.colptr[col]; k < P.colptr[col + 1]; ++k) {
+      ASSERT_TRUE(std::isfinite(ad[k]));
+      EXPECT_LT(std::abs(ad[k] - fd[k]) / scale[P.rowind[k]], 1e-6)
+          << a.equation_names()[P.rowind[k]] << " / " << a.unknowns()[col].name << ": AD " << ad[k] << " FD " << fd[k];
+    }
+  const int rows = a.equation_count();
+  std::vector<double> r0(rows), r1(rows);
+  a.residual(0.3, y.data(), yp.data(), r0.data());
+  for (int j = 0; j < n; ++j)
+    for (int which = 0; which < 2; ++which) {
+      double& v = which == 0 ? y[j] : yp[j];
+      const double saved = v, h = 1e-6 * std::max(1.0, std::abs(v));
+      v += h;
+      a.residual(0.3, y.data(), yp.data(), r1.data());
+      v = saved;
+      for (int i = 0; i < rows; ++i) {
+        if (std::abs(r1[i] - r0[i]) > 1e-12 * std::max(1.0, std::abs(r0[i]))) {
+          EXPECT_GE(a.pattern().slot(i, j), 0) << a.equation_names()[i] << " depends on " << a.unknowns()[j].name;
+        }
+      }
+    }
 }
 
 double relative_error(double value, double reference) {

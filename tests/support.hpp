@@ -24,6 +24,11 @@ Run simulate(std::unique_ptr<Component> model, const SolverOptions& options, con
 
 double relative_error(double value, double reference);
 
+// AD against central finite differences (row-scaled, <= 1e-6) and a dense
+// check that the traced pattern holds every dependency, at a seeded random
+// point (unknowns = nominal x U(0.5, 1.5)); gtest expectations.
+void expect_jacobian_matches(Assembly& a, unsigned seed);
+
 // Tight tolerances (rtol 1e-10, atol 1e-12) for comparisons with analytic solutions.
 SolverOptions tight(double t_end, double output_interval);
 

@@ -13,6 +13,7 @@
 #include "components/battery/pack.hpp"
 #include "components/battery/smith_cell.hpp"
 #include "components/electrical/sources.hpp"
+#include "battery_support.hpp"
 #include "support.hpp"
 #include "systems/battery_pack_systems.hpp"
 #include "systems/battery_systems.hpp"
@@ -23,14 +24,7 @@ namespace {
 using battery::OcvOptions;
 using battery::OcvPath;
 
-SolverOptions options(double t_end, double interval, double rtol = 1e-8, double atol = 1e-10) {
-  SolverOptions o;
-  o.t_end = t_end;
-  o.output_interval = interval;
-  o.rtol = rtol;
-  o.atol = atol;
-  return o;
-}
+using battery_testing::options;
 
 const battery::P2DMesh kCoarse{4, 3, 4, 5};  // 45 differential states: fast, same physics
 

@@ -12,6 +12,7 @@
 #include "components/battery/smith_cell.hpp"
 #include "components/battery/spm.hpp"
 #include "components/control/ekf.hpp"
+#include "battery_support.hpp"
 #include "support.hpp"
 #include "systems/battery_pack_systems.hpp"
 #include "systems/battery_systems.hpp"
@@ -21,14 +22,7 @@ namespace {
 
 using battery::SingleParticleModel;
 
-SolverOptions options(double t_end, double interval, double rtol = 1e-8, double atol = 1e-10) {
-  SolverOptions o;
-  o.t_end = t_end;
-  o.output_interval = interval;
-  o.rtol = rtol;
-  o.atol = atol;
-  return o;
-}
+using battery_testing::options;
 
 // Classical RK4 at constant current.
 template <class M>

@@ -13,6 +13,7 @@
 
 #include "components/battery/p2d_cell.hpp"
 #include "components/battery/smith_cell.hpp"
+#include "battery_support.hpp"
 #include "support.hpp"
 #include "systems/battery_systems.hpp"
 
@@ -21,62 +22,7 @@ namespace {
 
 using battery::P2DCell;
 
-SolverOptions options(double t_end, double interval, double rtol = 1e-8, double atol = 1e-10) {
-  SolverOptions o;
-  o.t_end = t_end;
-  o.output_interval = interval;
-  o.rtol = rtol;
-  o.atol = atol;
-  return o;
-}
-
-const P2DCell& cell_of(const Component& model) {
-  return dynamic_cast<const P2DCell&>(*static_cast<const Composite&>(model).child("cell"));
-}
-
-// Reads a cell variable from a simulation state by name.
-struct Probe {
-  const Assembly& a;
-  const std::vector<double>& y;
-  double operator()(const std::string& name) const {
-    const int k = a.find("cell." + name);
-    if (k < 0) throw std::runtime_error("no variable cell." + name);
-    return y[k];
-  }
-  double operator()(const std::string& array, int k) const { return (*this)(array + "[" + std::to_string(k) + "]"); }
-};
-
-// Lithium inventories [mol], computed here from the unknowns (vertex-centred
-// radial control volumes as documented in p2d_cell.hpp).
-struct Inventory {
-  double solid_n = 0, solid_p = 0, electrolyte = 0;
-  double total() const { return solid_n + solid_p + electrolyte; }
-};
-Inventory lithium(const P2DCell& c, const Probe& y) {
-  const auto& m = c.mesh();
-  const int nr = m.n_r;
-  auto particle = [&](const std::string& name, int cell, double R) {
-    const double dr = R / (nr - 1);
-    double s = 0;
-    for (int k = 0; k < nr; ++k) {
-      const double r0 = k == 0 ? 0.0 : (k - 0.5) * dr, r1 = k == nr - 1 ? R : (k + 0.5) * dr;
-      s += (r1 * r1 * r1 - r0 * r0 * r0) / 3.0 * y(name, cell * nr + k);
-    }
-    return s / (R * R * R / 3.0);  // particle mean concentration
-  };
-  Inventory inv;
-  for (int i = 0; i < m.n_neg; ++i)
-    inv.solid_n += c.A() * c.eps_s_n() * c.L_n() / m.n_neg * particle("c_s_n", i, c.R_s_n());
-  for (int i = 0; i < m.n_pos; ++i)
-    inv.solid_p += c.A() * c.eps_s_p() * c.L_p() / m.n_pos * particle("c_s_p", i, c.R_s_p());
-  for (int i = 0; i < m.cells(); ++i) {
-    const bool neg = i < m.n_neg, sep = !neg && i < m.n_neg + m.n_sep;
-    const double dx = neg ? c.L_n() / m.n_neg : sep ? c.L_s() / m.n_sep : c.L_p() / m.n_pos;
-    const double eps = neg ? c.eps_e_n() : sep ? c.eps_e_s() : c.eps_e_p();
-    inv.electrolyte += c.A() * eps * dx * y("c_e", i);
-  }
-  return inv;
-}
+using namespace battery_testing;
 
 // Reaction current of an electrode, F A sum(a_s j dx) = A sum(a_s i_int dx) [A].
 double reaction_current(const P2DCell& c, const Probe& y, bool negative) {
