@@ -390,6 +390,11 @@ void Assembly::trace_and_build(bool square) {
   fd_yp_.assign(n, 0.0);
   fd_r1_.assign(rows, 0.0);
   fd_r2_.assign(rows, 0.0);
+
+  // Which components write their own Jacobian: asked once here, so the hot
+  // path does not gather values for components that then decline.
+  std::vector<double> scratch(pattern_.nnz()), ones(n, 1.0);
+  for (Leaf& L : leaves_) L.hand_jacobian = hand_jacobian(L, 0.0, y.data(), yp.data(), ones.data(), ones.data(), scratch.data());
 }
 
 void Assembly::color_columns() {
@@ -483,13 +488,18 @@ void Assembly::start_values(double* y, double* yp) const {
 }
 
 // ---------------------------------------------------------------- hot path
+// A component's local y and y' from the global vectors, into the scratch.
+void Assembly::gather(const Leaf& L, const double* y, const double* yp) const {
+  const std::size_t nl = L.global.size();
+  for (std::size_t j = 0; j < nl; ++j) {
+    xd_[j] = y[L.global[j]];
+    xpd_[j] = yp[L.global[j]];
+  }
+}
+
 void Assembly::residual(double t, const double* y, const double* yp, double* r) const {
   for (const Leaf& L : leaves_) {
-    const std::size_t nl = L.global.size();
-    for (std::size_t j = 0; j < nl; ++j) {
-      xd_[j] = y[L.global[j]];
-      xpd_[j] = yp[L.global[j]];
-    }
+    gather(L, y, yp);
     double* rows = r + L.row0;
     std::fill(rows, rows + L.component->equation_count(), 0.0);
     Local<double> e(t, xd_.data(), xpd_.data(), rows, discrete_.data() + L.discrete0);
@@ -508,21 +518,9 @@ void Assembly::jacobian(double t, const double* y, const double* yp, const doubl
   for (const Leaf& L : leaves_) {
     const std::size_t nl = L.global.size();
     const int nr = L.component->equation_count();
-    if (use_hand_jacobians_) {
-      for (std::size_t j = 0; j < nl; ++j) {
-        xd_[j] = y[L.global[j]];
-        xpd_[j] = yp[L.global[j]];
-      }
-      const Local<double> e(t, xd_.data(), xpd_.data(), nullptr, discrete_.data() + L.discrete0);
-      JacobianWriter writer;
-      writer.global_ = L.global.data();
-      writer.a_ = a;
-      writer.b_ = b;
-      writer.values_ = values;
-      writer.row_begin_ = L.row_begin.data();
-      writer.entries_ = L.row_entries.data();
-      writer.component_ = L.component;
-      if (L.component->jacobian(e, writer)) continue;
+    if (use_hand_jacobians_ && L.hand_jacobian) {
+      hand_jacobian(L, t, y, yp, a, b, values);
+      continue;
     }
     const int sweeps = static_cast<int>(L.sweep_begin.size()) - 1;
     for (int s = 0; s < sweeps; ++s) {
@@ -547,6 +545,21 @@ void Assembly::jacobian(double t, const double* y, const double* yp, const doubl
   }
   for (std::size_t f = 0; f < flow_sets_.size(); ++f)
     for (std::size_t k = 0; k < flow_sets_[f].size(); ++k) values[flow_slots_[f][k]] = a[flow_sets_[f][k]];
+}
+
+bool Assembly::hand_jacobian(const Leaf& L, double t, const double* y, const double* yp, const double* a,
+                             const double* b, double* values) const {
+  gather(L, y, yp);
+  const Local<double> e(t, xd_.data(), xpd_.data(), nullptr, discrete_.data() + L.discrete0);
+  JacobianWriter writer;
+  writer.global_ = L.global.data();
+  writer.a_ = a;
+  writer.b_ = b;
+  writer.values_ = values;
+  writer.row_begin_ = L.row_begin.data();
+  writer.entries_ = L.row_entries.data();
+  writer.component_ = L.component;
+  return L.component->jacobian(e, writer);
 }
 
 void Assembly::jacobian_fd(double t, const double* y, const double* yp, const double* a, const double* b,
@@ -588,11 +601,7 @@ void Assembly::jacobian_fd(double t, const double* y, const double* yp, const do
 void Assembly::roots(double t, const double* y, const double* yp, double* g) const {
   for (const Leaf& L : leaves_) {
     if (L.component->root_count() == 0) continue;
-    const std::size_t nl = L.global.size();
-    for (std::size_t j = 0; j < nl; ++j) {
-      xd_[j] = y[L.global[j]];
-      xpd_[j] = yp[L.global[j]];
-    }
+    gather(L, y, yp);
     const Local<double> e(t, xd_.data(), xpd_.data(), nullptr, discrete_.data() + L.discrete0);
     L.component->roots(e, g + L.root0);
   }

@@ -100,6 +100,7 @@ class Assembly {
     // For hand-written Jacobians: (local variable, slot) per local row.
     std::vector<int32_t> row_begin;
     std::vector<std::pair<int32_t, int64_t>> row_entries;
+    bool hand_jacobian = false;  // the component writes its own (asked once, at set-up)
   };
   const std::vector<Leaf>& leaves() const { return leaves_; }
   int root_count() const { return root_count_; }
@@ -110,6 +111,9 @@ class Assembly {
   void flatten(const Component& root);
   void trace_and_build(bool square);
   void color_columns();
+  void gather(const Leaf& L, const double* y, const double* yp) const;
+  bool hand_jacobian(const Leaf& L, double t, const double* y, const double* yp, const double* a, const double* b,
+                     double* values) const;
   void check_structure() const;
   void check_references(const Component& root) const;
 

@@ -248,9 +248,12 @@ void Simulation::initialize() {
   next_output_ = 0;
   time_events_.clear();
   const auto& leaves = assembly_.leaves();
-  for (const auto& L : leaves)
-    for (double t : L.component->time_events(options_.t0, options_.t_end))
+  leaf_time_events_.clear();
+  for (const auto& L : leaves) {
+    leaf_time_events_.push_back(L.component->time_events(options_.t0, options_.t_end));
+    for (double t : leaf_time_events_.back())
       if (t >= options_.t0 && t < options_.t_end) time_events_.push_back(t);
+  }
   std::sort(time_events_.begin(), time_events_.end());
   time_events_.erase(std::unique(time_events_.begin(), time_events_.end()), time_events_.end());
   next_time_event_ = 0;
@@ -535,9 +538,8 @@ void Simulation::handle_events_at(double t, bool initial) {
   const double eps = 1e-12 * std::max(1.0, std::abs(t));
   const std::vector<double> before = assembly_.discrete();
   const auto& leaves = assembly_.leaves();
-  auto notify = [&](const AtomicComponent& c, EventKind kind, const char* what) {
+  auto notify = [&](const AtomicComponent& c, const char* what) {
     for (Observer* o : observers_) o->event(t, std::string(what) + " of '" + c.path() + "'", y_.data());
-    (void)kind;
   };
   bool due_time_event = false;
   while (next_time_event_ < time_events_.size() && time_events_[next_time_event_] <= t + eps) {
@@ -545,14 +547,15 @@ void Simulation::handle_events_at(double t, bool initial) {
     due_time_event = true;
   }
   if (due_time_event)
-    for (const auto& L : leaves) {
-      const auto mine = L.component->time_events(options_.t0, options_.t_end);
+    for (std::size_t k = 0; k < leaves.size(); ++k) {
+      const auto& L = leaves[k];
+      const auto& mine = leaf_time_events_[k];
       if (std::none_of(mine.begin(), mine.end(), [&](double te) { return std::abs(te - t) <= eps; })) continue;
       EventContext ctx(t, EventKind::Time, 0, y_.data(), yp_.data(), assembly_.discrete().data() + L.discrete0,
                        L.global.data(), &stop_reason_);
       L.component->on_event(ctx);
       ++impl_->own.events;
-      notify(*L.component, EventKind::Time, "time event");
+      notify(*L.component, "time event");
     }
   for (std::size_t k = 0; k < leaves.size(); ++k) {
     if (!(next_sample_[k] <= t + eps)) continue;

@@ -118,7 +118,8 @@ class Simulation {
   bool initialized_ = false;
   std::vector<double> outputs_;  // remaining output times
   std::size_t next_output_ = 0;
-  std::vector<double> time_events_;
+  std::vector<double> time_events_;                 // all breakpoints, sorted
+  std::vector<std::vector<double>> leaf_time_events_;  // each component's own
   std::size_t next_time_event_ = 0;
   std::vector<double> next_sample_;  // per leaf, +inf if not sampled
   std::string stop_reason_;

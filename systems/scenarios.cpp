@@ -37,6 +37,14 @@ static std::function<std::unique_ptr<Component>(const Settings&)> plain(F f) {
   return [f](const Settings&) { return std::unique_ptr<Component>(f()); };
 }
 
+// A constant-current discharge: run past the capacity (the cut-off ends the
+// run), 120 outputs per hour of discharge at this C-rate.
+static void discharge_window(double c_rate, double soc_span, SolverOptions& o) {
+  const double rate = std::max(std::abs(c_rate), 1e-3);
+  o.t_end = 1.25 * 3600.0 * soc_span / rate;
+  o.output_interval = 30.0 / rate;
+}
+
 static SolverOptions options(double t_end, double interval, double rtol, double atol) {
   SolverOptions o;
   o.t_end = t_end;
@@ -113,11 +121,7 @@ const std::vector<Scenario>& scenarios() {
         return model;
       };
       c.options = options(4500.0, 30.0, 1e-6, 1e-8);
-      c.adjust = [](const Settings& s, SolverOptions& o) {
-        const double rate = std::max(std::abs(s.at("c_rate")), 1e-3);
-        o.t_end = 1.25 * 3600.0 / rate;  // past the capacity: the cut-off ends the run
-        o.output_interval = 30.0 / rate;
-      };
+      c.adjust = [](const Settings& s, SolverOptions& o) { discharge_window(s.at("c_rate"), 1.0, o); };
       c.record = {"cell.v", "cell.i", "cell.soc", "cell.soc_n"};
       c.summarize = [](const Recorder& r, const Simulation& sim) {
         const auto i = r.column("cell.i"), v = r.column("cell.v");
@@ -136,11 +140,7 @@ const std::vector<Scenario>& scenarios() {
       pack.settings = {{"c_rate", 1.0, "1/h", "discharge current in C (1C = 10 A)"},
                        {"soc0", 0.8, "1", "start state of charge (cathode based)"}};
       pack.builder = [](const Settings& st) { return build_paper_pack_discharge(st.at("c_rate"), st.at("soc0")); };
-      pack.adjust = [](const Settings& st, SolverOptions& o) {
-        const double rate = std::max(std::abs(st.at("c_rate")), 1e-3);
-        o.t_end = 1.25 * 3600.0 * st.at("soc0") / rate;
-        o.output_interval = 30.0 / rate;
-      };
+      pack.adjust = [](const Settings& st, SolverOptions& o) { discharge_window(st.at("c_rate"), st.at("soc0"), o); };
       pack.record = {"pack.scale.v", "pack.scale.i", "pack.cell.soc"};
       pack.summarize = nullptr;
       s.push_back(pack);

@@ -110,7 +110,7 @@ TEST(Saturation, ClampsBothSides) {
 }
 
 // Drives `block` (input u, output y) with a signal source and records y.
-template <class Block, class Source, class... Args>
+template <class Block, class Source>
 testing::Run drive(std::unique_ptr<Composite> m, Source& source, Block& block, double t_end, double dt) {
   m->connect(source.y, block.u);
   return testing::simulate(std::move(m), tight(t_end, dt), {"block.y"});
@@ -228,10 +228,9 @@ TEST(Profiles, PiecewiseConstantAndLinearInlineAndFromCsv) {
   std::ofstream(bad) << "t,v\n0,1\n1;x\n";
   auto m = std::make_unique<Composite>("m");
   m->add<Constant>("dummy", 0.0);
-  auto& pc = m->add<PiecewiseConstant>("pc", std::vector<double>{0.0, 1.0, 3.0}, std::vector<double>{10.0, 20.0, 0.0});
+  m->add<PiecewiseConstant>("pc", std::vector<double>{0.0, 1.0, 3.0}, std::vector<double>{10.0, 20.0, 0.0});
   auto lin = PiecewiseLinear::from_csv("pl", good.string());
   EXPECT_EQ(lin->time_events(0, 5), (std::vector<double>{0.0, 1.0, 3.0}));
-  (void)pc;
   auto run = testing::simulate(std::move(m), tight(4.0, 0.5), {"pc.y"});
   // Outputs every 0.5 s; at a breakpoint the output is the left limit.
   const std::vector<double> expected{10, 10, 10, 20, 20, 20, 20, 0, 0};
@@ -240,17 +239,14 @@ TEST(Profiles, PiecewiseConstantAndLinearInlineAndFromCsv) {
   for (std::size_t i = 0; i < y.size(); ++i) EXPECT_DOUBLE_EQ(y[i], expected[i]) << "t = " << run.times()[i];
   auto m2 = std::make_unique<Composite>("m2");
   m2->add<Constant>("dummy", 0.0);
-  auto& pl = m2->add<PiecewiseLinear>("pl", std::vector<double>{0.0, 1.0, 3.0}, std::vector<double>{10.0, 20.0, 0.0});
-  (void)pl;
+  m2->add<PiecewiseLinear>("pl", std::vector<double>{0.0, 1.0, 3.0}, std::vector<double>{10.0, 20.0, 0.0});
   auto run2 = testing::simulate(std::move(m2), tight(4.0, 0.5), {"pl.y"});
-  const std::vector<double> lin_expected{10, 15, 20, 17.5, 15, 12.5, 10 - 10, 0, 0};
   const auto y2 = run2.column("pl.y");
   for (std::size_t i = 0; i < y2.size(); ++i) {
     const double t = run2.times()[i];
     const double ref = t < 1 ? 10 + 10 * t : (t < 3 ? 20 - 10 * (t - 1) : 0.0);
     EXPECT_NEAR(y2[i], ref, 1e-9) << "t = " << t;
   }
-  (void)lin_expected;
   try {
     PiecewiseConstant::from_csv("p", bad.string());
     FAIL();

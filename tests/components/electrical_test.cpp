@@ -138,7 +138,7 @@ TEST(DCDCConverter, AveragedModelIntoAResistor) {
 // A source V with series R feeding P: v = (V + sqrt(V^2 - 4 R P)) / 2.
 TEST(PowerLoad, DrawsItsPowerAndStopsWhenTheVoltageCollapses) {
   const double V = 100, R = 1.0;
-  auto build = [&](std::unique_ptr<Component> power) {
+  auto build = [&] {
     auto m = std::make_unique<Composite>("m");
     auto& source = m->add<ConstantVoltage>("source", V);
     auto& r = m->add<Resistor>("r", R);
@@ -148,13 +148,12 @@ TEST(PowerLoad, DrawsItsPowerAndStopsWhenTheVoltageCollapses) {
     m->connect(r.n, load.p);
     m->connect(load.n, source.n);
     m->connect(source.n, ground.p);
-    (void)power;
     return std::pair{std::move(m), &load};
   };
   {
-    auto [m, load] = build(nullptr);
-    auto& p = static_cast<Composite&>(*m).add<control::Constant>("p", 1500.0);
-    static_cast<Composite&>(*m).connect(p.y, load->P);
+    auto [m, load] = build();
+    auto& p = m->add<control::Constant>("p", 1500.0);
+    m->connect(p.y, load->P);
     auto run = testing::simulate(std::move(m), tight(1.0, 0.5), {"load.p.v", "load.p.i"});
     const double v_ref = (V + std::sqrt(V * V - 4 * R * 1500.0)) / 2;
     for (double v : run.column("load.p.v")) EXPECT_NEAR(v, v_ref, 1e-9);
@@ -162,10 +161,10 @@ TEST(PowerLoad, DrawsItsPowerAndStopsWhenTheVoltageCollapses) {
   }
   {
     // Ramp the demand past the source's maximum V^2 / 4R = 2500 W: below v_min = 60 V the run stops, named.
-    auto [m, load] = build(nullptr);
-    auto& p = static_cast<Composite&>(*m).add<control::PiecewiseLinear>(
+    auto [m, load] = build();
+    auto& p = m->add<control::PiecewiseLinear>(
         "p", std::vector<double>{0.0, 1.0}, std::vector<double>{1000.0, 3000.0});
-    static_cast<Composite&>(*m).connect(p.y, load->P);
+    m->connect(p.y, load->P);
     try {
       testing::simulate(std::move(m), tight(1.0, 0.01), {"load.p.v"});
       FAIL() << "expected the collapse to stop the run";

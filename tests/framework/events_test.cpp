@@ -21,7 +21,6 @@ TEST(SampledPI, RegulatesRCExactlyAsTheHandComputedRecursion) {
   const auto v = run.column("c.v");
   const auto& t = run.times();
   double vk = 0, integral = 0;
-  int saturated_samples = 0;
   for (std::size_t k = 0; k + 1 < t.size(); ++k) {
     ASSERT_NEAR(t[k], k * Ts, 1e-12);
     EXPECT_NEAR(v[k], vk, 1e-7) << "at sample " << k;
@@ -30,11 +29,9 @@ TEST(SampledPI, RegulatesRCExactlyAsTheHandComputedRecursion) {
     const double unclamped = Kp * e + Ki * candidate;
     const double u = std::clamp(unclamped, u_min, u_max);
     if (!((unclamped > u_max && e > 0) || (unclamped < u_min && e < 0))) integral = candidate;
-    saturated_samples += u != unclamped;
     vk = u + (vk - u) * std::exp(-Ts / tau);
   }
   EXPECT_NEAR(v.back(), setpoint, 0.02);  // and it settles at the set-point (underdamped, ~8 s)
-  (void)saturated_samples;
 }
 
 TEST(SampledPI, RestartsKeepTheKluAnalysis) {

@@ -9,6 +9,7 @@
 
 #include "components/catalog.hpp"
 #include "framework/assembly.hpp"
+#include "support.hpp"
 #include "systems/scenarios.hpp"
 
 namespace fchps {
@@ -49,38 +50,15 @@ double max_mismatch(Assembly& a, const Point& p, bool hand) {
   return worst;
 }
 
-// Dense check: perturbing one unknown must change only rows in the pattern.
-void expect_pattern_complete(const Assembly& a, const Point& p) {
-  const int n = a.size(), rows = a.equation_count();
-  std::vector<double> r0(rows), r1(rows), y = p.y, yp = p.yp;
-  a.residual(0.3, y.data(), yp.data(), r0.data());
-  for (int j = 0; j < n; ++j) {
-    for (int which = 0; which < 2; ++which) {
-      double& v = which == 0 ? y[j] : yp[j];
-      const double saved = v, h = 1e-6 * std::max(1.0, std::abs(v));
-      v += h;
-      a.residual(0.3, y.data(), yp.data(), r1.data());
-      v = saved;
-      for (int i = 0; i < rows; ++i)
-        if (std::abs(r1[i] - r0[i]) > 1e-12 * std::max(1.0, std::abs(r0[i]))) {
-          EXPECT_GE(a.pattern().slot(i, j), 0)
-              << "equation '" << a.equation_names()[i] << "' depends on '" << a.unknowns()[j].name
-              << (which ? "'' (derivative)" : "'") << " outside the traced pattern";
-        }
-    }
-  }
-}
-
 TEST(Jacobian, EveryCatalogComponentMatchesFiniteDifferences) {
   for (const auto& entry : component_catalog()) {
     SCOPED_TRACE(entry.type);
     auto component = entry.make();
     Assembly a = Assembly::isolated(*component);
     for (unsigned seed = 1; seed <= 3; ++seed) {
-      const Point p = random_point(a, seed);
-      EXPECT_LT(max_mismatch(a, p, /*hand=*/false), 1e-6);
-      EXPECT_LT(max_mismatch(a, p, /*hand=*/true), 1e-6);
-      expect_pattern_complete(a, p);
+      EXPECT_LT(max_mismatch(a, random_point(a, seed), /*hand=*/false), 1e-6);
+      a.use_hand_jacobians(true);
+      testing::expect_jacobian_matches(a, seed);  // with hand-written Jacobians, and the pattern
     }
   }
 }
@@ -105,9 +83,7 @@ TEST(Jacobian, AssembledSystemsMatchFiniteDifferences) {
     SCOPED_TRACE(sc.name);
     auto model = sc.build();
     Assembly a(*model);
-    const Point p = random_point(a, 11);
-    EXPECT_LT(max_mismatch(a, p, true), 1e-6);
-    expect_pattern_complete(a, p);
+    testing::expect_jacobian_matches(a, 11);
   }
 }
 
