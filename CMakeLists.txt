@@ -20,6 +20,7 @@ endif()
 
 find_package(SUNDIALS 6.4 REQUIRED CONFIG)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(tomlplusplus 3.3 REQUIRED CONFIG)  # scenario files
 # Debian installs klu.h under suitesparse/; sunlinsol_klu.h includes <klu.h>.
 find_path(KLU_INCLUDE_DIR klu.h PATH_SUFFIXES suitesparse REQUIRED)
 find_library(KLU_LIBRARY klu REQUIRED)

@@ -10,6 +10,8 @@ packages=(
   liblapacke-dev           # LAPACK Schur form and Sylvester solver for the Riccati equation
   libgtest-dev             # unit tests
   libbenchmark-dev         # bench/
+  libtomlplusplus-dev      # toml++ 3.3: the scenario files (systems/scenarios/*.toml)
+  python3-matplotlib       # the figures of the main job (scripts/plot_fchps.py, Debian python)
 )
 missing=()
 for p in "${packages[@]}"; do
