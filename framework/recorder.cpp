@@ -7,7 +7,9 @@
 
 namespace fchps {
 
-Recorder::Recorder(const Assembly& assembly, const std::vector<std::string>& patterns, const std::string& csv_path) {
+Recorder::Recorder(const Assembly& assembly, const std::vector<std::string>& patterns, const std::string& csv_path,
+                   std::vector<Derived> derived)
+    : derived_(std::move(derived)) {
   const auto& u = assembly.unknowns();
   for (const auto& pattern : patterns) {
     bool matched = false;
@@ -32,11 +34,17 @@ Recorder::Recorder(const Assembly& assembly, const std::vector<std::string>& pat
       throw ModelError(msg);
     }
   }
+  for (const auto& d : derived_) {
+    if (std::find(names_.begin(), names_.end(), d.name) != names_.end())
+      throw ModelError("record: derived column '" + d.name + "' repeats a recorded name");
+    names_.push_back(d.name);
+  }
   if (!csv_path.empty()) {
     csv_.open(csv_path);
     if (!csv_) throw ModelError("cannot write '" + csv_path + "'");
     csv_ << "time [s]";
-    for (std::size_t c = 0; c < names_.size(); ++c) csv_ << "," << names_[c] << " [" << u[index_[c]].unit << "]";
+    for (std::size_t c = 0; c < index_.size(); ++c) csv_ << "," << names_[c] << " [" << u[index_[c]].unit << "]";
+    for (const auto& d : derived_) csv_ << "," << d.name << " [" << d.unit << "]";
     csv_ << "\n";
     csv_.flush();
   }
@@ -44,9 +52,10 @@ Recorder::Recorder(const Assembly& assembly, const std::vector<std::string>& pat
 
 void Recorder::output(double t, const double* y, const double*) {
   times_.push_back(t);
-  rows_.emplace_back(index_.size());
+  rows_.emplace_back(names_.size());
   auto& row = rows_.back();
   for (std::size_t c = 0; c < index_.size(); ++c) row[c] = y[index_[c]];
+  for (std::size_t c = 0; c < derived_.size(); ++c) row[index_.size() + c] = derived_[c].value(y);
   if (csv_.is_open()) {
     char buffer[32];
     std::snprintf(buffer, sizeof buffer, "%.10g", t);
@@ -63,6 +72,7 @@ void Recorder::output(double t, const double* y, const double*) {
 void Recorder::event(double t, const std::string& description, const double* y) {
   Event e{t, description, {}};
   for (int k : index_) e.values.push_back(y[k]);
+  for (const auto& d : derived_) e.values.push_back(d.value(y));
   events_.push_back(std::move(e));
 }
 

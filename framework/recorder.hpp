@@ -4,6 +4,7 @@
 #pragma once
 
 #include <fstream>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -13,9 +14,18 @@ namespace fchps {
 
 class Recorder : public Observer {
  public:
+  // A column computed from the unknowns at each output (a power v i, the
+  // extremes of a concentration field): post-processing, so the DAE gets
+  // no extra rows and the Jacobian no dense ones.
+  struct Derived {
+    std::string name, unit;
+    std::function<double(const double* y)> value;
+  };
   // patterns: names or globs ("*", "c1.*", "r?.p.v"); an unmatched pattern
-  // is an error that lists close names. Empty path: memory only.
-  Recorder(const Assembly& assembly, const std::vector<std::string>& patterns, const std::string& csv_path = "");
+  // is an error that lists close names. Empty path: memory only. Derived
+  // columns follow the recorded variables.
+  Recorder(const Assembly& assembly, const std::vector<std::string>& patterns, const std::string& csv_path = "",
+           std::vector<Derived> derived = {});
 
   void output(double t, const double* y, const double* yp) override;
   void event(double t, const std::string& description, const double* y) override;
@@ -34,7 +44,8 @@ class Recorder : public Observer {
 
  private:
   std::vector<std::string> names_;
-  std::vector<int> index_;  // global unknown per column
+  std::vector<int> index_;  // global unknown per recorded variable
+  std::vector<Derived> derived_;
   std::vector<double> times_;
   std::vector<std::vector<double>> rows_;
   std::vector<Event> events_;

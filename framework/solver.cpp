@@ -227,6 +227,11 @@ void Simulation::initialize() {
   const auto wall = Clock::now();
   assembly_.reset_discrete(options_.t0);
   assembly_.start_values(y_.data(), yp_.data());
+  for (const auto& [name, value] : options_.start_values) {
+    const int k = assembly_.find(name);
+    if (k < 0) throw ModelError("start value for '" + name + "': no such variable in the model");
+    y_[k] = value;
+  }
   t_ = options_.t0;
   stop_reason_.clear();
 
@@ -270,24 +275,35 @@ void Simulation::initialize() {
   // first sample), then consistent values again if they changed anything.
   std::vector<char> unknown_is_y(assembly_.size());
   const auto& u = assembly_.unknowns();
-  if (options_.init != InitMode::Given) {
-    if (options_.init == InitMode::SteadyState) {
-      std::vector<char> steady(u.size(), options_.steady_states.empty() ? 1 : 0);
-      for (const auto& name : options_.steady_states) {
-        const int k = assembly_.find(name);
-        if (k < 0 || !u[k].differential)
-          throw ModelError("steady-state start: '" + name + "' is not a differential variable of the model");
-        steady[k] = 1;
-      }
-      for (std::size_t j = 0; j < u.size(); ++j) {
-        unknown_is_y[j] = !u[j].differential || steady[j];
-        if (u[j].differential && steady[j]) yp_[j] = 0.0;
-      }
-      newton(unknown_is_y, "steady-state initialization");
+  if (options_.init == InitMode::SteadyState) {
+    std::vector<char> steady(u.size(), options_.steady_states.empty() ? 1 : 0);
+    for (const auto& name : options_.steady_states) {
+      const int k = assembly_.find(name);
+      if (k < 0 || !u[k].differential)
+        throw ModelError("steady-state start: '" + name + "' is not a differential variable of the model");
+      steady[k] = 1;
     }
+    for (std::size_t j = 0; j < u.size(); ++j) unknown_is_y[j] = !u[j].differential || steady[j];
+  }
+  auto steady_start = [&](const char* purpose) {
+    for (std::size_t j = 0; j < u.size(); ++j)
+      if (u[j].differential && unknown_is_y[j]) yp_[j] = 0.0;
+    newton(unknown_is_y, purpose);
+  };
+  // A steady start is sought from consistent values (algebraic unknowns
+  // solved for the given states): a much better guess than the raw starts.
+  if (options_.init != InitMode::Given) consistent_start("initialization");
+  if (options_.init == InitMode::SteadyState) {
+    steady_start("steady-state initialization");
     consistent_start("initialization");
   }
-  handle_events_at(options_.t0, /*initial=*/true);
+  // The events due at t0 (a sampled block's first sample, a controller
+  // designed for the start's operating point) may change discrete states;
+  // a steady start is then sought again with them in force.
+  if (handle_events_at(options_.t0, /*initial=*/true)) {
+    if (options_.init == InitMode::SteadyState) steady_start("steady-state initialization after the events at t0");
+    consistent_start("initialization after the events at t0");
+  }
   setup_ida();
   if (options_.init != InitMode::Given) {
     const double t_ic = options_.t0 + 0.01 * (outputs_.empty() ? options_.t_end - options_.t0 : outputs_[0] - options_.t0);
@@ -385,7 +401,7 @@ void Simulation::newton(std::vector<char> unknown_is_y, const char* purpose) {
   const int n = assembly_.size();
   const SparsityPattern& P = assembly_.pattern();
   const auto& u = assembly_.unknowns();
-  std::vector<double> a(n), b(n), r(n), values(P.nnz()), dx(n), y0, yp0;
+  std::vector<double> a(n), b(n), r(n), values(P.nnz()), dx(n), simplified(n), y0, yp0;
   for (int j = 0; j < n; ++j) {
     a[j] = unknown_is_y[j] ? 1.0 : 0.0;
     b[j] = unknown_is_y[j] ? 0.0 : 1.0;
@@ -443,21 +459,36 @@ void Simulation::newton(std::vector<char> unknown_is_y, const char* purpose) {
     dx = r;
     klu_l_solve(symbolic, numeric, n, 1, dx.data(), &common);
     ++impl_->own.ic_newton_iterations;
-    // Damped step: halve until the residual norm decreases.
+    // Damped step: halve until the residual norm decreases, or the
+    // simplified Newton correction does (Deuflhard's natural monotonicity
+    // test, affine invariant: a product row such as P = v i, badly scaled
+    // against the rest, must not veto a good step by its quadratic term).
     y0 = y_;
     yp0 = yp_;
+    auto wnorm = [&](const std::vector<double>& v) {
+      double s = 0;
+      for (int j = 0; j < n; ++j) s += (v[j] * weight(j)) * (v[j] * weight(j));
+      return std::sqrt(s);
+    };
+    const double dx_norm = wnorm(dx);
     double lambda = 1.0, trial_norm = 0.0;
     for (int halving = 0; halving < 30; ++halving) {
       for (int j = 0; j < n; ++j) (unknown_is_y[j] ? y_[j] : yp_[j]) = (unknown_is_y[j] ? y0[j] : yp0[j]) - lambda * dx[j];
       assembly_.residual(t_, y_.data(), yp_.data(), r.data());
       trial_norm = norm2(r);
-      if (std::isfinite(trial_norm) && trial_norm <= (1.0 - 1e-4 * lambda) * rnorm) break;
+      if (std::isfinite(trial_norm)) {
+        if (trial_norm <= (1.0 - 1e-4 * lambda) * rnorm) break;
+        simplified = r;
+        klu_l_solve(symbolic, numeric, n, 1, simplified.data(), &common);
+        if (wnorm(simplified) <= (1.0 - 0.25 * lambda) * dx_norm) break;
+      }
       lambda *= 0.5;
     }
     double step = 0.0;
     for (int j = 0; j < n; ++j) step = std::max(step, std::abs(lambda * dx[j]) * weight(j));
+    const bool stalled = trial_norm >= 0.5 * rnorm;  // at the round-off floor
     rnorm = trial_norm;
-    if (step < 1e-6) break;
+    if (step < 1e-6 || (stalled && step < 1e-3)) break;  // steps in units of the tolerances
   }
   release();
 }
@@ -501,17 +532,7 @@ void Simulation::advance_to(double target) {
       std::vector<int> found(assembly_.root_count());
       IDAGetRootInfo(im.ida, found.data());
       const std::vector<double> before = assembly_.discrete();
-      for (const auto& L : assembly_.leaves())
-        for (int k = 0; k < L.component->root_count(); ++k) {
-          if (!found[L.root0 + k]) continue;
-          EventContext ctx(t_, EventKind::Root, k, y_.data(), yp_.data(), assembly_.discrete().data() + L.discrete0,
-                           L.global.data(), &stop_reason_);
-          L.component->on_event(ctx);
-          ++im.own.events;
-          for (Observer* o : observers_)
-            o->event(t_, "root " + std::to_string(k) + " of '" + L.component->path() + "' (" +
-                             (found[L.root0 + k] > 0 ? "rising" : "falling") + ")", y_.data());
-        }
+      fire_roots(found);
       if (!stop_reason_.empty()) {
         emit_output(t_);  // the final state, at the stop
         for (Observer* o : observers_) o->event(t_, "stop: " + stop_reason_, y_.data());
@@ -534,9 +555,28 @@ void Simulation::advance_to(double target) {
   im.own.wall_time_s += seconds_since(wall);
 }
 
-void Simulation::handle_events_at(double t, bool initial) {
+// Root events for the functions flagged in `found` (+1 rising, -1 falling).
+void Simulation::fire_roots(const std::vector<int>& found) {
+  for (const auto& L : assembly_.leaves())
+    for (int k = 0; k < L.component->root_count(); ++k) {
+      if (!found[L.root0 + k]) continue;
+      EventContext ctx(t_, EventKind::Root, k, y_.data(), yp_.data(), assembly_.discrete().data() + L.discrete0,
+                       L.global.data(), &stop_reason_);
+      L.component->on_event(ctx);
+      ++impl_->own.events;
+      for (Observer* o : observers_)
+        o->event(t_, "root " + std::to_string(k) + " of '" + L.component->path() + "' (" +
+                         (found[L.root0 + k] > 0 ? "rising" : "falling") + ")", y_.data());
+    }
+}
+
+bool Simulation::handle_events_at(double t, bool initial) {
   const double eps = 1e-12 * std::max(1.0, std::abs(t));
   const std::vector<double> before = assembly_.discrete();
+  const int nr = assembly_.root_count();
+  std::vector<double> g_before(nr), g_after(nr), r_before(assembly_.equation_count()), r_after(r_before.size());
+  if (nr > 0) assembly_.roots(t_, y_.data(), yp_.data(), g_before.data());
+  if (!initial) assembly_.residual(t_, y_.data(), yp_.data(), r_before.data());
   const auto& leaves = assembly_.leaves();
   auto notify = [&](const AtomicComponent& c, const char* what) {
     for (Observer* o : observers_) o->event(t, std::string(what) + " of '" + c.path() + "'", y_.data());
@@ -568,12 +608,45 @@ void Simulation::handle_events_at(double t, bool initial) {
     const double n_samples = std::round((next_sample_[k] - L.component->sample_offset()) / period) + 1;
     next_sample_[k] = L.component->sample_offset() + n_samples * period;
   }
-  if (assembly_.discrete() == before) return;
-  if (initial) {
-    consistent_start("initialization after the events at t0");
-  } else {
-    reinitialize();
+  if (assembly_.discrete() == before) return false;
+  if (initial) return true;
+  // An event that leaves every residual as it was (a held signal that now
+  // ramps on from its present value) leaves the state consistent: the
+  // integrator goes on without a restart, keeping its order and step.
+  assembly_.residual(t_, y_.data(), yp_.data(), r_after.data());
+  bool unchanged = true;
+  for (std::size_t i = 0; i < r_after.size() && unchanged; ++i)
+    unchanged = std::abs(r_after[i] - r_before[i]) <= 1e-14 * (1.0 + std::abs(r_before[i]));
+  if (unchanged && nr > 0) {  // and root functions IDA compares against their last values
+    assembly_.roots(t_, y_.data(), yp_.data(), g_after.data());
+    unchanged = g_after == g_before;
   }
+  if (unchanged) return true;
+  // Event iteration: the jump can carry a root function across zero (a load
+  // step moving a scheduling signal past its threshold). IDA never sees
+  // such a crossing, so fire it here, with the new consistent values.
+  impl_->ida_before_reinit += impl_->ida_counters();
+  for (int pass = 0;; ++pass) {
+    consistent_start("re-initialization after an event");
+    if (nr == 0 || pass == 10 || !stop_reason_.empty()) break;
+    assembly_.roots(t_, y_.data(), yp_.data(), g_after.data());
+    std::vector<int> crossed(nr, 0);
+    bool any = false;
+    for (int k = 0; k < nr; ++k)
+      if ((g_before[k] > 0) != (g_after[k] > 0)) {
+        crossed[k] = g_after[k] > 0 ? 1 : -1;
+        any = true;
+      }
+    if (!any) break;
+    const std::vector<double> discrete = assembly_.discrete();
+    fire_roots(crossed);
+    if (assembly_.discrete() == discrete) break;
+    g_before = g_after;
+  }
+  const int flag = IDAReInit(impl_->ida, t_, impl_->y, impl_->yp);
+  if (flag < 0) fail("IDAReInit failed", flag);
+  ++impl_->own.reinits;
+  return true;
 }
 
 void Simulation::reinitialize() {

@@ -6,6 +6,7 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "framework/assembly.hpp"
@@ -40,6 +41,9 @@ struct SolverOptions {
   long max_steps = 500000;
   InitMode init = InitMode::Consistent;
   std::vector<std::string> steady_states;  // for SteadyState; empty = all differential states
+  // Start values by name that replace the components' own (a warm start,
+  // e.g. from the solution of a sub-system); applied before initialisation.
+  std::vector<std::pair<std::string, double>> start_values;
   LinearSolver linear_solver = LinearSolver::KLU;
   int klu_ordering = 0;                    // 0 AMD, 1 COLAMD, 2 natural
   JacobianMethod jacobian = JacobianMethod::AutomaticDifferentiation;
@@ -103,8 +107,10 @@ class Simulation {
 
  private:
   void setup_ida();
-  void handle_events_at(double t, bool initial);
+  // Runs the time and sample events due at t; true if they changed a discrete state.
+  bool handle_events_at(double t, bool initial);
   void reinitialize();
+  void fire_roots(const std::vector<int>& found);
   void consistent_start(const char* purpose);
   void emit_output(double t);
   [[noreturn]] void fail(const std::string& what, int flag);
