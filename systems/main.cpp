@@ -199,6 +199,7 @@ struct Prepared {
   const Scenario& scenario;
   std::unique_ptr<Component> model;
   SolverOptions options;
+  Settings settings;  // the scenario settings chosen with --set
 };
 Prepared prepare(const Command& c) {
   const Scenario& sc = find_scenario(c.scenario);
@@ -206,13 +207,13 @@ Prepared prepare(const Command& c) {
   for (const auto& [key, value] : c.sets)
     for (const auto& setting : sc.settings)
       if (setting.name == key) chosen[key] = parse_number(key, value);
-  Prepared p{sc, sc.build(chosen), sc.options_for(chosen)};
+  Prepared p{sc, sc.build(chosen), sc.options_for(chosen), chosen};
   apply_sets(c, sc, *p.model, p.options);
   return p;
 }
 
 int cmd_info(const Command& c) {
-  auto [sc, model, options] = prepare(c);
+  auto [sc, model, options, settings] = prepare(c);
   Assembly a(*model);
   std::cout << "scenario            " << sc.name << "  (" << sc.description << ")\n"
             << "components          " << a.component_count() << "\n"
@@ -229,14 +230,15 @@ int cmd_info(const Command& c) {
 }
 
 int cmd_run(const Command& c) {
-  auto [sc, model, options] = prepare(c);
+  auto [sc, model, options, settings] = prepare(c);
   const fs::path out = c.out.empty() ? fs::path("results") / sc.name : fs::path(c.out);
   std::error_code ec;
   fs::create_directories(out, ec);
   if (ec) throw ModelError("--out: cannot create '" + out.string() + "': " + ec.message());
 
   Assembly assembly(*model);
-  Recorder recorder(assembly, c.record.empty() ? sc.record : c.record, (out / "results.csv").string());
+  Recorder recorder(assembly, c.record.empty() ? sc.record : c.record, (out / "results.csv").string(),
+                    sc.columns ? sc.columns(assembly) : std::vector<Recorder::Derived>{});
   Simulation sim(assembly, options);
   sim.add_observer(&recorder);
   std::string status = "ok", message;
@@ -250,7 +252,7 @@ int cmd_run(const Command& c) {
   std::vector<std::pair<std::string, double>> extra;
   if (sc.summarize && !recorder.times().empty()) {
     try {
-      extra = sc.summarize(recorder, sim);
+      extra = sc.summarize(recorder, sim, settings);
     } catch (const std::exception& e) {
       std::cerr << "fchps: summary figures unavailable: " << e.what() << "\n";
     }

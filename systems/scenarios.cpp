@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 
 #include "components/battery/p2d_cell.hpp"
 #include "components/reference/heat2d.hpp"
@@ -11,6 +12,7 @@
 #include "systems/battery_pack_systems.hpp"
 #include "systems/battery_profile_systems.hpp"
 #include "systems/battery_systems.hpp"
+#include "systems/fchps_scenarios.hpp"
 #include "systems/fuelcell_systems.hpp"
 
 namespace fchps {
@@ -123,7 +125,7 @@ const std::vector<Scenario>& scenarios() {
       c.options = options(4500.0, 30.0, 1e-6, 1e-8);
       c.adjust = [](const Settings& s, SolverOptions& o) { discharge_window(s.at("c_rate"), 1.0, o); };
       c.record = {"cell.v", "cell.i", "cell.soc", "cell.soc_n"};
-      c.summarize = [](const Recorder& r, const Simulation& sim) {
+      c.summarize = [](const Recorder& r, const Simulation& sim, const Settings&) {
         const auto i = r.column("cell.i"), v = r.column("cell.v");
         const auto& t = r.times();
         double charge = 0;  // C, trapezoid over the outputs (exact at constant current)
@@ -186,6 +188,13 @@ const std::vector<Scenario>& scenarios() {
       spm.record = {"cell.v", "cell.i", "cell.soc"};
       s.push_back(spm);
     }
+    // The FCHPS scenarios are files (systems/scenarios/*.toml), in name order.
+    std::vector<std::string> files;
+    std::error_code ec;
+    for (const auto& entry : std::filesystem::directory_iterator(fchps_scenario_dir(), ec))
+      if (entry.path().extension() == ".toml") files.push_back(entry.path().string());
+    std::sort(files.begin(), files.end());
+    for (const auto& path : files) s.push_back(fchps_file_scenario(path));
     return s;
   }();
   return list;

@@ -33,8 +33,11 @@ struct Scenario {
   std::vector<ScenarioSetting> settings;
   // Solver options that follow from the settings (t_end from a C-rate).
   std::function<void(const Settings&, SolverOptions&)> adjust;
+  // Post-processed columns of results.csv (powers, extremes of a field).
+  std::function<std::vector<Recorder::Derived>(const Assembly&)> columns;
   // Extra figures for summary.json (a delivered capacity).
-  std::function<std::vector<std::pair<std::string, double>>(const Recorder&, const Simulation&)> summarize;
+  std::function<std::vector<std::pair<std::string, double>>(const Recorder&, const Simulation&, const Settings&)>
+      summarize;
 
   // The settings' defaults with `overrides` applied (unknown names are errors).
   Settings resolve(const Settings& overrides = {}) const;

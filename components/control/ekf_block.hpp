@@ -1,7 +1,12 @@
 // The EKF as a sampled signal block: at each sample it reads the model
 // inputs u and the measurements y, predicts from the previous sample
 // (none at the first), updates, and holds the estimate on its outputs
-// x0, x1, ... until the next sample. x and P live in the simulation's
+// x0, x1, ... until the next sample (OutputHold::Zero), or moves them
+// linearly from the previous estimate to the new one over the next sample
+// period (OutputHold::Ramp, a first-order hold one sample late). A ramp is
+// continuous, so the samples do not make the integrator restart (the
+// solver skips the re-initialisation when an event leaves the residual
+// unchanged); the price is one sample of delay. x and P live in the simulation's
 // discrete states, not in the block, so a run restarts cleanly. Like every
 // event handler it reads its inputs as they were just before the sampling
 // instant (blocks sampled at the same instant all see the left limits).
@@ -26,7 +31,10 @@ class EKFBlock : public Atomic<EKFBlock<Model>> {
   using Mx = typename Filter::Mx;
   using My = typename Filter::My;
 
-  EKFBlock(std::string name, Model model, typename Filter::Options options, Vx x0, Mx P0, Mx Qc, My Rd)
+  enum class OutputHold { Zero, Ramp };
+
+  EKFBlock(std::string name, Model model, typename Filter::Options options, Vx x0, Mx P0, Mx Qc, My Rd,
+           OutputHold output_hold = OutputHold::Zero)
       : Base(std::move(name)),
         Ts(*this, "Ts", options.sample_time, "s", "sample period", Bounds::positive()),
         filter_(std::move(model), options, x0, P0, Qc, Rd) {
@@ -36,12 +44,17 @@ class EKFBlock : public Atomic<EKFBlock<Model>> {
       x_hat_.push_back(std::make_unique<RealOutput>(*this, "x" + std::to_string(k)));
       hold_.push_back(this->equation("hold_x" + std::to_string(k)));
       held_.push_back(this->discrete("x" + std::to_string(k), x0[k]));
+      ramp_from_.push_back(this->discrete("ramp_from" + std::to_string(k), x0[k]));
+      ramp_slope_.push_back(this->discrete("ramp_slope" + std::to_string(k), 0.0));
     }
+    ramp_t0_ = this->discrete("ramp_t0", 0.0);
+    output_hold_ = output_hold;
     for (int i = 0; i < nx; ++i)
       for (int j = 0; j < nx; ++j)
         P_.push_back(this->discrete("P" + std::to_string(i) + std::to_string(j), P0(i, j)));
     for (int k = 0; k < nu; ++k) last_u_.push_back(this->discrete("u_prev" + std::to_string(k), 0.0));
     started_ = this->discrete("started", 0.0);
+    updates_ = this->discrete("updates", 0.0);
   }
   std::string type_name() const override { return "control.EKF"; }
 
@@ -50,7 +63,12 @@ class EKFBlock : public Atomic<EKFBlock<Model>> {
   RealOutput& x(int k) const { return *x_hat_.at(k); }
 
   template <class T> void equations(Local<T>& e) const {
-    for (int k = 0; k < nx; ++k) e[hold_[k]] = e(x_hat_[k]->y) - e(held_[k]);
+    if (output_hold_ == OutputHold::Zero) {
+      for (int k = 0; k < nx; ++k) e[hold_[k]] = e(x_hat_[k]->y) - e(held_[k]);
+    } else {
+      const T since = e.t - e(ramp_t0_);
+      for (int k = 0; k < nx; ++k) e[hold_[k]] = e(x_hat_[k]->y) - (e(ramp_from_[k]) + e(ramp_slope_[k]) * since);
+    }
   }
   double sample_period() const override { return Ts(); }
 
@@ -69,12 +87,19 @@ class EKFBlock : public Atomic<EKFBlock<Model>> {
     if (ctx(started_) > 0.5) filter_.predict(last_u(ctx));
     filter_.update(u, y);
     for (int i = 0; i < nx; ++i) {
+      // The ramp starts where the output is now (continuity) and reaches the new estimate after Ts.
+      const double now = ctx(ramp_from_[i]) + ctx(ramp_slope_[i]) * (ctx.t - ctx(ramp_t0_));
+      ctx.set(ramp_from_[i], ctx(started_) > 0.5 ? now : filter_.state()[i]);
+      ctx.set(ramp_slope_[i], ctx(started_) > 0.5 ? (filter_.state()[i] - now) / Ts() : 0.0);
       ctx.set(held_[i], filter_.state()[i]);
       for (int j = 0; j < nx; ++j) ctx.set(P_[i * nx + j], filter_.covariance()(i, j));
     }
     for (int k = 0; k < nu; ++k) ctx.set(last_u_[k], u[k]);
+    ctx.set(ramp_t0_, ctx.t);
     ctx.set(started_, 1.0);
+    ctx.set(updates_, ctx(updates_) + 1.0);
   }
+  Discrete updates() const { return updates_; }  // measurement updates done
   const Filter& filter() const { return filter_; }
 
  private:
@@ -94,7 +119,9 @@ class EKFBlock : public Atomic<EKFBlock<Model>> {
   std::vector<std::unique_ptr<RealOutput>> x_hat_;
   std::vector<Eq> hold_;
   std::vector<Discrete> held_, P_, last_u_;
-  Discrete started_;
+  Discrete started_, updates_, ramp_t0_;
+  std::vector<Discrete> ramp_from_, ramp_slope_;
+  OutputHold output_hold_;
 };
 
 }  // namespace fchps::control

@@ -2,12 +2,17 @@
 //   u = sat(u_bar - K (x - x_bar)),  K = R^-1 B^T P,  P from the CARE of (A, B, Q, R),
 // with (x_bar, u_bar) the model's equilibrium for the scheduling signals s
 // and A, B the model's Jacobians there, from AD. The law is continuous (an
-// algebraic equation of the DAE); at each check instant (period Ts) the
-// block compares s with the values of the last solve and re-solves when one
-// moved by more than `threshold` relative (the paper: 1 % of P_load or
-// v_st). Re-solves warm-start Newton-Kleinman from the previous P and fall
-// back to the Schur method; if both fail the block keeps its previous gain
-// and counts the failure (`failed_solves`, last reason in last_failure()).
+// algebraic equation of the DAE). The gain is re-designed when a scheduling
+// signal has moved by more than `threshold` relative to its value at the last
+// design (the paper: 1 % of P_load or v_st), detected either
+//  * at check instants every Ts (period > 0), or
+//  * exactly, by root functions threshold |s_last| - |s - s_last| (period = 0):
+//    no periodic stops, so the integrator keeps its long steps between moves.
+// With `s_design` given, the first gain is designed for it before the run
+// (the operating point the start is sought at) and checked again at t0.
+// Re-solves warm-start Newton-Kleinman from the previous P and fall back to
+// the Schur method; if both fail the block keeps its previous gain and
+// counts the failure (`failed_solves`, last reason in last_failure()).
 //
 // Model: static constexpr int nx, nu, ns;
 //   template <class T> void f(const T* x, const T* u, const double* s, T* dxdt) const;
@@ -33,9 +38,11 @@ class LQRBlock : public Atomic<LQRBlock<Model>> {
 
  public:
   LQRBlock(std::string name, Model model, Eigen::MatrixXd Q, Eigen::MatrixXd R, double period,
-           std::vector<double> u_min, std::vector<double> u_max, double threshold = 0.01)
+           std::vector<double> u_min, std::vector<double> u_max, double threshold = 0.01,
+           std::vector<double> s_design = {})
       : Base(std::move(name)),
-        Ts(*this, "Ts", period, "s", "scheduling check period", Bounds::positive()),
+        Ts(*this, "Ts", period, "s", "scheduling check period (0: re-design exactly when s has moved)",
+           Bounds::non_negative()),
         threshold(*this, "threshold", threshold, "1", "relative change of s that triggers a re-solve", Bounds::positive()),
         model_(std::move(model)),
         Q_(std::move(Q)),
@@ -47,6 +54,9 @@ class LQRBlock : public Atomic<LQRBlock<Model>> {
                        " and R " + std::to_string(nu) + "x" + std::to_string(nu));
     if (static_cast<int>(u_min_.size()) != nu || static_cast<int>(u_max_.size()) != nu)
       throw ModelError("LQR '" + this->name() + "': give one u_min and one u_max per input");
+    if (!s_design.empty() && static_cast<int>(s_design.size()) != ns)
+      throw ModelError("LQR '" + this->name() + "': s_design needs " + std::to_string(ns) + " values");
+    if (!s_design.empty()) initial_ = design(s_design.data(), nullptr);
     for (int k = 0; k < nx; ++k) x_.push_back(std::make_unique<RealInput>(*this, "x" + std::to_string(k)));
     for (int k = 0; k < ns; ++k) s_.push_back(std::make_unique<RealInput>(*this, "s" + std::to_string(k)));
     for (int k = 0; k < nu; ++k) {
@@ -78,6 +88,21 @@ class LQRBlock : public Atomic<LQRBlock<Model>> {
     }
   }
   double sample_period() const override { return Ts(); }
+  std::vector<double> time_events(double t0, double) const override {
+    return Ts() > 0 ? std::vector<double>{} : std::vector<double>{t0};  // the check at t0
+  }
+  int root_count() const override { return Ts() > 0 ? 0 : ns; }
+  void roots(const Local<double>& e, double* g) const override {
+    for (int k = 0; k < ns; ++k) {
+      const double last = e(s_last_[k]);
+      g[k] = threshold() * std::max(std::abs(last), 1e-12) - std::abs(e(s_[k]->u) - last);
+    }
+  }
+  void reset(double, double* d) const override {
+    if (!initial_.valid) return;
+    write(initial_, [d](Discrete k, double v) { d[k.index] = v; });
+    d[solves_.index] = 1.0;
+  }
 
   void on_event(EventContext& ctx) const override {
     double s[ns > 0 ? ns : 1];
@@ -87,6 +112,7 @@ class LQRBlock : public Atomic<LQRBlock<Model>> {
       const double last = ctx(s_last_[k]);
       moved = moved || std::abs(s[k] - last) > threshold() * std::max(std::abs(last), 1e-12);
     }
+    if (ctx.kind == EventKind::Root) moved = true;  // the crossing is the move
     if (moved) solve(ctx, s);
   }
 
@@ -111,25 +137,49 @@ class LQRBlock : public Atomic<LQRBlock<Model>> {
   }
 
  private:
-  void solve(EventContext& ctx, const double* s) const {
-    double x_bar[nx], u_bar[nu > 0 ? nu : 1];
-    model_.equilibrium(s, x_bar, u_bar);
+  struct Design {
+    bool valid = false;
+    double x_bar[nx], u_bar[nu > 0 ? nu : 1], s[ns > 0 ? ns : 1];
+    Eigen::MatrixXd K, P;
+  };
+  // Equilibrium, linearisation and CARE at s; P0 (nx*nx, row-major) warm-starts Newton-Kleinman.
+  Design design(const double* s, const double* P0) const {
+    Design out;
+    model_.equilibrium(s, out.x_bar, out.u_bar);
+    for (int k = 0; k < ns; ++k) out.s[k] = s[k];
     Eigen::MatrixXd A, B;
-    linearize(x_bar, u_bar, s, A, B);
-    const bool have_gain = ctx(solves_) > 0.0;
+    linearize(out.x_bar, out.u_bar, s, A, B);
     CareSolution solution;
-    try {
-      if (have_gain) {
-        Eigen::MatrixXd P0(nx, nx);
-        for (int k = 0; k < nx * nx; ++k) P0(k / nx, k % nx) = ctx(P_[k]);
-        try {
-          solution = refine_care(A, B, Q_, R_, P0);
-        } catch (const CareError&) {
-          solution = solve_care(A, B, Q_, R_);
-        }
-      } else {
+    if (P0) {
+      Eigen::MatrixXd P(nx, nx);
+      for (int k = 0; k < nx * nx; ++k) P(k / nx, k % nx) = P0[k];
+      try {
+        solution = refine_care(A, B, Q_, R_, P);
+      } catch (const CareError&) {
         solution = solve_care(A, B, Q_, R_);
       }
+    } else {
+      solution = solve_care(A, B, Q_, R_);
+    }
+    out.K = solution.K;
+    out.P = solution.X;
+    out.valid = true;
+    return out;
+  }
+  template <class Set> void write(const Design& g, Set set) const {
+    for (int k = 0; k < nx; ++k) set(x_bar_[k], g.x_bar[k]);
+    for (int k = 0; k < nu; ++k) set(u_bar_[k], g.u_bar[k]);
+    for (int k = 0; k < nu * nx; ++k) set(K_[k], g.K(k / nx, k % nx));
+    for (int k = 0; k < nx * nx; ++k) set(P_[k], g.P(k / nx, k % nx));
+    for (int k = 0; k < ns; ++k) set(s_last_[k], g.s[k]);
+  }
+  void solve(EventContext& ctx, const double* s) const {
+    const bool have_gain = ctx(solves_) > 0.0;
+    double P0[nx * nx];
+    for (int k = 0; k < nx * nx; ++k) P0[k] = ctx(P_[k]);
+    Design g;
+    try {
+      g = design(s, have_gain ? P0 : nullptr);
     } catch (const CareError& e) {
       last_failure_ = e.what();
       if (!have_gain)
@@ -139,11 +189,7 @@ class LQRBlock : public Atomic<LQRBlock<Model>> {
       for (int k = 0; k < ns; ++k) ctx.set(s_last_[k], s[k]);
       return;
     }
-    for (int k = 0; k < nx; ++k) ctx.set(x_bar_[k], x_bar[k]);
-    for (int k = 0; k < nu; ++k) ctx.set(u_bar_[k], u_bar[k]);
-    for (int k = 0; k < nu * nx; ++k) ctx.set(K_[k], solution.K(k / nx, k % nx));
-    for (int k = 0; k < nx * nx; ++k) ctx.set(P_[k], solution.X(k / nx, k % nx));
-    for (int k = 0; k < ns; ++k) ctx.set(s_last_[k], s[k]);
+    write(g, [&ctx](Discrete k, double v) { ctx.set(k, v); });
     ctx.set(solves_, ctx(solves_) + 1.0);
   }
 
@@ -159,6 +205,7 @@ class LQRBlock : public Atomic<LQRBlock<Model>> {
   std::vector<Eq> law_;
   std::vector<Discrete> u_bar_, x_bar_, K_, P_, s_last_;
   Discrete solves_, failed_;
+  Design initial_;  // designed for s_design at construction, if given
   mutable std::string last_failure_;
 };
 

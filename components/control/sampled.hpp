@@ -49,31 +49,42 @@ inline double gaussian_sample(uint64_t seed, uint64_t k) {
   return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
 }
 
-// y = u + n_k, n_k ~ N(0, sigma^2) drawn at each sample and held: a sensor
-// with white measurement noise sampled at Ts.
+// y = u + n(t), n_k ~ N(0, sigma^2) drawn at each sample: a sensor with
+// white measurement noise sampled at Ts. Held (default), n(t) = n_k on
+// [t_k, t_k+1); or interpolated, n(t) moving linearly from n_k to n_k+1
+// (band-limited noise: continuous, so its samples need no solver restart).
 class GaussianNoise : public Atomic<GaussianNoise> {
  public:
-  GaussianNoise(std::string name, double sigma, double period, uint64_t seed)
+  GaussianNoise(std::string name, double sigma, double period, uint64_t seed, bool interpolate = false)
       : Atomic(std::move(name)),
         sigma(*this, "sigma", sigma, "1", "standard deviation", Bounds::non_negative()),
         Ts(*this, "Ts", period, "s", "sample period", Bounds::positive()) {
     seed_ = seed;
+    interpolate_ = interpolate;
   }
   std::string type_name() const override { return "control.GaussianNoise"; }
   RealInput u{*this, "u"};
   RealOutput y{*this, "y"};
-  template <class T> void equations(Local<T>& e) const { e[noisy] = e(y.y) - e(u.u) - e(noise); }
+  template <class T> void equations(Local<T>& e) const {
+    e[noisy] = e(y.y) - e(u.u) - (e(noise) + e(slope) * (e.t - e(t_sample)));
+  }
   double sample_period() const override { return Ts(); }
   void on_event(EventContext& ctx) const override {
     const auto k = static_cast<uint64_t>(ctx(count));
-    ctx.set(noise, sigma() * gaussian_sample(seed_, k));
+    const double n_k = sigma() * gaussian_sample(seed_, k);
+    ctx.set(noise, n_k);
+    ctx.set(slope, interpolate_ ? (sigma() * gaussian_sample(seed_, k + 1) - n_k) / Ts() : 0.0);
+    ctx.set(t_sample, ctx.t);
     ctx.set(count, ctx(count) + 1.0);
   }
 
  private:
   uint64_t seed_ = 0;
+  bool interpolate_ = false;
   Eq noisy = equation("noisy");
   Discrete noise = discrete("noise", 0.0);
+  Discrete slope = discrete("slope", 0.0);
+  Discrete t_sample = discrete("t_sample", 0.0);
   Discrete count = discrete("count", 0.0);
  public:
   Parameter sigma, Ts;

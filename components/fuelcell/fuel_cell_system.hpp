@@ -12,7 +12,7 @@
 // The nine states emerge from the parts: cathode m_O2, m_N2, m_w (ca.*),
 // anode m_H2, m_w (an.*), shaft w, supply manifold p and m (sm.*), return
 // manifold p (rm.p). Outer ports: stack pins p, n; input v_cm [V]; outputs
-// W_cp [kg/s], p_sm [Pa], v_st [V], lambda_O2 [1], P_st, P_cm, P_net [W].
+// W_cp [kg/s], p_sm [Pa], v_st [V], I_st [A], lambda_O2 [1], P_st, P_cm, P_net [W].
 #pragma once
 
 #include "components/control/math.hpp"
@@ -118,6 +118,7 @@ class FuelCellSystem : public Composite {
     expose(comp.W, "W_cp");
     expose(psm.p, "p_sm");
     expose(stack.v_st, "v_st");
+    expose(stack.I_st, "I_st");
     expose(lambda.lambda, "lambda_O2");
     expose(stack.P_st, "P_st");
     expose(P_cm.y, "P_cm");

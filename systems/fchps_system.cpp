@@ -1,0 +1,384 @@
+#include "systems/fchps_system.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "components/battery/pack.hpp"
+#include "components/battery/soc_observer.hpp"
+#include "components/control/continuous.hpp"
+#include "components/control/lqr_block.hpp"
+#include "components/control/math.hpp"
+#include "components/control/profiles.hpp"
+#include "components/control/sampled.hpp"
+#include "components/control/sources.hpp"
+#include "components/electrical/basic.hpp"
+#include "components/electrical/dcdc_converter.hpp"
+#include "components/electrical/power_load.hpp"
+#include "components/electrical/sensors.hpp"
+#include "components/fuelcell/air_flow_controller.hpp"
+#include "components/fuelcell/fuel_cell_system.hpp"
+#include "components/hybrid/power_split.hpp"
+#include "systems/fuelcell_systems.hpp"
+
+namespace fchps {
+
+namespace {
+
+using Ekf = battery::SocObserver<4>;
+using Spm = battery::SingleParticleModel<4>;
+using PowerCtrl = control::LQRBlock<hybrid::PowerSplitModel>;
+
+// The filter's and the controller's view of the cell: the plant's cell with
+// the model error of Fig. 6 on the parameters the paper names.
+Spm filter_model(const battery::PackParams& pack, const FchpsConfig& c) {
+  Spm m = Spm::from(pack.cell, c.soc0);
+  const double k = 1.0 + c.model_error;
+  m.c_smax_p *= k;
+  m.c_smax_n *= k;
+  m.D_s_n *= k;
+  m.D_s_p *= k;
+  m.a_s_n *= k;
+  m.a_s_p *= k;
+  return m;
+}
+
+// A measured signal, through a sampled Gaussian noise block when sigma > 0.
+Port& measured(Composite& sys, Port& signal, const std::string& name, double sigma, const FchpsConfig& c,
+                     uint64_t stream) {
+  if (sigma <= 0) return signal;
+  auto& noise = sys.add<control::GaussianNoise>(name, sigma, c.noise_sample_time_s,
+                                                static_cast<uint64_t>(c.noise_seed) * 1000 + stream, /*interpolate=*/true);
+  sys.connect(signal, noise.u);
+  return noise.y;
+}
+
+// The air-flow controller of §2.1 on a fuel cell system: I_st, W_cp -> v_cm.
+void add_air_flow_control(Composite& sys, fuelcell::FuelCellSystem& fc, const FchpsConfig& c) {
+  auto& air_ctrl = sys.add<fuelcell::AirFlowController>("air_ctrl");
+  sys.connect(fc.port("I_st"), air_ctrl.I_st);
+  sys.connect(measured(sys, fc.port("W_cp"), "W_cp_noise", c.noise_flow_kg_s, c, 1), air_ctrl.W_cp);
+  sys.connect(air_ctrl.v_cm, fc.v_cm());
+}
+
+// J = int (lambda_O2 - 2)^2 dt, the figure of merit of the Q/R tuning, as a state.
+void add_lambda_cost(Composite& sys, fuelcell::FuelCellSystem& fc) {
+  auto square_error = [](auto lambda) { return (lambda - 2.0) * (lambda - 2.0); };
+  auto& lambda_error = sys.add<control::StaticFunction<decltype(square_error)>>("lambda_error", square_error);
+  auto& lambda_cost = sys.add<control::Integrator>("lambda_cost");
+  sys.connect(fc.port("lambda_O2"), lambda_error.u);
+  sys.connect(lambda_error.y, lambda_cost.u);
+}
+
+}  // namespace
+
+std::unique_ptr<Component> build_fchps(const FchpsConfig& c) {
+  if (c.load_time_s.empty() || c.load_time_s.size() != c.load_power_W.size())
+    throw ModelError("fchps: the load profile needs as many times as powers (and at least one)");
+  if (!(c.soc0 > 0 && c.soc0 < 1)) throw ModelError("fchps: battery soc0 must lie in (0, 1)");
+  const battery::PackParams pack = battery::paper_pack();
+  auto sys = std::make_unique<Composite>("fchps");
+
+  // ---- plant (Fig. 1)
+  auto& fc = sys->add<fuelcell::FuelCellSystem>("fc");
+  // Start guesses near the steady state: the converter carries the first load.
+  auto& converter =
+      sys->add<electrical::DCDCConverter>("converter", c.inductance_H, c.load_power_W.front() / pack.ocv(c.soc0));
+  auto& battery = sys->add<battery::ScaledPack>("battery", pack.n_series, pack.n_parallel, pack.cell, c.mesh, c.soc0);
+  auto& load = sys->add<electrical::PowerLoad>("load", 1.0, pack.ocv(c.soc0));
+  auto& demand = sys->add<control::PiecewiseConstant>("demand", c.load_time_s, c.load_power_W);
+  auto& ground = sys->add<electrical::Ground>("ground");
+  auto& conv_current = sys->add<electrical::CurrentSensor>("conv_current");  // I_conv into the bus
+  auto& batt_current = sys->add<electrical::CurrentSensor>("battery_current");  // discharge current
+  auto& bus_voltage = sys->add<electrical::VoltageSensor>("bus_voltage");       // v_batt
+
+  sys->connect(fc.p(), converter.in_p);
+  sys->connect(fc.n(), converter.in_n);
+  sys->connect(converter.out_p, conv_current.p);
+  sys->connect(battery.p, batt_current.p);
+  sys->connect(conv_current.n, batt_current.n);  // the bus node
+  sys->connect(load.p, batt_current.n);
+  sys->connect(bus_voltage.p, batt_current.n);
+  for (Port* negative : std::initializer_list<Port*>{&fc.n(), &converter.out_n, &battery.n, &load.n, &bus_voltage.n})
+    sys->connect(*negative, ground.p);
+  sys->connect(demand.y, load.P);
+
+  add_air_flow_control(*sys, fc, c);
+
+  // ---- SOC estimation (§1.2)
+  const Spm model = filter_model(pack, c);
+  Ekf::Filter::Filter::Options options{c.ekf_sample_time_s, 10, Ekf::Filter::Filter::NoiseDiscretization::VanLoan};
+  const auto x0 = model.uniform_state(c.ekf_soc0);
+  const double theta_sd = c.ekf_sigma_soc0 * (model.theta0_p - model.theta100_p);
+  // A SOC error moves all nodes together: a fully correlated prior, plus a little independent spread.
+  const Ekf::Filter::Mx P0 = Ekf::Filter::Mx::Constant(theta_sd * theta_sd) + Ekf::Filter::Mx::Identity() * 1e-8;
+  const Ekf::Filter::Mx Qc = Ekf::Filter::Mx::Identity() * c.ekf_q_theta;
+  const Ekf::Filter::My Rd = Ekf::Filter::My::Constant(c.ekf_sigma_v_V * c.ekf_sigma_v_V);
+  auto& ekf = sys->add<Ekf>("ekf", model, options, Ekf::Filter::Vx(x0.data()), P0, Qc, Rd, pack.n_series,
+                            pack.n_parallel, Ekf::Filter::OutputHold::Ramp);
+  sys->connect(measured(*sys, batt_current.i, "current_noise", c.noise_current_A, c, 2), *ekf.i);
+  sys->connect(measured(*sys, bus_voltage.v, "voltage_noise", c.noise_voltage_V, c, 3), *ekf.v);
+
+  // ---- LQ power split (§2.2)
+  hybrid::PowerSplitModel split{battery::pack_ocv_table(pack)};
+  split.L_H = c.inductance_H;
+  split.Q_max_C = model.capacity_Ah() * 3600.0 * pack.n_parallel;
+  split.soc_ref = c.soc_ref;
+  Eigen::MatrixXd Q = Eigen::Vector2d(c.q_I_conv, c.q_soc).asDiagonal();
+  Eigen::MatrixXd R = Eigen::MatrixXd::Constant(1, 1, c.r_D);
+  // First design at the first load and a typical stack voltage; checked again at t0.
+  const std::vector<double> s_design{c.load_power_W.front(), 250.0};
+  auto& power_ctrl = sys->add<PowerCtrl>("power_ctrl", split, Q, R, 0.0, std::vector<double>{c.D_min},
+                                         std::vector<double>{c.D_max}, c.resolve_threshold, s_design);
+  sys->connect(measured(*sys, conv_current.i, "I_conv_noise", c.noise_current_A, c, 4), power_ctrl.x(0));
+  sys->connect(*ekf.soc, power_ctrl.x(1));
+  sys->connect(demand.y, power_ctrl.s(0));
+  sys->connect(fc.port("v_st"), power_ctrl.s(1));
+  sys->connect(power_ctrl.u(0), converter.D);
+
+  add_lambda_cost(*sys, fc);
+  return sys;
+}
+
+std::unique_ptr<Component> build_fc_supercap(const FchpsConfig& c, const SupercapConfig& u) {
+  if (c.load_time_s.empty() || c.load_time_s.size() != c.load_power_W.size())
+    throw ModelError("fc-supercap: the load profile needs as many times as powers (and at least one)");
+  auto sys = std::make_unique<Composite>("fc_supercap");
+  auto& fc = sys->add<fuelcell::FuelCellSystem>("fc");
+  auto& converter =
+      sys->add<electrical::DCDCConverter>("converter", c.inductance_H, c.load_power_W.front() / u.v_ref_V);
+  auto& bank = sys->add<electrical::Capacitor>("supercap", u.capacitance_F, u.v_ref_V);
+  auto& esr = sys->add<electrical::Resistor>("esr", u.esr_Ohm);
+  auto& load = sys->add<electrical::PowerLoad>("load", 1.0, u.v_ref_V);
+  auto& demand = sys->add<control::PiecewiseConstant>("demand", c.load_time_s, c.load_power_W);
+  auto& ground = sys->add<electrical::Ground>("ground");
+  auto& conv_current = sys->add<electrical::CurrentSensor>("conv_current");
+  auto& bank_current = sys->add<electrical::CurrentSensor>("supercap_current");  // discharge current
+  auto& bus_voltage = sys->add<electrical::VoltageSensor>("bus_voltage");
+  sys->connect(fc.p(), converter.in_p);
+  sys->connect(fc.n(), converter.in_n);
+  sys->connect(converter.out_p, conv_current.p);
+  sys->connect(bank.p, esr.p);
+  sys->connect(esr.n, bank_current.p);
+  sys->connect(conv_current.n, bank_current.n);  // the bus node
+  sys->connect(load.p, bank_current.n);
+  sys->connect(bus_voltage.p, bank_current.n);
+  for (Port* negative : std::initializer_list<Port*>{&fc.n(), &converter.out_n, &bank.n, &load.n, &bus_voltage.n})
+    sys->connect(*negative, ground.p);
+  sys->connect(demand.y, load.P);
+  add_air_flow_control(*sys, fc, c);
+  // Power split by cascade: the bank voltage PI asks for a converter current
+  // (the fuel cell follows the mean load, the bank buffers the steps), the
+  // current PI sets the duty cycle.
+  auto& setpoint = sys->add<control::Constant>("v_ref", u.v_ref_V);
+  // Integral parts start near the steady state (the bank idle, the stack carrying the first load).
+  const double I_load0 = c.load_power_W.front() / u.v_ref_V;
+  auto& voltage_ctrl =
+      sys->add<control::PI>("voltage_ctrl", u.kp_v_A_per_V, u.ki_v_A_per_Vs, 0.0, u.I_max_A, 0.0, I_load0);
+  auto& current_ctrl =
+      sys->add<control::PI>("current_ctrl", u.kp_i_per_A, u.ki_i_per_As, c.D_min, c.D_max, 0.0, u.v_ref_V / 250.0);
+  sys->connect(setpoint.y, voltage_ctrl.reference);
+  sys->connect(bus_voltage.v, voltage_ctrl.measurement);
+  sys->connect(voltage_ctrl.u, current_ctrl.reference);
+  sys->connect(conv_current.i, current_ctrl.measurement);
+  sys->connect(current_ctrl.u, converter.D);
+  add_lambda_cost(*sys, fc);
+  return sys;
+}
+
+std::vector<std::string> fchps_steady_states(const std::string& system) {
+  auto names = fuelcell::FuelCellSystem::steady_state_names("fc.");
+  names.push_back("converter.I_conv");
+  names.push_back("air_ctrl.I");
+  if (system == "fc-supercap") {
+    names.push_back("voltage_ctrl.I");
+    names.push_back("current_ctrl.I");
+  }
+  return names;
+}
+
+SolverOptions fchps_options(const FchpsConfig& c, double t_end_s, double output_interval_s, const std::string& system) {
+  SolverOptions o;
+  o.t_end = t_end_s;
+  o.output_interval = output_interval_s;
+  o.rtol = 1e-6;
+  o.atol = 1e-8;
+  o.init = InitMode::SteadyState;
+  o.steady_states = fchps_steady_states(system);
+  double v_st = 250.0;  // V, a first guess
+  for (int pass = 0; pass < 3; ++pass) {
+    const double I_st = c.load_power_W.front() / v_st;
+    auto fc = build_fc_steady(I_st, 20.16 + 0.712 * I_st);  // v_cm of eq. (16)
+    Assembly a(*fc);
+    Simulation sim(a, fc_options(1.0, 1.0));
+    sim.initialize();
+    v_st = sim.y()[a.find("fc.v_st")];
+    if (pass < 2) continue;
+    for (int k = 0; k < a.size(); ++k) {
+      const std::string& name = a.unknowns()[k].name;
+      if (name.rfind("fc.", 0) == 0) o.start_values.emplace_back(name, sim.y()[k]);
+    }
+  }
+  return o;
+}
+
+std::vector<std::string> fchps_record() {
+  return {"fc.P_st",   "fc.lambda_O2",       "fc.I_st",  "fc.W_cp",   "air_ctrl.W_cp_ref", "fc.v_st",
+          "fc.v_cm",   "fc.P_cm",            "ekf.soc",  "converter.I_conv", "converter.D", "lambda_cost.y",
+          "fc.p_sm"};
+}
+
+std::vector<Recorder::Derived> fchps_columns(const Assembly& a) {
+  auto index = [&a](const std::string& name) {
+    const int k = a.find(name);
+    if (k < 0) throw ModelError("fchps: no variable '" + name + "' to post-process");
+    return k;
+  };
+  const int v = index("battery.scale.v"), i = index("battery.scale.i"), soc = index("battery.cell.soc");
+  const int P = index("load.P"), v_out = index("converter.out_p.v"), I_conv = index("converter.I_conv");
+  // Every cathode solid node of the pack's cell, as a local SOC.
+  std::vector<int> cs;
+  for (int k = 0;; ++k) {
+    const int j = a.find("battery.cell.c_s_p[" + std::to_string(k) + "]");
+    if (j < 0) break;
+    cs.push_back(j);
+  }
+  const auto cell = battery::paper_pack().cell;
+  const double c_max = cell.pos.c_s_max, th0 = cell.pos.theta_0, th100 = cell.pos.theta_100;
+  auto local_soc = [=](double c) { return (th0 - c / c_max) / (th0 - th100); };
+  return {
+      {"load.P", "W", [P](const double* y) { return y[P]; }},
+      {"battery.v", "V", [v](const double* y) { return y[v]; }},
+      {"battery.i", "A", [i](const double* y) { return y[i]; }},
+      {"battery.P", "W", [v, i](const double* y) { return y[v] * y[i]; }},
+      {"converter.P_out", "W", [v_out, I_conv](const double* y) { return y[v_out] * y[I_conv]; }},
+      {"battery.soc", "1", [soc](const double* y) { return y[soc]; }},
+      {"battery.soc_solid_min", "1",
+       [cs, local_soc](const double* y) {
+         double c = -std::numeric_limits<double>::infinity();  // fullest node = lowest SOC
+         for (int j : cs) c = std::max(c, y[j]);
+         return local_soc(c);
+       }},
+      {"battery.soc_solid_max", "1",
+       [cs, local_soc](const double* y) {
+         double c = std::numeric_limits<double>::infinity();
+         for (int j : cs) c = std::min(c, y[j]);
+         return local_soc(c);
+       }},
+  };
+}
+
+std::vector<std::string> fc_supercap_record() {
+  return {"fc.P_st", "fc.lambda_O2", "fc.I_st", "fc.W_cp", "air_ctrl.W_cp_ref", "fc.v_st", "fc.v_cm",
+          "converter.I_conv", "converter.D", "supercap.v", "bus_voltage.v", "voltage_ctrl.u", "lambda_cost.y"};
+}
+
+std::vector<Recorder::Derived> fc_supercap_columns(const Assembly& a) {
+  const int P = a.find("load.P"), v = a.find("bus_voltage.v"), i = a.find("supercap_current.i");
+  const int v_out = a.find("converter.out_p.v"), I_conv = a.find("converter.I_conv");
+  if (std::min({P, v, i, v_out, I_conv}) < 0) throw ModelError("fc-supercap: a post-processed variable is missing");
+  return {
+      {"load.P", "W", [P](const double* y) { return y[P]; }},
+      {"supercap.P", "W", [v, i](const double* y) { return y[v] * y[i]; }},
+      {"converter.P_out", "W", [v_out, I_conv](const double* y) { return y[v_out] * y[I_conv]; }},
+  };
+}
+
+namespace {
+
+// The figures both topologies share: real-time factor, bus power balance,
+// lambda_O2 extremes and plateau ends, hydrogen, the lambda cost.
+void common_summary(const Recorder& r, const Simulation& sim, const FchpsConfig& c, const std::string& storage,
+                    double cost_from_s, std::vector<std::pair<std::string, double>>& out) {
+  const auto& t = r.times();
+  const auto lambda = r.column("fc.lambda_O2"), I_st = r.column("fc.I_st");
+  const auto P_load = r.column("load.P"), P_store = r.column(storage + ".P"), P_out = r.column("converter.P_out");
+  const auto cost = r.column("lambda_cost.y");
+  const SolverStats st = sim.stats();
+  out.push_back({"real_time_factor", st.wall_time_s > 0 ? (sim.time() - sim.options().t0) / st.wall_time_s : 0.0});
+  double bus_error = 0, charge_st = 0;
+  for (std::size_t k = 0; k < t.size(); ++k)
+    bus_error = std::max(bus_error, std::abs(P_out[k] + P_store[k] - P_load[k]) / std::max(1.0, std::abs(P_load[k])));
+  for (std::size_t k = 1; k < t.size(); ++k) charge_st += 0.5 * (t[k] - t[k - 1]) * (I_st[k] + I_st[k - 1]);
+  out.push_back({"bus_power_balance_max_rel_error", bus_error});
+  out.push_back({"lambda_O2_min", *std::min_element(lambda.begin(), lambda.end())});
+  out.push_back({"lambda_O2_max", *std::max_element(lambda.begin(), lambda.end())});
+  // lambda at the end of each plateau: the last output before the next step (or the end).
+  for (std::size_t p = 0; p < c.load_time_s.size(); ++p) {
+    const double t_next = p + 1 < c.load_time_s.size() ? c.load_time_s[p + 1] : sim.time() + 1.0;
+    double value = std::nan("");
+    for (std::size_t k = 0; k < t.size(); ++k)
+      if (t[k] < t_next - 1e-9 && t[k] >= c.load_time_s[p]) value = lambda[k];
+    out.push_back({"lambda_O2_plateau_end_" + std::to_string(p), value});
+  }
+  // H2 consumed by the reaction: n M_H2 / (2F) int I_st dt.
+  out.push_back({"hydrogen_consumed_kg",
+                 fuelcell::pukrushpan2004::n_cells * gas::kMolarMass[gas::H2] / (2.0 * gas::F_faraday) * charge_st});
+  // int (lambda - 2)^2 dt from cost_from_s (the integrator runs from t0).
+  double cost_t0 = 0;
+  for (std::size_t k = 0; k < t.size(); ++k)
+    if (t[k] <= cost_from_s + 1e-9) cost_t0 = cost[k];
+  out.push_back({"lambda_cost", cost.back() - cost_t0});
+}
+
+}  // namespace
+
+std::vector<std::pair<std::string, double>> fc_supercap_summary(const Recorder& r, const Simulation& sim,
+                                                                const FchpsConfig& c) {
+  std::vector<std::pair<std::string, double>> out;
+  common_summary(r, sim, c, "supercap", 0.0, out);
+  out.push_back({"supercap_v_final_V", r.column("supercap.v").back()});
+  return out;
+}
+
+namespace {
+
+double discrete_of(const Simulation& sim, const std::string& path, Discrete (*which)(const AtomicComponent&)) {
+  const Assembly& a = sim.assembly();
+  for (const auto& L : a.leaves())
+    if (L.component->path() == path) return a.discrete()[L.discrete0 + which(*L.component).index];
+  return std::nan("");
+}
+
+}  // namespace
+
+std::vector<std::pair<std::string, double>> fchps_summary(const Recorder& r, const Simulation& sim,
+                                                          const FchpsConfig& c, double cost_from_s) {
+  std::vector<std::pair<std::string, double>> out;
+  common_summary(r, sim, c, "battery", cost_from_s, out);
+  const auto& t = r.times();
+  const auto P_st = r.column("fc.P_st"), P_load = r.column("load.P"), P_batt = r.column("battery.P");
+  const auto soc = r.column("battery.soc"), soc_hat = r.column("ekf.soc"), I_conv = r.column("converter.I_conv");
+  // Energy: int P_st + int P_batt = int P_load + the inductor's energy change (lossless converter).
+  double E_st = 0, E_batt = 0, E_load = 0;
+  for (std::size_t k = 1; k < t.size(); ++k) {
+    const double dt = t[k] - t[k - 1];
+    E_st += 0.5 * dt * (P_st[k] + P_st[k - 1]);
+    E_batt += 0.5 * dt * (P_batt[k] + P_batt[k - 1]);
+    E_load += 0.5 * dt * (P_load[k] + P_load[k - 1]);
+  }
+  const double E_L = 0.5 * c.inductance_H * (I_conv.back() * I_conv.back() - I_conv.front() * I_conv.front());
+  out.push_back({"energy_load_J", E_load});
+  out.push_back({"energy_stack_J", E_st});
+  out.push_back({"energy_battery_J", E_batt});
+  out.push_back({"energy_balance_rel_error", std::abs(E_st + E_batt - E_load - E_L) / std::max(1.0, E_load)});
+  out.push_back({"soc_start", soc.front()});
+  out.push_back({"soc_final", soc.back()});
+  out.push_back({"ekf_soc_final", soc_hat.back()});
+  double soc_error = 0;  // after the first 10 % of the run (the filter's convergence)
+  for (std::size_t k = 0; k < t.size(); ++k)
+    if (t[k] >= t.front() + 0.1 * (t.back() - t.front())) soc_error = std::max(soc_error, std::abs(soc[k] - soc_hat[k]));
+  out.push_back({"ekf_soc_error_max", soc_error});
+  out.push_back({"riccati_solves", discrete_of(sim, "power_ctrl", [](const AtomicComponent& a) {
+                   return dynamic_cast<const PowerCtrl&>(a).solves();
+                 })});
+  out.push_back({"riccati_failures", discrete_of(sim, "power_ctrl", [](const AtomicComponent& a) {
+                   return dynamic_cast<const PowerCtrl&>(a).failed_solves();
+                 })});
+  out.push_back({"ekf_updates", discrete_of(sim, "ekf.filter", [](const AtomicComponent& a) {
+                   return dynamic_cast<const Ekf::Filter&>(a).updates();
+                 })});
+  return out;
+}
+
+}  // namespace fchps
