@@ -67,6 +67,7 @@ struct Simulation::Impl {
   int (*klu_initialize)(SUNLinearSolver) = nullptr;
   int (*klu_setup)(SUNLinearSolver, SUNMatrix) = nullptr;
   bool klu_analyzed = false;
+  bool pivot_again = false;  // the next factorisation pivots afresh (after a restart)
 
   SolverStats ida_counters() const {
     SolverStats s;
@@ -113,19 +114,44 @@ int klu_initialize_keeping_analysis(SUNLinearSolver S) {
   return im->klu_initialize(S);
 }
 
+// A fresh numeric factorisation (partial pivoting) on the kept analysis.
+int klu_factor_again(SUNLinearSolver S, SUNMatrix A) {
+  auto* content = static_cast<SUNLinearSolverContent_KLU>(S->content);
+  if (content->numeric) sun_klu_free_numeric(&content->numeric, &content->common);
+  content->numeric = sun_klu_factor(SUNSparseMatrix_IndexPointers(A), SUNSparseMatrix_IndexValues(A),
+                                    SUNSparseMatrix_Data(A), content->symbolic, &content->common);
+  content->last_flag = content->numeric ? SUNLS_SUCCESS : SUNLS_PACKAGE_FAIL_REC;
+  return content->last_flag;
+}
+
+// KLU's refactorisation reuses the pivot sequence of the last factorisation.
+// After a restart (the state may have jumped) or when a refactorisation
+// fails, factor again with pivoting instead: a stale pivot sequence can meet
+// an exact zero and look like a singular Jacobian.
 int klu_setup_counted(SUNLinearSolver S, SUNMatrix A) {
   Simulation::Impl* im = impl_of(S);
   const bool klu = im->options->linear_solver == LinearSolver::KLU;
   const bool first = klu ? static_cast<SUNLinearSolverContent_KLU>(S->content)->first_factorize != 0 : true;
   const auto start = Clock::now();
-  const int flag = im->klu_setup(S, A);
-  im->own.linear_setup_time_s += seconds_since(start);
-  if (first) {
-    im->own.klu_analyses += klu;
+  int flag;
+  if (klu && !first && im->pivot_again) {
+    flag = klu_factor_again(S, A);
     ++im->own.klu_factorizations;
   } else {
-    ++im->own.klu_refactorizations;
+    flag = im->klu_setup(S, A);
+    if (first) {
+      im->own.klu_analyses += klu;
+      ++im->own.klu_factorizations;
+    } else {
+      ++im->own.klu_refactorizations;
+      if (flag != SUNLS_SUCCESS) {
+        flag = klu_factor_again(S, A);
+        ++im->own.klu_factorizations;
+      }
+    }
   }
+  im->pivot_again = false;
+  im->own.linear_setup_time_s += seconds_since(start);
   if (flag == SUNLS_SUCCESS) im->klu_analyzed = true;
   return flag;
 }
@@ -645,6 +671,7 @@ bool Simulation::handle_events_at(double t, bool initial) {
   }
   const int flag = IDAReInit(impl_->ida, t_, impl_->y, impl_->yp);
   if (flag < 0) fail("IDAReInit failed", flag);
+  impl_->pivot_again = true;
   ++impl_->own.reinits;
   return true;
 }
@@ -655,6 +682,7 @@ void Simulation::reinitialize() {
   consistent_start("re-initialization after an event");
   const int flag = IDAReInit(im.ida, t_, im.y, im.yp);
   if (flag < 0) fail("IDAReInit failed", flag);
+  im.pivot_again = true;
   ++im.own.reinits;
 }
 

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# The README's main job: installs dependencies, builds fchps in Release and
-# runs the flagship scenario, writing results into ./results/<scenario>/.
+# The README's main job: installs dependencies, builds fchps in Release, runs
+# the paper's simulation 1 (or the scenario named) and draws its figures.
+# Results and figures go into ./results/<scenario>/.
 # Usage: scripts/run-main.sh [scenario] [fchps run options...]
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -8,6 +9,15 @@ root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${FCHPS_BUILD_DIR:-$root/build/release}"
 cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build "$build" -j2 --target fchps
-scenario="${1:-rlc}"
+scenario="${1:-sim1}"
 shift || true
-"$build/systems/fchps" run "$scenario" --out "$root/results/$scenario" "$@"
+out="$root/results/$scenario"
+status=0
+"$build/systems/fchps" run "$scenario" --out "$out" "$@" || status=$?
+# Figures for the FCHPS scenarios (Debian's python3 has numpy and matplotlib).
+if [[ -f "$out/results.csv" ]] && head -1 "$out/results.csv" | grep -q "fc.lambda_O2"; then
+  /usr/bin/python3 "$root/scripts/plot_fchps.py" "$out" --title "$scenario" >/dev/null
+  echo "figures: $out/*.png (index: $out/figures.md)"
+fi
+echo "summary: $out/summary.json"
+exit $status

@@ -25,8 +25,9 @@ namespace fchps {
 
 namespace {
 
-using Ekf = battery::SocObserver<4>;
-using Spm = battery::SingleParticleModel<4>;
+using Ekf = battery::SocObserver<11>;
+using Spm = battery::SingleParticleModel<11>;
+using FilterModel = battery::SpmWithAnodeLag<11>;
 using PowerCtrl = control::LQRBlock<hybrid::PowerSplitModel>;
 
 // The filter's and the controller's view of the cell: the plant's cell with
@@ -106,13 +107,15 @@ std::unique_ptr<Component> build_fchps(const FchpsConfig& c) {
   add_air_flow_control(*sys, fc, c);
 
   // ---- SOC estimation (§1.2)
-  const Spm model = filter_model(pack, c);
+  const Spm spm = filter_model(pack, c);
+  const FilterModel model{spm};
   Ekf::Filter::Filter::Options options{c.ekf_sample_time_s, 10, Ekf::Filter::Filter::NoiseDiscretization::VanLoan};
   const auto x0 = model.uniform_state(c.ekf_soc0);
-  const double theta_sd = c.ekf_sigma_soc0 * (model.theta0_p - model.theta100_p);
-  // A SOC error moves all nodes together: a fully correlated prior, plus a little independent spread.
-  const Ekf::Filter::Mx P0 = Ekf::Filter::Mx::Constant(theta_sd * theta_sd) + Ekf::Filter::Mx::Identity() * 1e-8;
-  const Ekf::Filter::Mx Qc = Ekf::Filter::Mx::Identity() * c.ekf_q_theta;
+  const double theta_sd = c.ekf_sigma_soc0 * (spm.theta0_p - spm.theta100_p);
+  // A SOC error moves all cathode nodes together: a fully correlated prior, plus a little
+  // independent spread; the anode lag state starts known (at rest).
+  Ekf::Filter::Mx P0 = Ekf::Filter::Mx::Identity() * 1e-8, Qc = Ekf::Filter::Mx::Identity() * c.ekf_q_theta;
+  P0.topLeftCorner<11, 11>().array() += theta_sd * theta_sd;
   const Ekf::Filter::My Rd = Ekf::Filter::My::Constant(c.ekf_sigma_v_V * c.ekf_sigma_v_V);
   auto& ekf = sys->add<Ekf>("ekf", model, options, Ekf::Filter::Vx(x0.data()), P0, Qc, Rd, pack.n_series,
                             pack.n_parallel, Ekf::Filter::OutputHold::Ramp);
@@ -122,7 +125,7 @@ std::unique_ptr<Component> build_fchps(const FchpsConfig& c) {
   // ---- LQ power split (§2.2)
   hybrid::PowerSplitModel split{battery::pack_ocv_table(pack)};
   split.L_H = c.inductance_H;
-  split.Q_max_C = model.capacity_Ah() * 3600.0 * pack.n_parallel;
+  split.Q_max_C = spm.capacity_Ah() * 3600.0 * pack.n_parallel;
   split.soc_ref = c.soc_ref;
   Eigen::MatrixXd Q = Eigen::Vector2d(c.q_I_conv, c.q_soc).asDiagonal();
   Eigen::MatrixXd R = Eigen::MatrixXd::Constant(1, 1, c.r_D);
@@ -205,6 +208,7 @@ SolverOptions fchps_options(const FchpsConfig& c, double t_end_s, double output_
   o.atol = 1e-8;
   o.init = InitMode::SteadyState;
   o.steady_states = fchps_steady_states(system);
+  o.klu_ordering = 1;  // COLAMD: half the fill of AMD on this matrix (docs/status.md)
   double v_st = 250.0;  // V, a first guess
   for (int pass = 0; pass < 3; ++pass) {
     const double I_st = c.load_power_W.front() / v_st;

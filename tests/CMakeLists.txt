@@ -28,6 +28,7 @@ add_executable(fchps_tests
   components/fuelcell_test.cpp
   components/fuelcell_linearization_test.cpp
   systems/cli_test.cpp
+  systems/fchps_test.cpp
 )
 target_link_libraries(fchps_tests PRIVATE fchps_systems GTest::gtest_main)
 target_include_directories(fchps_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

@@ -3,7 +3,8 @@
 // measuring the pack current and voltage and estimating the cathode-based
 // SOC (the paper's C_s,p hat). A Composite of
 //   i_cell = i / N_p, v_cell = v / N_s       (the measured pack -> one cell)
-//   filter = EKFBlock<SingleParticleModel<Nr>>  (u = i_cell, y = v_cell)
+//   filter = EKFBlock<SpmWithAnodeLag<Nr>>  (u = i_cell, y = v_cell; the
+//            paper's Nr cathode nodes plus the anode surface lag, spm.hpp)
 //   soc    = SOC of the filter's state (SpmSoc)
 // with inputs `i` [A] (discharge positive) and `v` [V] and output `soc`.
 #pragma once
@@ -43,7 +44,7 @@ class SpmSoc : public Atomic<SpmSoc<Nr>> {
 template <int Nr = 4>
 class SocObserver : public Composite {
  public:
-  using Model = SingleParticleModel<Nr>;
+  using Model = SpmWithAnodeLag<Nr>;
   using Filter = control::EKFBlock<Model>;
 
   SocObserver(std::string name, const Model& model, typename Filter::Filter::Options options,
@@ -54,7 +55,7 @@ class SocObserver : public Composite {
         i_cell(add<control::Gain>("i_cell", 1.0 / n_parallel)),
         v_cell(add<control::Gain>("v_cell", 1.0 / n_series)),
         filter(add<Filter>("filter", model, options, x0, P0, Qc, Rd, hold)),
-        soc_out(add<SpmSoc<Nr>>("soc_of_state", model)) {
+        soc_out(add<SpmSoc<Nr>>("soc_of_state", model.spm)) {
     connect(i_cell.y, filter.u(0));
     connect(v_cell.y, filter.y(0));
     for (int k = 0; k < Nr; ++k) connect(filter.x(k), soc_out.x(k));

@@ -139,13 +139,16 @@ struct SingleParticleModel {
     dxdt[Nr - 1] -= R * R * j_p / (c_smax_p * volume(Nr - 1));
   }
 
-  // Terminal voltage at discharge current I.
+  // Terminal voltage at discharge current I (anode surface quasi-steady).
   template <class T, class U> T voltage(const T* x, const U& I) const {
+    const U j_n = I / (kFaraday * a_s_n * L_n * A);
+    return voltage_at(x, I, T(theta_n_bulk(x) - j_n * R_s_n / (5.0 * D_s_n * c_smax_n)));
+  }
+  // Terminal voltage with the anode surface stoichiometry xn given.
+  template <class T, class U> T voltage_at(const T* x, const U& I, const T& xn) const {
     const double f = kFaraday / (kGas * temperature);
     const T th_p = smooth_positive(T(x[Nr - 1]), 1e-6);
     const T vac_p = smooth_positive(1.0 - x[Nr - 1], 1e-6);
-    const U j_n = I / (kFaraday * a_s_n * L_n * A);
-    const T xn = theta_n_bulk(x) - j_n * R_s_n / (5.0 * D_s_n * c_smax_n);
     const T th_n = smooth_positive(xn, 1e-6), vac_n = smooth_positive(1.0 - xn, 1e-6);
     const T i0_p = k_p * sqrt(c_e0 * (vac_p * c_smax_p) * (th_p * c_smax_p));
     const T i0_n = k_n * sqrt(c_e0 * (vac_n * c_smax_n) * (th_n * c_smax_n));
@@ -165,6 +168,44 @@ struct SingleParticleModel {
 
  private:
   double volume(int k) const { return weight(k) * R_s_p * R_s_p * R_s_p / 3.0; }
+};
+
+// The SPM with the anode surface lag, for the EKF: nx = Nr + 1. The
+// quasi-steady parabolic anode profile of SingleParticleModel jumps to its
+// full surface depletion -j R / (5 D) as soon as the current changes; the
+// real one (the P2D's) builds up over ~R^2 / (30 D) = 170 s for the Smith
+// anode. The extra state is the volume-averaged concentration flux of the
+// three-parameter polynomial profile (Subramanian, Diwakar, Tapriyal,
+// J. Electrochem. Soc. 152 (2005) A2002), scaled by c_max [1/m]:
+//   dz/dt = -30 D/R^2 z - 45/(2 R^2) j/c_max,
+//   theta_se,n = theta_n,bulk + (8 R/35) z - R j/(35 D c_max),
+// which tends to the parabolic profile at steady state and starts at 0 from
+// rest. Without it the filter's voltage is biased by several mV for minutes
+// after each current change at 1C, and its SOC by about 1 %.
+template <int Nr = 4>
+struct SpmWithAnodeLag {
+  static constexpr int nx = Nr + 1, nu = 1, ny = 1;
+  SingleParticleModel<Nr> spm;
+
+  template <class U> U anode_flux(const U& I) const {  // j_n / c_max [m/s]
+    return I / (kFaraday * spm.a_s_n * spm.L_n * spm.A) / spm.c_smax_n;
+  }
+  template <class T> void f(const T* x, const double* u, T* dxdt) const {
+    spm.rhs(x, u[0], dxdt);
+    const double R = spm.R_s_n, D = spm.D_s_n;
+    dxdt[Nr] = -30.0 * D / (R * R) * x[Nr] - 45.0 / (2.0 * R * R) * anode_flux(u[0]);
+  }
+  template <class T> void h(const T* x, const double* u, T* y) const {
+    const double R = spm.R_s_n, D = spm.D_s_n;
+    const T xn = spm.theta_n_bulk(x) + (8.0 * R / 35.0) * x[Nr] - R / (35.0 * D) * anode_flux(u[0]);
+    y[0] = spm.voltage_at(x, u[0], xn);
+  }
+  std::array<double, nx> uniform_state(double soc) const {  // at rest: no flux term
+    std::array<double, nx> x{};
+    const auto cathode = spm.uniform_state(soc);
+    for (int k = 0; k < Nr; ++k) x[k] = cathode[k];
+    return x;
+  }
 };
 
 // The SPM as a two-pin electrical component (same sign conventions as

@@ -1,0 +1,226 @@
+// The FCHPS of the paper (issue 6): simulation 1 as one sparse DAE, with
+// its physics checked (power balance, lambda_O2 regulation, SOC recharge,
+// the EKF against the full model, the controllers' limits), the LQ gains
+// against an independent CARE solution, the scenario files' validation and
+// the second topology.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <memory>
+
+#include "components/battery/pack.hpp"
+#include "components/battery/spm.hpp"
+#include "components/control/care.hpp"
+#include "components/control/lqr_block.hpp"
+#include "components/hybrid/power_split.hpp"
+#include "framework/recorder.hpp"
+#include "framework/scenario_file.hpp"
+#include "systems/fchps_scenarios.hpp"
+
+namespace fchps {
+namespace {
+
+struct ScenarioRun {
+  std::unique_ptr<Component> model;
+  std::unique_ptr<Assembly> assembly;
+  std::unique_ptr<Recorder> recorder;
+  std::unique_ptr<Simulation> sim;
+  std::vector<std::pair<std::string, double>> summary;
+  double figure(const std::string& key) const {
+    for (const auto& [k, v] : summary)
+      if (k == key) return v;
+    ADD_FAILURE() << "no summary figure " << key;
+    return NAN;
+  }
+  std::vector<double> column(const std::string& name) const { return recorder->column(name); }
+};
+
+std::unique_ptr<ScenarioRun> run_scenario(const std::string& name, const Settings& settings = {}) {
+  const Scenario& sc = find_scenario(name);
+  auto r = std::make_unique<ScenarioRun>();
+  r->model = sc.build(settings);
+  r->assembly = std::make_unique<Assembly>(*r->model);
+  r->recorder = std::make_unique<Recorder>(*r->assembly, sc.record, "", sc.columns(*r->assembly));
+  r->sim = std::make_unique<Simulation>(*r->assembly, sc.options_for(settings));
+  r->sim->add_observer(r->recorder.get());
+  r->sim->run();
+  r->summary = sc.summarize(*r->recorder, *r->sim, settings);
+  return r;
+}
+
+class Sim1 : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() { run_ = run_scenario("sim1").release(); }
+  static void TearDownTestSuite() { delete run_; }
+  static ScenarioRun* run_;
+};
+ScenarioRun* Sim1::run_ = nullptr;
+
+TEST_F(Sim1, IsTheThreeHundredTenStatePlantPlusControllerStates) {
+  int plant = 0, total = 0;
+  for (const auto& u : run_->assembly->unknowns()) {
+    if (!u.differential) continue;
+    ++total;
+    for (const char* part : {"fc.", "battery.", "converter."})
+      if (u.name.rfind(part, 0) == 0) ++plant;
+  }
+  EXPECT_EQ(plant, 310);  // 9 fuel cell + 300 P2D + 1 inductor
+  EXPECT_EQ(total, 312);  // + the air PI's integral and the lambda cost integral
+  EXPECT_DOUBLE_EQ(run_->sim->time(), 500.0);
+}
+
+TEST_F(Sim1, PowerBalancesAtTheBusAtEveryOutputAndInEnergy) {
+  const auto P_load = run_->column("load.P"), P_out = run_->column("converter.P_out"),
+             P_batt = run_->column("battery.P");
+  for (std::size_t k = 0; k < P_load.size(); ++k)
+    ASSERT_NEAR(P_out[k] + P_batt[k], P_load[k], 1e-6 * P_load[k]) << "output " << k;
+  // Stack energy + battery energy = load energy + inductor energy (trapezoid over 0.5 s outputs).
+  EXPECT_LT(run_->figure("energy_balance_rel_error"), 1e-3);
+}
+
+TEST_F(Sim1, OxygenRatioIsRegulatedAtTheEndOfEveryPlateau) {
+  for (int p = 0; p < 7; ++p)
+    EXPECT_NEAR(run_->figure("lambda_O2_plateau_end_" + std::to_string(p)), 2.0, 0.02) << "plateau " << p;
+  // Transients: the 4 kW steps up dip lambda_O2 by less than 10 % (documented bound 1.8; starvation
+  // begins near 1); the 15 kW step down overshoots (excess air, harmless).
+  EXPECT_GT(run_->figure("lambda_O2_min"), 1.8);
+  EXPECT_LT(run_->figure("lambda_O2_max"), 8.0);
+}
+
+TEST_F(Sim1, BatteryIsRechargedTowardsEightyPercent) {
+  const auto& t = run_->recorder->times();
+  const auto soc = run_->column("battery.soc");
+  const std::size_t half = std::lower_bound(t.begin(), t.end(), 250.0) - t.begin();
+  EXPECT_NEAR(soc.front(), 0.5, 1e-9);
+  EXPECT_GT(soc[half], soc.front() + 0.05);
+  EXPECT_GT(soc.back(), soc[half] + 0.03);  // still rising in the last 250 s
+  EXPECT_LT(soc.back(), 0.8);
+  for (std::size_t k = half + 1; k < soc.size(); ++k) ASSERT_GE(soc[k], soc[k - 1] - 1e-6) << "t = " << t[k];
+}
+
+TEST_F(Sim1, EkfTracksTheFullModelWithinOnePercent) {
+  const auto& t = run_->recorder->times();
+  const auto soc = run_->column("battery.soc"), est = run_->column("ekf.soc");
+  double worst = 0;
+  for (std::size_t k = 0; k < t.size(); ++k)
+    if (t[k] >= 50.0) worst = std::max(worst, std::abs(soc[k] - est[k]));
+  EXPECT_LT(worst, 0.01);
+  EXPECT_EQ(run_->figure("ekf_updates"), 500.0);  // t = 0, 1, ..., 499 s (the run ends at 500 s)
+}
+
+TEST_F(Sim1, ControllersRespectTheirLimits) {
+  const auto D = run_->column("converter.D"), v_cm = run_->column("fc.v_cm");
+  for (std::size_t k = 0; k < D.size(); ++k) {
+    ASSERT_GE(D[k], 0.05 - 1e-12);
+    ASSERT_LE(D[k], 0.95 + 1e-12);
+    ASSERT_GE(v_cm[k], 0.0 - 1e-9);
+    ASSERT_LE(v_cm[k], 250.0 + 1e-9);
+  }
+  // The Riccati equation is re-solved on 1 % moves only: a few per load step, not per sample.
+  EXPECT_GE(run_->figure("riccati_solves"), 7.0);
+  EXPECT_LT(run_->figure("riccati_solves"), 200.0);
+  EXPECT_EQ(run_->figure("riccati_failures"), 0.0);
+}
+
+// ---------------------------------------------------------------- LQ gains
+TEST(PowerSplit, LqGainsEqualAnIndependentCareSolution) {
+  // tests/data/lq_reference.py (SciPy's solve_continuous_are on eq. 22 written out by hand).
+  const double reference[2][2] = {{3.166789688406862e-03, 1.336464351791781e-01},
+                                  {3.173125321352346e-03, 2.968889974185954e-01}};
+  const double s[2][2] = {{20e3, 260.0}, {40e3, 240.0}};
+  const auto pack = battery::paper_pack();
+  hybrid::PowerSplitModel model{battery::pack_ocv_table(pack)};
+  model.L_H = 1.0;
+  model.Q_max_C = battery::SingleParticleModel<4>::from(pack.cell).capacity_Ah() * 3600.0;
+  EXPECT_NEAR(model.Q_max_C, 36000.0, 1e-6);  // 10 Ah
+  Eigen::MatrixXd Q = Eigen::Vector2d(10.0, 0.143).asDiagonal(), R = Eigen::MatrixXd::Constant(1, 1, 1e6);
+  control::LQRBlock<hybrid::PowerSplitModel> block("lqr", model, Q, R, 0.0, {0.05}, {0.95});
+  for (int k = 0; k < 2; ++k) {
+    double x_bar[2], u_bar[1];
+    model.equilibrium(s[k], x_bar, u_bar);
+    EXPECT_NEAR(x_bar[0], s[k][0] / model.ocv.voltage(0.8), 1e-9);  // (20a)
+    EXPECT_NEAR(u_bar[0], model.ocv.voltage(0.8) / s[k][1], 1e-12);  // (20b)
+    Eigen::MatrixXd A, B;
+    block.linearize(x_bar, u_bar, s[k], A, B);
+    const auto care = control::solve_care(A, B, Q, R);
+    EXPECT_NEAR(care.K(0, 0), reference[k][0], 1e-9 * reference[k][0]);
+    EXPECT_NEAR(care.K(0, 1), reference[k][1], 1e-9 * reference[k][1]);
+  }
+}
+
+// ---------------------------------------------------------------- scenario files
+TEST(FchpsScenarioFiles, EveryBundledFileIsValid) {
+  for (const char* name : {"sim1", "sim2", "step-20-35", "step-30-35", "fc-supercap"}) {
+    const auto run = read_fchps_run(ScenarioFile::load(fchps_scenario_dir() + "/" + name + ".toml"));
+    EXPECT_GT(run.t_end_s, 0.0) << name;
+    EXPECT_EQ(run.config.load_time_s.size(), run.config.load_power_W.size()) << name;
+  }
+  const auto sim1 = read_fchps_run(ScenarioFile::load(fchps_scenario_dir() + "/sim1.toml"));
+  EXPECT_EQ(sim1.config.load_power_W.back(), 25e3);
+  EXPECT_EQ(sim1.config.soc0, 0.5);
+  EXPECT_EQ(sim1.t_end_s, 500.0);
+}
+
+std::string error_of(const std::string& text) {
+  try {
+    read_fchps_run(ScenarioFile::parse(text, "bad.toml"));
+  } catch (const ModelError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(FchpsScenarioFiles, UnknownKeysMissingUnitsAndNonsenseAreRefusedWithTheirLine) {
+  const std::string load = "[load]\ntime_s = [0.0]\npower_W = [2e4]\n";
+  // A key without its unit: named, with its line and the key it should be.
+  auto e = error_of("[run]\nt_end = 500.0\n" + load);
+  EXPECT_NE(e.find("bad.toml:2"), std::string::npos) << e;
+  EXPECT_NE(e.find("run.t_end"), std::string::npos) << e;
+  EXPECT_NE(e.find("run.t_end_s"), std::string::npos) << e;
+  // A misspelt key.
+  e = error_of(load + "[ekf]\nsample_tme_s = 1.0\n");
+  EXPECT_NE(e.find("bad.toml:5"), std::string::npos) << e;
+  EXPECT_NE(e.find("ekf.sample_time_s"), std::string::npos) << e;
+  // A missing load profile.
+  e = error_of("[run]\nt_end_s = 10.0\n");
+  EXPECT_NE(e.find("load.time_s"), std::string::npos) << e;
+  // Values without physical sense.
+  e = error_of(load + "[battery]\nsoc0 = 1.5\n");
+  EXPECT_NE(e.find("bad.toml:5"), std::string::npos) << e;
+  EXPECT_NE(e.find("battery.soc0"), std::string::npos) << e;
+  e = error_of("[load]\ntime_s = [0.0, 5.0]\npower_W = [2e4]\n");
+  EXPECT_NE(e.find("load.power_W"), std::string::npos) << e;
+  e = error_of("[load]\ntime_s = [0.0, 0.0]\npower_W = [2e4, 3e4]\n");
+  EXPECT_NE(e.find("increase"), std::string::npos) << e;
+  e = error_of("[scenario]\nsystem = \"fchpss\"\n" + load);
+  EXPECT_NE(e.find("bad.toml:2"), std::string::npos) << e;
+  EXPECT_NE(e.find("fchpss"), std::string::npos) << e;
+}
+
+TEST(FchpsScenarioFiles, CommandLineOverridesAreValidatedToo) {
+  const Scenario& sc = find_scenario("sim1");
+  EXPECT_THROW(sc.build({{"battery.soc0", 1.2}}), ModelError);
+  EXPECT_THROW(sc.build({{"ekf.soc", 0.5}}), ModelError);
+  // A key absent from the file can be set (its default is listed).
+  const Scenario& step = find_scenario("step-30-35");
+  EXPECT_NO_THROW(step.options_for({{"ekf.sample_time_s", 0.5}}));
+}
+
+// ---------------------------------------------------------------- the second topology
+TEST(FcSupercap, UltracapacitorTopologyBalancesPowerAndRegulatesBusAndOxygen) {
+  auto r = run_scenario("fc-supercap");
+  EXPECT_DOUBLE_EQ(r->sim->time(), 120.0);
+  EXPECT_LT(r->figure("bus_power_balance_max_rel_error"), 1e-6);
+  for (int p = 0; p < 3; ++p)
+    EXPECT_NEAR(r->figure("lambda_O2_plateau_end_" + std::to_string(p)), 2.0, 0.02) << "plateau " << p;
+  // The bank buffers the steps and is brought back to its set-point; the stack carries the load.
+  const auto v = r->column("bus_voltage.v"), P_st = r->column("fc.P_st"), P_bank = r->column("supercap.P");
+  EXPECT_NEAR(v.back(), 105.0, 1.0);
+  EXPECT_NEAR(P_st.back(), 25e3, 0.08 * 25e3);
+  EXPECT_LT(std::abs(P_bank.back()), 0.05 * 25e3);
+  EXPECT_GT(*std::max_element(P_bank.begin(), P_bank.end()), 2e3);  // it did take the 10 kW step
+}
+
+}  // namespace
+}  // namespace fchps
