@@ -2,6 +2,7 @@
 
 #include "components/battery/p2d_cell.hpp"
 #include "components/battery/pack.hpp"
+#include "components/battery/soc_observer.hpp"
 #include "components/battery/spm.hpp"
 #include "components/control/continuous.hpp"
 #include "components/control/ekf_block.hpp"
@@ -13,6 +14,7 @@
 #include "components/control/sampled_pi.hpp"
 #include "components/control/sources.hpp"
 #include "components/electrical/basic.hpp"
+#include "components/fuelcell/air_flow_controller.hpp"
 #include "components/fuelcell/performance.hpp"
 #include "components/fuelcell/stack.hpp"
 #include "components/gas/boundaries.hpp"
@@ -107,6 +109,12 @@ const std::vector<CatalogEntry>& component_catalog() {
       entry<battery::P2DCell>(),
       entry<battery::PackScaler>(28.0, 1.0),
       entry<battery::SpmCell<4>>(),
+      entry<battery::SpmSoc<11>>(battery::SingleParticleModel<11>::from(battery::smith_cell())),
+      entry<CatalogLQR>(CatalogScalarPlant{}, Eigen::MatrixXd::Identity(1, 1), Eigen::MatrixXd::Identity(1, 1), 0.0,
+                        std::vector<double>{-2.0}, std::vector<double>{2.0}, 0.01, std::vector<double>{0.5}),
+      entry<CatalogEKF>(CatalogDecay{}, CatalogEKF::Filter::Options{0.1}, CatalogEKF::Vx(1.0), CatalogEKF::Mx(1.0),
+                        CatalogEKF::Mx(0.01), CatalogEKF::My(0.1), CatalogEKF::OutputHold::Ramp),
+      entry<fuelcell::AirFlowController>(),
       entry<gas::Ambient>(),
       entry<gas::HydrogenTank>(),
       entry<gas::IsothermalVolume>(),

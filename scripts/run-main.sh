@@ -16,7 +16,13 @@ status=0
 "$build/systems/fchps" run "$scenario" --out "$out" "$@" || status=$?
 # Figures for the FCHPS scenarios (Debian's python3 has numpy and matplotlib).
 if [[ -f "$out/results.csv" ]] && head -1 "$out/results.csv" | grep -q "fc.lambda_O2"; then
-  /usr/bin/python3 "$root/scripts/plot_fchps.py" "$out" --title "$scenario" >/dev/null
+  case "$scenario" in
+    sim1) title="Simulation 1" ;;
+    sim2) title="Simulation 2" ;;
+    step-20-35) title="Fig. 6: 20 -> 35 kW, 10 % model error" ;;
+    *) title="" ;;
+  esac
+  /usr/bin/python3 "$root/scripts/plot_fchps.py" "$out" --title "$title" >/dev/null
   echo "figures: $out/*.png (index: $out/figures.md)"
 fi
 echo "summary: $out/summary.json"

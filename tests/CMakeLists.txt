@@ -20,6 +20,7 @@ add_executable(fchps_tests
   components/ekf_block_test.cpp
   components/lqr_block_test.cpp
   components/care_test.cpp
+  components/hybrid_control_test.cpp
   components/battery_test.cpp
   components/battery_pack_test.cpp
   components/battery_spm_test.cpp
