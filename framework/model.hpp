@@ -311,6 +311,12 @@ class AtomicComponent : public Component {
   virtual int root_count() const { return 0; }
   virtual void roots(const Local<double>& e, double* g) const { (void)e; (void)g; }
   virtual void on_event(EventContext& ctx) const { (void)ctx; }
+  // True if this component's events keep its outputs continuous and change
+  // slopes only slightly (a ramped hold, interpolated noise): when all the
+  // events at an instant are such and leave the residual unchanged, the
+  // integrator goes on without a restart. A kink that matters (a ramp
+  // profile's breakpoint) must restart: BDF's history holds the old slope.
+  virtual bool continuous_events() const { return false; }
 
  protected:
   Var variable(const std::string& name, VarOptions options = {});

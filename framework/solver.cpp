@@ -641,6 +641,12 @@ bool Simulation::handle_events_at(double t, bool initial) {
   // integrator goes on without a restart, keeping its order and step.
   assembly_.residual(t_, y_.data(), yp_.data(), r_after.data());
   bool unchanged = true;
+  const auto& after = assembly_.discrete();
+  for (std::size_t k = 0; k < leaves.size() && unchanged; ++k) {
+    const std::size_t d0 = leaves[k].discrete0, d1 = k + 1 < leaves.size() ? leaves[k + 1].discrete0 : after.size();
+    if (!std::equal(after.begin() + d0, after.begin() + d1, before.begin() + d0))
+      unchanged = leaves[k].component->continuous_events();
+  }
   for (std::size_t i = 0; i < r_after.size() && unchanged; ++i)
     unchanged = std::abs(r_after[i] - r_before[i]) <= 1e-14 * (1.0 + std::abs(r_before[i]));
   if (unchanged && nr > 0) {  // and root functions IDA compares against their last values

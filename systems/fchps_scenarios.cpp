@@ -44,6 +44,13 @@ const std::vector<Key>& scalar_keys() {
       {"noise.sample_time_s", nullptr, &FchpsConfig::noise_sample_time_s},
       {"noise.seed", nullptr, &FchpsConfig::noise_seed},
       {"model_error.relative", nullptr, &FchpsConfig::model_error},
+      {"model_error.c_smax_p", nullptr, &FchpsConfig::error_c_smax_p},
+      {"model_error.c_smax_n", nullptr, &FchpsConfig::error_c_smax_n},
+      {"model_error.D_s_n", nullptr, &FchpsConfig::error_D_s_n},
+      {"model_error.D_s_p", nullptr, &FchpsConfig::error_D_s_p},
+      {"model_error.a_s_p", nullptr, &FchpsConfig::error_a_s_p},
+      {"model_error.a_s_n", nullptr, &FchpsConfig::error_a_s_n},
+      {"model_error.area", nullptr, &FchpsConfig::error_area},
       {"supercap.capacitance_F", nullptr, nullptr, &SupercapConfig::capacitance_F},
       {"supercap.esr_Ohm", nullptr, nullptr, &SupercapConfig::esr_Ohm},
       {"supercap.v_ref_V", nullptr, nullptr, &SupercapConfig::v_ref_V},
@@ -60,6 +67,13 @@ struct FileRun {
   FchpsRun run;
   SupercapConfig supercap;
 };
+
+double& member(FileRun& r, const Key& k) {
+  return k.run ? r.run.*k.run : k.config ? r.run.config.*k.config : r.supercap.*k.supercap;
+}
+double member(const FileRun& r, const Key& k) {
+  return k.run ? r.run.*k.run : k.config ? r.run.config.*k.config : r.supercap.*k.supercap;
+}
 
 FileRun read(const ScenarioFile& f) {
   FileRun out;
@@ -106,11 +120,13 @@ void validate(const FileRun& out, const ScenarioFile& f) {
   if (!(r.config.D_min >= 0 && r.config.D_min < r.config.D_max && r.config.D_max <= 1))
     fail("power_ctrl.D_max", "needs 0 <= D_min < D_max <= 1");
   if (!(out.supercap.capacitance_F > 0)) fail("supercap.capacitance_F", "must be positive");
+  for (const char* key : {"model_error.relative", "model_error.c_smax_p", "model_error.c_smax_n", "model_error.D_s_n",
+                          "model_error.D_s_p", "model_error.a_s_p", "model_error.a_s_n", "model_error.area"})
+    for (const Key& k : scalar_keys())
+      if (std::string(k.name) == key && !(member(out, k) > -1.0))
+        fail(key, "must be above -1 (a relative error)");
 }
 
-double& member(FileRun& r, const Key& k) {
-  return k.run ? r.run.*k.run : k.config ? r.run.config.*k.config : r.supercap.*k.supercap;
-}
 
 // The file with command-line overrides of its scalar keys, validated.
 FileRun load_with(const std::string& path, const Settings& settings) {

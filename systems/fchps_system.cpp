@@ -35,12 +35,13 @@ using PowerCtrl = control::LQRBlock<hybrid::PowerSplitModel>;
 Spm filter_model(const battery::PackParams& pack, const FchpsConfig& c) {
   Spm m = Spm::from(pack.cell, c.soc0);
   const double k = 1.0 + c.model_error;
-  m.c_smax_p *= k;
-  m.c_smax_n *= k;
-  m.D_s_n *= k;
-  m.D_s_p *= k;
-  m.a_s_n *= k;
-  m.a_s_p *= k;
+  m.c_smax_p *= k * (1.0 + c.error_c_smax_p);
+  m.c_smax_n *= k * (1.0 + c.error_c_smax_n);
+  m.D_s_n *= k * (1.0 + c.error_D_s_n);
+  m.D_s_p *= k * (1.0 + c.error_D_s_p);
+  m.a_s_n *= k * (1.0 + c.error_a_s_n);
+  m.a_s_p *= k * (1.0 + c.error_a_s_p);
+  m.A *= 1.0 + c.error_area;
   return m;
 }
 

@@ -47,8 +47,12 @@ struct FchpsConfig {
   double noise_sample_time_s = 0.1;
   double noise_seed = 1;
   // Relative error on c_smax_p, c_smax_n, D_s_n, D_s_p, a_s_n, a_s_p of the
-  // filter's and the controller's models (Fig. 6); 0 = nominal.
+  // filter's and the controller's models (Fig. 6); 0 = nominal. Each
+  // parameter's own error multiplies on top (the robustness study, Table 2,
+  // which also perturbs the plate area A).
   double model_error = 0.0;
+  double error_c_smax_p = 0.0, error_c_smax_n = 0.0, error_D_s_n = 0.0, error_D_s_p = 0.0;
+  double error_a_s_p = 0.0, error_a_s_n = 0.0, error_area = 0.0;
 };
 
 std::unique_ptr<Component> build_fchps(const FchpsConfig& config);

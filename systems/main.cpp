@@ -226,6 +226,18 @@ int cmd_info(const Command& c) {
             << "root functions      " << a.root_count() << "\n"
             << "discrete states     " << a.discrete().size() << "\n"
             << "parameters          " << model->parameter_paths().size() << "\n";
+  // Differential states by top-level part (the FCHPS: fc 9 + battery 300 + converter 1 = 310 plant states).
+  std::vector<std::pair<std::string, int>> parts;
+  for (const auto& u : a.unknowns()) {
+    if (!u.differential) continue;
+    const std::string part = u.name.substr(0, u.name.find('.'));
+    auto it = std::find_if(parts.begin(), parts.end(), [&](const auto& p) { return p.first == part; });
+    if (it == parts.end()) parts.emplace_back(part, 1);
+    else ++it->second;
+  }
+  std::cout << "differential by part";
+  for (const auto& [part, count] : parts) std::cout << " " << part << " " << count << ";";
+  std::cout << "\n";
   return 0;
 }
 

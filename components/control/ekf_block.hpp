@@ -71,6 +71,7 @@ class EKFBlock : public Atomic<EKFBlock<Model>> {
     }
   }
   double sample_period() const override { return Ts(); }
+  bool continuous_events() const override { return output_hold_ == OutputHold::Ramp; }
 
   void on_event(EventContext& ctx) const override {
     Vx x;

@@ -69,11 +69,19 @@ class GaussianNoise : public Atomic<GaussianNoise> {
     e[noisy] = e(y.y) - e(u.u) - (e(noise) + e(slope) * (e.t - e(t_sample)));
   }
   double sample_period() const override { return Ts(); }
+  bool continuous_events() const override { return interpolate_; }
   void on_event(EventContext& ctx) const override {
     const auto k = static_cast<uint64_t>(ctx(count));
     const double n_k = sigma() * gaussian_sample(seed_, k);
-    ctx.set(noise, n_k);
-    ctx.set(slope, interpolate_ ? (sigma() * gaussian_sample(seed_, k + 1) - n_k) / Ts() : 0.0);
+    if (interpolate_) {
+      // Start from the value the ramp has now, computed as the residual computes it, so the
+      // signal is continuous to the last bit (the solver then needs no restart); reach n_k+1 at t + Ts.
+      const double now = k == 0 ? n_k : ctx(noise) + ctx(slope) * (ctx.t - ctx(t_sample));
+      ctx.set(noise, now);
+      ctx.set(slope, (sigma() * gaussian_sample(seed_, k + 1) - now) / Ts());
+    } else {
+      ctx.set(noise, n_k);
+    }
     ctx.set(t_sample, ctx.t);
     ctx.set(count, ctx(count) + 1.0);
   }

@@ -49,78 +49,77 @@ std::unique_ptr<ScenarioRun> run_scenario(const std::string& name, const Setting
   return r;
 }
 
-class Sim1 : public ::testing::Test {
- protected:
-  static void SetUpTestSuite() { run_ = run_scenario("sim1").release(); }
-  static void TearDownTestSuite() { delete run_; }
-  static ScenarioRun* run_;
-};
-ScenarioRun* Sim1::run_ = nullptr;
-
-TEST_F(Sim1, IsTheThreeHundredTenStatePlantPlusControllerStates) {
-  int plant = 0, total = 0;
-  for (const auto& u : run_->assembly->unknowns()) {
-    if (!u.differential) continue;
-    ++total;
-    for (const char* part : {"fc.", "battery.", "converter."})
-      if (u.name.rfind(part, 0) == 0) ++plant;
+// One run of sim1 (16 s in a RelWithDebInfo build) checked against the
+// paper's claims; one test, so that ctest's one-process-per-test runs it once.
+TEST(Sim1, MeetsThePapersClaims) {
+  const auto run = run_scenario("sim1");
+  const ScenarioRun* sim1 = run.get();
+  {
+    SCOPED_TRACE("IsTheThreeHundredTenStatePlantPlusControllerStates");
+    int plant = 0, total = 0;
+    for (const auto& u : sim1->assembly->unknowns()) {
+      if (!u.differential) continue;
+      ++total;
+      for (const char* part : {"fc.", "battery.", "converter."})
+        if (u.name.rfind(part, 0) == 0) ++plant;
+    }
+    EXPECT_EQ(plant, 310);  // 9 fuel cell + 300 P2D + 1 inductor
+    EXPECT_EQ(total, 312);  // + the air PI's integral and the lambda cost integral
+    EXPECT_DOUBLE_EQ(sim1->sim->time(), 500.0);
   }
-  EXPECT_EQ(plant, 310);  // 9 fuel cell + 300 P2D + 1 inductor
-  EXPECT_EQ(total, 312);  // + the air PI's integral and the lambda cost integral
-  EXPECT_DOUBLE_EQ(run_->sim->time(), 500.0);
-}
-
-TEST_F(Sim1, PowerBalancesAtTheBusAtEveryOutputAndInEnergy) {
-  const auto P_load = run_->column("load.P"), P_out = run_->column("converter.P_out"),
-             P_batt = run_->column("battery.P");
-  for (std::size_t k = 0; k < P_load.size(); ++k)
-    ASSERT_NEAR(P_out[k] + P_batt[k], P_load[k], 1e-6 * P_load[k]) << "output " << k;
-  // Stack energy + battery energy = load energy + inductor energy (trapezoid over 0.5 s outputs).
-  EXPECT_LT(run_->figure("energy_balance_rel_error"), 1e-3);
-}
-
-TEST_F(Sim1, OxygenRatioIsRegulatedAtTheEndOfEveryPlateau) {
-  for (int p = 0; p < 7; ++p)
-    EXPECT_NEAR(run_->figure("lambda_O2_plateau_end_" + std::to_string(p)), 2.0, 0.02) << "plateau " << p;
-  // Transients: the 4 kW steps up dip lambda_O2 by less than 10 % (documented bound 1.8; starvation
-  // begins near 1); the 15 kW step down overshoots (excess air, harmless).
-  EXPECT_GT(run_->figure("lambda_O2_min"), 1.8);
-  EXPECT_LT(run_->figure("lambda_O2_max"), 8.0);
-}
-
-TEST_F(Sim1, BatteryIsRechargedTowardsEightyPercent) {
-  const auto& t = run_->recorder->times();
-  const auto soc = run_->column("battery.soc");
-  const std::size_t half = std::lower_bound(t.begin(), t.end(), 250.0) - t.begin();
-  EXPECT_NEAR(soc.front(), 0.5, 1e-9);
-  EXPECT_GT(soc[half], soc.front() + 0.05);
-  EXPECT_GT(soc.back(), soc[half] + 0.03);  // still rising in the last 250 s
-  EXPECT_LT(soc.back(), 0.8);
-  for (std::size_t k = half + 1; k < soc.size(); ++k) ASSERT_GE(soc[k], soc[k - 1] - 1e-6) << "t = " << t[k];
-}
-
-TEST_F(Sim1, EkfTracksTheFullModelWithinOnePercent) {
-  const auto& t = run_->recorder->times();
-  const auto soc = run_->column("battery.soc"), est = run_->column("ekf.soc");
-  double worst = 0;
-  for (std::size_t k = 0; k < t.size(); ++k)
-    if (t[k] >= 50.0) worst = std::max(worst, std::abs(soc[k] - est[k]));
-  EXPECT_LT(worst, 0.01);
-  EXPECT_EQ(run_->figure("ekf_updates"), 500.0);  // t = 0, 1, ..., 499 s (the run ends at 500 s)
-}
-
-TEST_F(Sim1, ControllersRespectTheirLimits) {
-  const auto D = run_->column("converter.D"), v_cm = run_->column("fc.v_cm");
-  for (std::size_t k = 0; k < D.size(); ++k) {
-    ASSERT_GE(D[k], 0.05 - 1e-12);
-    ASSERT_LE(D[k], 0.95 + 1e-12);
-    ASSERT_GE(v_cm[k], 0.0 - 1e-9);
-    ASSERT_LE(v_cm[k], 250.0 + 1e-9);
+  {
+    SCOPED_TRACE("PowerBalancesAtTheBusAtEveryOutputAndInEnergy");
+    const auto P_load = sim1->column("load.P"), P_out = sim1->column("converter.P_out"),
+               P_batt = sim1->column("battery.P");
+    for (std::size_t k = 0; k < P_load.size(); ++k)
+      ASSERT_NEAR(P_out[k] + P_batt[k], P_load[k], 1e-6 * P_load[k]) << "output " << k;
+    // Stack energy + battery energy = load energy + inductor energy (trapezoid over 0.5 s outputs).
+    EXPECT_LT(sim1->figure("energy_balance_rel_error"), 1e-3);
   }
-  // The Riccati equation is re-solved on 1 % moves only: a few per load step, not per sample.
-  EXPECT_GE(run_->figure("riccati_solves"), 7.0);
-  EXPECT_LT(run_->figure("riccati_solves"), 200.0);
-  EXPECT_EQ(run_->figure("riccati_failures"), 0.0);
+  {
+    SCOPED_TRACE("OxygenRatioIsRegulatedAtTheEndOfEveryPlateau");
+    for (int p = 0; p < 7; ++p)
+      EXPECT_NEAR(sim1->figure("lambda_O2_plateau_end_" + std::to_string(p)), 2.0, 0.02) << "plateau " << p;
+    // Transients: the 4 kW steps up dip lambda_O2 by less than 10 % (documented bound 1.8; starvation
+    // begins near 1); the 15 kW step down overshoots (excess air, harmless).
+    EXPECT_GT(sim1->figure("lambda_O2_min"), 1.8);
+    EXPECT_LT(sim1->figure("lambda_O2_max"), 8.0);
+  }
+  {
+    SCOPED_TRACE("BatteryIsRechargedTowardsEightyPercent");
+    const auto& t = sim1->recorder->times();
+    const auto soc = sim1->column("battery.soc");
+    const std::size_t half = std::lower_bound(t.begin(), t.end(), 250.0) - t.begin();
+    EXPECT_NEAR(soc.front(), 0.5, 1e-9);
+    EXPECT_GT(soc[half], soc.front() + 0.05);
+    EXPECT_GT(soc.back(), soc[half] + 0.03);  // still rising in the last 250 s
+    EXPECT_LT(soc.back(), 0.8);
+    for (std::size_t k = half + 1; k < soc.size(); ++k) ASSERT_GE(soc[k], soc[k - 1] - 1e-6) << "t = " << t[k];
+  }
+  {
+    SCOPED_TRACE("EkfTracksTheFullModelWithinOnePercent");
+    const auto& t = sim1->recorder->times();
+    const auto soc = sim1->column("battery.soc"), est = sim1->column("ekf.soc");
+    double worst = 0;
+    for (std::size_t k = 0; k < t.size(); ++k)
+      if (t[k] >= 50.0) worst = std::max(worst, std::abs(soc[k] - est[k]));
+    EXPECT_LT(worst, 0.01);
+    EXPECT_EQ(sim1->figure("ekf_updates"), 500.0);  // t = 0, 1, ..., 499 s (the run ends at 500 s)
+  }
+  {
+    SCOPED_TRACE("ControllersRespectTheirLimits");
+    const auto D = sim1->column("converter.D"), v_cm = sim1->column("fc.v_cm");
+    for (std::size_t k = 0; k < D.size(); ++k) {
+      ASSERT_GE(D[k], 0.05 - 1e-12);
+      ASSERT_LE(D[k], 0.95 + 1e-12);
+      ASSERT_GE(v_cm[k], 0.0 - 1e-9);
+      ASSERT_LE(v_cm[k], 250.0 + 1e-9);
+    }
+    // The Riccati equation is re-solved on 1 % moves only: a few per load step, not per sample.
+    EXPECT_GE(sim1->figure("riccati_solves"), 7.0);
+    EXPECT_LT(sim1->figure("riccati_solves"), 200.0);
+    EXPECT_EQ(sim1->figure("riccati_failures"), 0.0);
+  }
 }
 
 // ---------------------------------------------------------------- LQ gains
