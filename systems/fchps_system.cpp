@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "components/battery/p2d_observables.hpp"
 #include "components/battery/pack.hpp"
 #include "components/battery/soc_observer.hpp"
 #include "components/control/continuous.hpp"
@@ -251,7 +252,7 @@ std::vector<Recorder::Derived> fchps_columns(const Assembly& a) {
   const auto cell = battery::paper_pack().cell;
   const double c_max = cell.pos.c_s_max, th0 = cell.pos.theta_0, th100 = cell.pos.theta_100;
   auto local_soc = [=](double c) { return (th0 - c / c_max) / (th0 - th100); };
-  return {
+  std::vector<Recorder::Derived> columns{
       {"load.P", "W", [P](const double* y) { return y[P]; }},
       {"battery.v", "V", [v](const double* y) { return y[v]; }},
       {"battery.i", "A", [i](const double* y) { return y[i]; }},
@@ -271,6 +272,8 @@ std::vector<Recorder::Derived> fchps_columns(const Assembly& a) {
          return local_soc(c);
        }},
   };
+  for (auto& d : battery::p2d_observables(a, "battery.cell")) columns.push_back(std::move(d));
+  return columns;
 }
 
 std::vector<std::string> fc_supercap_record() {

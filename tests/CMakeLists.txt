@@ -25,6 +25,7 @@ add_executable(fchps_tests
   components/battery_pack_test.cpp
   components/battery_spm_test.cpp
   components/battery_validation_test.cpp
+  components/battery_observables_test.cpp
   components/gas_test.cpp
   components/fuelcell_test.cpp
   components/fuelcell_linearization_test.cpp
