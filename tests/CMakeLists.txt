@@ -12,6 +12,7 @@ add_executable(fchps_tests
   framework/initialization_test.cpp
   framework/scenario_file_test.cpp
   components/electrical_test.cpp
+  components/cycler_test.cpp
   components/control_test.cpp
   components/rotational_test.cpp
   systems/circuits_test.cpp
