@@ -154,6 +154,42 @@ void BM_CellDischarge1C(benchmark::State& state) {
 }
 BENCHMARK(BM_CellDischarge1C)->DenseRange(0, 4)->Unit(benchmark::kMillisecond);
 
+// The paper's simulation 1 end to end (500 s, 310-state plant + controllers):
+// wall time, real-time factor, steps, evaluations, KLU work and time shares.
+// arg: KLU ordering (0 AMD, 1 COLAMD = the scenario's default).
+void BM_Sim1(benchmark::State& state) {
+  const Scenario& sc = find_scenario("sim1");
+  SolverStats last;
+  int unknowns = 0, nonzeros = 0;
+  double t_end = 0;
+  for (auto _ : state) {
+    auto model = sc.build();
+    Assembly a(*model);
+    SolverOptions o = sc.options_for();
+    o.klu_ordering = static_cast<int>(state.range(0));
+    Simulation sim(a, o);
+    sim.run();
+    last = sim.stats();
+    t_end = sim.time();
+    unknowns = a.size();
+    nonzeros = static_cast<int>(a.pattern().nnz());
+  }
+  state.SetLabel(state.range(0) == 0 ? "AMD" : "COLAMD");
+  state.counters["unknowns"] = unknowns;
+  state.counters["nonzeros"] = nonzeros;
+  state.counters["real_time_factor"] = t_end / last.wall_time_s;
+  state.counters["steps"] = static_cast<double>(last.steps);
+  state.counters["residuals"] = static_cast<double>(last.residual_evals);
+  state.counters["jacobians"] = static_cast<double>(last.jacobian_evals);
+  state.counters["klu_factorizations"] = static_cast<double>(last.klu_factorizations);
+  state.counters["klu_refactorizations"] = static_cast<double>(last.klu_refactorizations);
+  state.counters["reinits"] = static_cast<double>(last.reinits);
+  state.counters["residual_share"] = last.residual_time_s / last.wall_time_s;
+  state.counters["jacobian_share"] = last.jacobian_time_s / last.wall_time_s;
+  state.counters["klu_setup_share"] = last.linear_setup_time_s / last.wall_time_s;  // factorisations only
+}
+BENCHMARK(BM_Sim1)->Arg(1)->Arg(0)->Unit(benchmark::kMillisecond)->Iterations(1);
+
 // Residual and AD Jacobian of the default P2D cell (443 unknowns in its circuit), and Jacobian / residual.
 void BM_CellResidualAndJacobian(benchmark::State& state) {
   auto model = build_cell_discharge(1.0, 1.0);
