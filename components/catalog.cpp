@@ -23,6 +23,7 @@
 #include "components/gas/restrictions.hpp"
 #include "components/gas/sensors.hpp"
 #include "components/gas/volumes.hpp"
+#include "components/electrical/cycler.hpp"
 #include "components/electrical/dcdc_converter.hpp"
 #include "components/electrical/diode.hpp"
 #include "components/electrical/power_load.hpp"
@@ -31,6 +32,7 @@
 #include "components/reference/heat2d.hpp"
 #include "components/rotational/basic.hpp"
 #include "components/rotational/dc_motor.hpp"
+#include "components/rotational/sensors.hpp"
 #include "components/reference/robertson.hpp"
 
 namespace fchps {
@@ -82,6 +84,7 @@ const std::vector<CatalogEntry>& component_catalog() {
       entry<rotational::Damper>(0.01),
       entry<rotational::DCMotor>(0.0153, 0.0153, 0.82, 0.98),
       entry<rotational::DCMotor>(0.0153, 0.0153, 0.82, 0.98, 1e-3),
+      entry<rotational::SpeedSensor>(),
       entry<electrical::VoltageSensor>(),
       entry<electrical::CurrentSensor>(),
       entry<control::Constant>(3.0),
@@ -115,6 +118,7 @@ const std::vector<CatalogEntry>& component_catalog() {
       entry<CatalogEKF>(CatalogDecay{}, CatalogEKF::Filter::Options{0.1}, CatalogEKF::Vx(1.0), CatalogEKF::Mx(1.0),
                         CatalogEKF::Mx(0.01), CatalogEKF::My(0.1), CatalogEKF::OutputHold::Ramp),
       entry<fuelcell::AirFlowController>(),
+      entry<electrical::Cycler>(-6.0, 4.0, electrical::CyclerAfterLimit::ConstantVoltage, 0.3),
       entry<gas::Ambient>(),
       entry<gas::HydrogenTank>(),
       entry<gas::IsothermalVolume>(),

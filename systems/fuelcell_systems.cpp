@@ -9,9 +9,9 @@
 
 namespace fchps {
 
-std::unique_ptr<Component> build_fc_steady(double I_st, double v_cm) {
+std::unique_ptr<Component> build_fc_steady(double I_st, double v_cm, fuelcell::pukrushpan2004::Choices choices) {
   auto sys = std::make_unique<Composite>("fc_steady");
-  auto& fc = sys->add<fuelcell::FuelCellSystem>("fc");
+  auto& fc = sys->add<fuelcell::FuelCellSystem>("fc", choices);
   auto& load = sys->add<electrical::ConstantCurrent>("load", I_st);
   auto& ground = sys->add<electrical::Ground>("ground");
   auto& motor_voltage = sys->add<control::Constant>("v_cm", v_cm);
@@ -23,9 +23,9 @@ std::unique_ptr<Component> build_fc_steady(double I_st, double v_cm) {
   return sys;
 }
 
-std::unique_ptr<Component> build_fc_step() {
+std::unique_ptr<Component> build_fc_step(fuelcell::pukrushpan2004::Choices choices) {
   auto sys = std::make_unique<Composite>("fc_step");
-  auto& fc = sys->add<fuelcell::FuelCellSystem>("fc");
+  auto& fc = sys->add<fuelcell::FuelCellSystem>("fc", choices);
   auto& demand = sys->add<control::PiecewiseConstant>("I_st", kFcStepTimes, kFcStepCurrents);
   auto& load = sys->add<electrical::SignalCurrent>("load");
   auto& ground = sys->add<electrical::Ground>("ground");
@@ -52,11 +52,19 @@ SolverOptions fc_options(double t_end, double output_interval) {
   return o;
 }
 
+SolverOptions fc_steady_options() {
+  SolverOptions o = fc_options(1e-6, 0.0);
+  // Output times at or before t0 are not scheduled: t0's output (the
+  // steady start, always written) is then the only one.
+  o.output_times = {o.t0};
+  return o;
+}
+
 std::vector<std::string> fc_record() {
   // Outer port names of the FuelCellSystem where it exposes them; the 9 states by their parts.
-  return {"fc.lambda_O2", "fc.v_st", "fc.P_net", "fc.P_st", "fc.P_cm", "fc.W_cp", "fc.p_sm", "fc.stack.I_st",
-          "fc.shaft.w", "fc.ca.m_O2", "fc.ca.m_N2", "fc.ca.m_w", "fc.an.m_H2", "fc.an.m_w", "fc.sm.p", "fc.sm.m",
-          "fc.rm.p"};
+  return {"fc.lambda_O2", "fc.v_st", "fc.P_net", "fc.P_st", "fc.P_cm", "fc.W_cp", "fc.p_sm", "fc.omega_cp",
+          "fc.stack.I_st", "fc.shaft.w", "fc.ca.m_O2", "fc.ca.m_N2", "fc.ca.m_w", "fc.an.m_H2", "fc.an.m_w",
+          "fc.sm.p", "fc.sm.m", "fc.rm.p"};
 }
 
 }  // namespace fchps

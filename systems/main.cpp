@@ -3,6 +3,7 @@
 #include <sys/stat.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
@@ -187,9 +188,12 @@ std::string json_number(double v) {
 int cmd_list() {
   for (const auto& s : scenarios()) {
     std::cout << s.name << "\t" << s.description << "\n";
-    for (const auto& setting : s.settings)
-      std::cout << "\t  --set " << setting.name << "=" << setting.value << "  [" << setting.unit << "] "
-                << setting.description << "\n";
+    for (const auto& setting : s.settings) {
+      std::cout << "\t  --set " << setting.name << "=";
+      if (!setting.names.empty()) std::cout << setting.names.at(static_cast<std::size_t>(setting.value));
+      else std::cout << setting.value;
+      std::cout << "  [" << setting.unit << "] " << setting.description << "\n";
+    }
   }
   return 0;
 }
@@ -205,8 +209,17 @@ Prepared prepare(const Command& c) {
   const Scenario& sc = find_scenario(c.scenario);
   Settings chosen;
   for (const auto& [key, value] : c.sets)
-    for (const auto& setting : sc.settings)
-      if (setting.name == key) chosen[key] = parse_number(key, value);
+    for (const auto& setting : sc.settings) {
+      if (setting.name != key) continue;
+      const auto named = std::find(setting.names.begin(), setting.names.end(), value);
+      if (named != setting.names.end()) {
+        chosen[key] = static_cast<double>(named - setting.names.begin());
+      } else if (!setting.names.empty() && (value.empty() || !(std::isdigit(static_cast<unsigned char>(value[0]))))) {
+        throw UsageError("--set " + key + ": unknown choice '" + value + "' (known: " + join_names(setting.names) + ")");
+      } else {
+        chosen[key] = parse_number(key, value);
+      }
+    }
   Prepared p{sc, sc.build(chosen), sc.options_for(chosen), chosen};
   apply_sets(c, sc, *p.model, p.options);
   return p;

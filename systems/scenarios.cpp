@@ -72,18 +72,33 @@ const std::vector<Scenario>& scenarios() {
                  {"bus.v", "supercap.v", "converter.I_conv", "pi.u", "demand.y", "load_energy.y", "esr_loss_energy.y",
                   "damper_loss_energy.y"}});
     {
+      // The uncertain items, by name or number (--set p_sat=ccps or p_sat=2).
+      namespace b1 = fuelcell::pukrushpan2004;
+      auto names = [](const auto& list) { return std::vector<std::string>(list.begin(), list.end()); };
+      const std::vector<ScenarioSetting> choices = {
+          {"p_sat", 0, "1", "water saturation pressure: " + b1::known_choices<b1::SaturationPressure>(),
+           names(b1::ChoiceNames<b1::SaturationPressure>::names)},
+          {"eta_cp", 0, "1", "compressor efficiency: " + b1::known_choices<b1::CompressorEfficiency>(),
+           names(b1::ChoiceNames<b1::CompressorEfficiency>::names)}};
+      auto chosen = [](const Settings& st) {
+        return b1::Choices{b1::choice_at<b1::SaturationPressure>(st.at("p_sat")),
+                           b1::choice_at<b1::CompressorEfficiency>(st.at("eta_cp"))};
+      };
       Scenario fc;
       fc.name = "fc-steady";
-      fc.description = "PEM fuel cell system (9 states) at a fixed stack current and motor voltage, steady start";
+      fc.description = "PEM fuel cell system (9 states) at a fixed stack current and motor voltage: the steady point "
+                       "(one row; --set t_end=10 --set output_interval=0.25 for a trajectory)";
       fc.settings = {{"I_st", 191.0, "A", "stack current"}, {"v_cm", 164.0, "V", "compressor motor voltage"}};
-      fc.builder = [](const Settings& st) { return build_fc_steady(st.at("I_st"), st.at("v_cm")); };
-      fc.options = fc_options(10.0, 0.25);
+      fc.settings.insert(fc.settings.end(), choices.begin(), choices.end());
+      fc.builder = [chosen](const Settings& st) { return build_fc_steady(st.at("I_st"), st.at("v_cm"), chosen(st)); };
+      fc.options = fc_steady_options();
       fc.record = fc_record();
       s.push_back(fc);
       Scenario step;
       step.name = "fc-step";
       step.description = "fuel cell system: stack current 100 -> 150 -> 191 -> 250 A, v_cm by the feed-forward law (eq. 16)";
-      step.builder = plain(build_fc_step);
+      step.settings = choices;
+      step.builder = [chosen](const Settings& st) { return build_fc_step(chosen(st)); };
       step.options = fc_options(20.0, 0.25);
       step.record = fc_record();
       s.push_back(step);

@@ -22,6 +22,7 @@ struct ScenarioSetting {
   std::string name;
   double value;
   std::string unit, description;
+  std::vector<std::string> names;  // named choices: `--set key=name` stands for the name's index
 };
 
 struct Scenario {

@@ -29,10 +29,11 @@ namespace fchps::fuelcell {
 
 namespace b1 = pukrushpan2004;
 
-// Compressor flow [kg/s] per ampere of stack current at oxygen ratio 1 (eq. 2).
-inline double air_flow_per_ampere() {
+// Compressor flow [kg/s] per ampere of stack current at oxygen ratio 1 (eq. 2),
+// with the plant's p_sat correlation (omega_atm).
+inline double air_flow_per_ampere(b1::SaturationPressure p_sat_correlation = b1::Choices{}.p_sat) {
   using gas::kMolarMass;
-  const double p_v = b1::phi_atm * gas::p_sat_nguyen_white(b1::T_atm);
+  const double p_v = b1::phi_atm * gas::p_sat(p_sat_correlation, b1::T_atm);
   const double M_dry = b1::y_O2_atm * kMolarMass[gas::O2] + (1.0 - b1::y_O2_atm) * kMolarMass[gas::N2];
   const double omega_atm = kMolarMass[gas::H2O] * p_v / (M_dry * (b1::p_atm - p_v));  // humidity ratio
   const double x_O2 = b1::y_O2_atm * kMolarMass[gas::O2] / M_dry;                    // O2 mass fraction of dry air
@@ -41,8 +42,9 @@ inline double air_flow_per_ampere() {
 
 class AirFlowController : public Atomic<AirFlowController> {
  public:
-  explicit AirFlowController(std::string name)
+  explicit AirFlowController(std::string name, b1::SaturationPressure p_sat_correlation = b1::Choices{}.p_sat)
       : Atomic(std::move(name)),
+        W_per_A(air_flow_per_ampere(p_sat_correlation)),
         lambda_ref(*this, "lambda_ref", 2.0, "1", "oxygen excess ratio set-point (eq. 2)", Bounds::positive()),
         v_ff0(*this, "v_ff0", 20.16, "V", "feed-forward offset (eq. 16)"),
         k_ff(*this, "k_ff", 0.712, "V/A", "feed-forward slope (eq. 16)"),
@@ -61,7 +63,7 @@ class AirFlowController : public Atomic<AirFlowController> {
 
   template <class T> void equations(Local<T>& e) const {
     const T I_st_A = e(I_st.u);
-    e[reference] = e(W_cp_ref.y) - air_flow_per_ampere() * lambda_ref() * I_st_A;  // (2)
+    e[reference] = e(W_cp_ref.y) - W_per_A * lambda_ref() * I_st_A;  // (2)
     const T error = e(W_cp_ref.y) - e(W_cp.u);
     const T unclamped = v_ff0() + k_ff() * I_st_A + Kp() * error + e(I);           // (16) + PI
     const T clamped = select(unclamped > v_max(), T(v_max()), select(unclamped < v_min(), T(v_min()), unclamped));
@@ -73,6 +75,7 @@ class AirFlowController : public Atomic<AirFlowController> {
   Eq reference = equation("reference"), output = equation("output"), integral = equation("integral");
 
  public:
+  const double W_per_A;  // air_flow_per_ampere() of the plant's p_sat correlation [kg/(s A)]
   Parameter lambda_ref, v_ff0, k_ff, Kp, Ki, v_min, v_max, T_t;
 };
 

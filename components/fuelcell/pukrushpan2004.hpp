@@ -2,8 +2,16 @@
 // /work/shared/reference/fuel-cell.md (section numbers below refer to it).
 // This is the one home of every constant of the 9-state reactant-flow model;
 // components take these as constructor defaults and then own them as
-// Parameters (settable by path, e.g. "fc.ca_out.k").
+// Parameters (settable by path, e.g. "fc.ca_out.k"). The items the
+// reference leaves uncertain are named choices (end of this file).
 #pragma once
+
+#include <array>
+#include <cmath>
+#include <sstream>
+#include <string>
+
+#include "framework/model.hpp"
 
 namespace fchps::fuelcell::pukrushpan2004 {
 
@@ -37,7 +45,8 @@ inline constexpr double k_t = 0.0153;   // [N m/A]
 inline constexpr double k_v = 0.0153;   // [V s/rad]
 inline constexpr double R_cm = 0.82;    // [Ohm]
 inline constexpr double eta_cm = 0.98;  // motor mechanical efficiency
-inline constexpr double eta_cp = 0.8;   // compressor efficiency (B1, erratum 3)
+inline constexpr double eta_cp = 0.8;   // compressor efficiency (B1: the book's maximum, erratum 3)
+inline constexpr double eta_cp_ccps = 0.7;  // the Laboratory-CCPS port's constant (B3, erratum 3)
 
 // §1.2 ambient and air
 inline constexpr double p_atm = 101325;   // [Pa]
@@ -50,6 +59,7 @@ inline constexpr double R_a = 286.9;      // air gas constant [J/(kg K)]
 inline constexpr double rho_a = 1.23;     // air density of the normalised compressor flow [kg/m^3]
 inline constexpr double phi_des = 1.0;    // cathode humidifier set-point (§1.6)
 inline constexpr double phi_an_in = 1.0;  // anode inlet relative humidity at T_st and p_an (§1.9)
+inline constexpr double p_H2_tank = 5e5;  // H2 supply pressure [Pa]: names the gas only, the valve law ignores it (§1.9)
 
 // §2: states at the B1 reference point (191 A, 164 V), used as start values so
 // that the steady-state Newton starts close to its solution.
@@ -61,5 +71,72 @@ inline constexpr double m_w_an = 1.1107e-3;                                     
 inline constexpr double m_w_ca = 4.0e-3;  // [kg] any value above m_v,max,ca = 2.9 g (liquid present, §1.14)
 inline constexpr double p_rm = 184732;    // [Pa]
 }  // namespace reference_state
+
+// ---------------------------------------------------------------- named choices
+// The uncertain items (§1.13, §4 errata 3-4) as named alternatives; the
+// defaults of Choices are B1, so every part built without a choice is B1.
+//
+// Water saturation pressure p_sat(T) (§1.13; gas::p_sat evaluates them):
+enum class SaturationPressure {
+  NguyenWhite,     // "nguyen-white": B1; 47.31 kPa at 80 C, 3.23 kPa at 25 C
+  BookPolynomial,  // "book-polynomial": the book's log10 polynomial as printed; 42.67 / 2.81 kPa (~10 % low)
+  CCPS,            // "ccps": Laboratory-CCPS's hard-coded 47.373 / 3.17395 kPa at 80 / 25 C
+};
+// Compressor isentropic efficiency (§1.3, erratum 3). The book's map eta(W, PR)
+// was not recovered, so the alternatives are the ports' constants:
+enum class CompressorEfficiency {
+  Max,   // "max-0.8": B1, the book's maximum efficiency (an unnamed MATLAB port)
+  CCPS,  // "ccps-0.7": the Laboratory-CCPS port (B3; fits v_cm = 164 V => lambda = 2 better)
+};
+struct Choices {
+  SaturationPressure p_sat = SaturationPressure::NguyenWhite;
+  CompressorEfficiency eta_cp = CompressorEfficiency::Max;
+};
+
+constexpr double compressor_efficiency(CompressorEfficiency c) {
+  return c == CompressorEfficiency::CCPS ? eta_cp_ccps : eta_cp;
+}
+
+// Names for the command line and for errors, in enum order; the first is B1's.
+template <class E> struct ChoiceNames;
+template <> struct ChoiceNames<SaturationPressure> {
+  static constexpr const char* what = "water saturation-pressure correlation";
+  static constexpr std::array<const char*, 3> names = {"nguyen-white", "book-polynomial", "ccps"};
+};
+template <> struct ChoiceNames<CompressorEfficiency> {
+  static constexpr const char* what = "compressor efficiency";
+  static constexpr std::array<const char*, 2> names = {"max-0.8", "ccps-0.7"};
+};
+
+template <class E> const char* name_of(E choice) { return ChoiceNames<E>::names[static_cast<std::size_t>(choice)]; }
+
+// "0 nguyen-white (B1), 1 book-polynomial, 2 ccps": what an error lists.
+template <class E> std::string known_choices() {
+  std::string s;
+  const auto& names = ChoiceNames<E>::names;
+  for (std::size_t k = 0; k < names.size(); ++k)
+    s += (k ? ", " : "") + std::to_string(k) + " " + names[k] + (k == 0 ? " (B1)" : "");
+  return s;
+}
+
+// The choice called `name`; ModelError listing the known ones otherwise.
+template <class E> E choice_named(const std::string& name) {
+  const auto& names = ChoiceNames<E>::names;
+  for (std::size_t k = 0; k < names.size(); ++k)
+    if (name == names[k]) return static_cast<E>(k);
+  throw ModelError(std::string("unknown ") + ChoiceNames<E>::what + " '" + name + "'; known: " + known_choices<E>());
+}
+
+// The choice by its number (scenario settings are numbers); ModelError
+// listing the known ones for anything else.
+template <class E> E choice_at(double index) {
+  const auto n = ChoiceNames<E>::names.size();
+  if (!(index >= 0 && index < static_cast<double>(n) && index == std::floor(index))) {
+    std::ostringstream msg;
+    msg << "no " << ChoiceNames<E>::what << " number " << index << "; known: " << known_choices<E>();
+    throw ModelError(msg.str());
+  }
+  return static_cast<E>(static_cast<std::size_t>(index));
+}
 
 }  // namespace fchps::fuelcell::pukrushpan2004

@@ -100,8 +100,10 @@ CellVoltage<U> cell_voltage(const U& T_fc, const U& p_O2_Pa, const U& p_H2_Pa, c
 
 class Stack : public Atomic<Stack> {
  public:
-  explicit Stack(std::string name, double n_cells = b1::n_cells, double A_fc_cm2 = b1::A_fc_cm2)
+  explicit Stack(std::string name, double n_cells = b1::n_cells, double A_fc_cm2 = b1::A_fc_cm2,
+                 b1::SaturationPressure p_sat_correlation = b1::Choices{}.p_sat)
       : Atomic(std::move(name)),
+        p_sat_correlation(p_sat_correlation),
         n_cells(*this, "n_cells", n_cells, "1", "cells in series", Bounds::positive()),
         A_fc(*this, "A_fc", A_fc_cm2, "cm2", "active area", Bounds::positive()),
         t_m(*this, "t_m", b1::t_m_cm, "cm", "membrane thickness", Bounds::positive()),
@@ -121,6 +123,7 @@ class Stack : public Atomic<Stack> {
   RealOutput v_st{*this, "v_st", {.unit = "V", .nominal = 100.0}};
   RealOutput P_st{*this, "P_st", {.unit = "W", .nominal = 1e4}};
   RealOutput W_O2_rct{*this, "W_O2_rct", {.unit = "kg/s", .nominal = 1e-3}};
+  RealOutput W_v_membr{*this, "W_v_membr", {.unit = "kg/s", .nominal = 1e-3}};  // anode -> cathode (water balances)
 
   StackConstants constants() const {
     return {n_cells(), A_fc(), t_m(), rho_m(), M_m(), lambda_v(), i_max(), c1(), c3(), b11(), b12(), b2()};
@@ -131,7 +134,7 @@ class Stack : public Atomic<Stack> {
     const U I = e(n.i);        // delivered current [A]
     const U i = I / k.A_fc;    // current density [A/cm^2]
     const U T_fc = e(cathode.T);
-    const U p_sat_ca = p_sat_nguyen_white(T_fc), p_sat_an = p_sat_nguyen_white(e(anode.T));
+    const U p_sat_ca = p_sat(p_sat_correlation, T_fc), p_sat_an = p_sat(p_sat_correlation, e(anode.T));
     const U p_ca = total_pressure(e, cathode);
     const auto v = cell_voltage(T_fc, e(cathode.p[O2]), e(anode.p[H2]), p_ca, p_sat_ca, i, k);
     const auto m = membrane_flux(T_fc, e(anode.p[H2O]) / p_sat_an, e(cathode.p[H2O]) / p_sat_ca, i, k);
@@ -155,10 +158,12 @@ class Stack : public Atomic<Stack> {
     e[out_v] = e(v_st.y) - v_stack;
     e[out_P] = e(P_st.y) - v_stack * I;
     e[out_W] = e(W_O2_rct.y) - W_O2;
+    e[out_membr] = e(W_v_membr.y) - W_membr;
   }
 
   void start(double* x, double*) const override {
-    std::vector<std::pair<Eq, Var>> rows = {{out_I, I_st.y}, {out_v, v_st.y}, {out_P, P_st.y}, {out_W, W_O2_rct.y}};
+    std::vector<std::pair<Eq, Var>> rows = {
+        {out_I, I_st.y}, {out_v, v_st.y}, {out_P, P_st.y}, {out_W, W_O2_rct.y}, {out_membr, W_v_membr.y}};
     for (int s = 0; s <= gas::kSpecies; ++s) {
       rows.push_back({ca_rows[s], s < gas::kSpecies ? cathode.W[s] : cathode.WT});
       rows.push_back({an_rows[s], s < gas::kSpecies ? anode.W[s] : anode.WT});
@@ -169,8 +174,9 @@ class Stack : public Atomic<Stack> {
   Eq current_balance = equation("current_balance"), voltage = equation("voltage");
   EqArray ca_rows = equation_array("cathode_flow", 5), an_rows = equation_array("anode_flow", 5);
   Eq out_I = equation("out_I_st"), out_v = equation("out_v_st"), out_P = equation("out_P_st"),
-     out_W = equation("out_W_O2_rct");
+     out_W = equation("out_W_O2_rct"), out_membr = equation("out_W_v_membr");
  public:
+  const b1::SaturationPressure p_sat_correlation;  // of the water activities and the voltage
   Parameter n_cells, A_fc, t_m, rho_m, M_m, lambda_v, i_max, c1, c3, b11, b12, b2;
 };
 

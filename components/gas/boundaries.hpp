@@ -15,8 +15,9 @@ namespace b1 = fuelcell::pukrushpan2004;
 class Ambient : public Atomic<Ambient> {
  public:
   Ambient(std::string name, double p = b1::p_atm, double T = b1::T_atm, double phi = b1::phi_atm,
-          double y_O2_dry = b1::y_O2_atm)
+          double y_O2_dry = b1::y_O2_atm, b1::SaturationPressure p_sat_correlation = b1::Choices{}.p_sat)
       : Atomic(std::move(name)),
+        p_sat_correlation(p_sat_correlation),
         p(*this, "p", p, "Pa", "pressure", Bounds::positive()),
         T(*this, "T", T, "K", "temperature", Bounds::positive()),
         phi(*this, "phi", phi, "1", "relative humidity", Bounds::range(0, 1)),
@@ -25,7 +26,7 @@ class Ambient : public Atomic<Ambient> {
   GasPort port{*this, "port"};
 
   std::array<double, kSpecies> partial_pressures() const {
-    return humid_air(p(), y_O2_dry(), phi() * p_sat_nguyen_white(T()) / p());
+    return humid_air(p(), y_O2_dry(), phi() * gas::p_sat(p_sat_correlation, T()) / p());
   }
   template <class U> void equations(Local<U>& e) const {
     const auto pp = partial_pressures();
@@ -36,6 +37,7 @@ class Ambient : public Atomic<Ambient> {
  private:
   EqArray state = equation_array("state", 5);
  public:
+  const b1::SaturationPressure p_sat_correlation;  // of the ambient vapour
   Parameter p, T, phi, y_O2_dry;
 };
 
@@ -44,7 +46,7 @@ class Ambient : public Atomic<Ambient> {
 // supplied gas (its composition and temperature).
 class HydrogenTank : public Atomic<HydrogenTank> {
  public:
-  HydrogenTank(std::string name, double p = 5e5, double T = b1::T_st)
+  HydrogenTank(std::string name, double p = b1::p_H2_tank, ParameterSource T = b1::T_st)
       : Atomic(std::move(name)),
         p(*this, "p", p, "Pa", "tank pressure", Bounds::positive()),
         T(*this, "T", T, "K", "supply temperature", Bounds::positive()) {}
@@ -58,7 +60,8 @@ class HydrogenTank : public Atomic<HydrogenTank> {
  private:
   EqArray state = equation_array("state", 5);
  public:
-  Parameter p, T;
+  Parameter p;
+  SharedParameter T;
 };
 
 }  // namespace fchps::gas

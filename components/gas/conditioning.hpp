@@ -14,7 +14,7 @@ namespace b1 = fuelcell::pukrushpan2004;
 // c_p (a.WT + b.WT); the downstream volume sees the stream at T_out.
 class Cooler : public Atomic<Cooler> {
  public:
-  Cooler(std::string name, double T_out = b1::T_st)
+  Cooler(std::string name, ParameterSource T_out = b1::T_st)
       : Atomic(std::move(name)), T_out(*this, "T_out", T_out, "K", "outlet temperature", Bounds::positive()) {}
   std::string type_name() const override { return "gas.Cooler"; }
   GasPort a{*this, "a"}, b{*this, "b"};
@@ -33,7 +33,7 @@ class Cooler : public Atomic<Cooler> {
   EqArray state = equation_array("state", 5), pass = equation_array("pass", 4);
   Eq heat = equation("outlet_temperature");
  public:
-  Parameter T_out;
+  SharedParameter T_out;
 };
 
 // Humidifier (§1.6): injects water vapour so that the stream's humidity ratio
@@ -45,8 +45,10 @@ class Cooler : public Atomic<Cooler> {
 // The tap takes no flow. The injected water comes from outside the model.
 class Humidifier : public Atomic<Humidifier> {
  public:
-  Humidifier(std::string name, double phi_des = b1::phi_des, double T_out = b1::T_st)
+  Humidifier(std::string name, double phi_des = b1::phi_des, ParameterSource T_out = b1::T_st,
+             b1::SaturationPressure p_sat_correlation = b1::Choices{}.p_sat)
       : Atomic(std::move(name)),
+        p_sat_correlation(p_sat_correlation),
         phi_des(*this, "phi_des", phi_des, "1", "relative humidity set-point", Bounds::range(0, 1.5)),
         T_out(*this, "T_out", T_out, "K", "outlet temperature (and of p_sat)", Bounds::positive()) {}
   std::string type_name() const override { return "gas.Humidifier"; }
@@ -56,7 +58,7 @@ class Humidifier : public Atomic<Humidifier> {
   template <class U> U target_humidity_ratio(const Local<U>& e) const {
     U dry = 1e-9;  // [Pa kg/mol]
     for (int i = 0; i < H2O; ++i) dry = dry + kMolarMass[i] * e(tap.p[i]);
-    return kMolarMass[H2O] * phi_des() * p_sat_nguyen_white(U(T_out())) / dry;
+    return kMolarMass[H2O] * phi_des() * p_sat(p_sat_correlation, U(T_out())) / dry;
   }
   // The injected vapour flow W_v,inj [kg/s].
   template <class U> U injection(const Local<U>& e) const {
@@ -79,7 +81,9 @@ class Humidifier : public Atomic<Humidifier> {
   EqArray tap_rows = equation_array("tap", 5), state = equation_array("state", 5), pass = equation_array("pass", 4);
   Eq heat = equation("outlet_temperature");
  public:
-  Parameter phi_des, T_out;
+  const b1::SaturationPressure p_sat_correlation;
+  Parameter phi_des;
+  SharedParameter T_out;
 };
 
 }  // namespace fchps::gas

@@ -19,9 +19,11 @@
 
 #include <array>
 #include <cmath>
+#include <memory>
 #include <utility>
 #include <vector>
 
+#include "components/fuelcell/pukrushpan2004.hpp"
 #include "framework/model.hpp"
 
 namespace fchps::gas {
@@ -105,7 +107,8 @@ std::array<T, kSpecies> mass_fractions(const Local<T>& e, const GasPort& g) {
   return X;
 }
 
-// Water saturation pressure, Nguyen-White (B1, §1.13):
+// Water saturation pressure [Pa] (§1.13), the variants of
+// pukrushpan2004::SaturationPressure. Nguyen-White (B1):
 // log10(p/atm) = -2.1794 + 0.02953 t - 9.1837e-5 t^2 + 1.4454e-7 t^3, t in deg C.
 template <class T>
 T p_sat_nguyen_white(const T& temperature_K) {
@@ -113,6 +116,66 @@ T p_sat_nguyen_white(const T& temperature_K) {
   const T log10_atm = -2.1794 + 0.02953 * t - 9.1837e-5 * t * t + 1.4454e-7 * t * t * t;
   return 101325.0 * exp(2.302585092994046 * log10_atm);
 }
+// The book's polynomial as printed [M]: log10(p/kPa) = -1.69e-10 T^4 +
+// 3.85e-7 T^3 - 3.39e-4 T^2 + 0.143 T - 20.92, T in K (42.67 kPa at 80 C).
+template <class T>
+T p_sat_book_polynomial(const T& temperature_K) {
+  const T& x = temperature_K;
+  const T log10_kPa = (((-1.69e-10 * x + 3.85e-7) * x - 3.39e-4) * x + 0.143) * x - 20.92;
+  return 1000.0 * exp(2.302585092994046 * log10_kPa);
+}
+// Laboratory-CCPS hard-codes p_sat at the two temperatures the model uses
+// [P]: 47373 Pa at 80 C (T_st) and 3173.95 Pa at 25 C (T_atm). Between and
+// around them, ln p linear in 1/T (Clausius-Clapeyron) through both values,
+// so that the variant also answers at other temperatures (within 2 % of
+// Nguyen-White over 20-90 C; CCPS's own 25 C value is 1.7 % below it).
+template <class T>
+T p_sat_ccps(const T& temperature_K) {
+  constexpr double T1 = 353.15, p1 = 47373.0, T2 = 298.15, p2 = 3173.95;
+  const double slope = std::log(p1 / p2) / (1.0 / T2 - 1.0 / T1);  // latent heat / R_v [K]
+  return p1 * exp(slope * (1.0 / T1 - 1.0 / temperature_K));
+}
+template <class T>
+T p_sat(fuelcell::pukrushpan2004::SaturationPressure correlation, const T& temperature_K) {
+  using C = fuelcell::pukrushpan2004::SaturationPressure;
+  switch (correlation) {
+    case C::BookPolynomial: return p_sat_book_polynomial(temperature_K);
+    case C::CCPS: return p_sat_ccps(temperature_K);
+    case C::NguyenWhite: break;
+  }
+  return p_sat_nguyen_white(temperature_K);
+}
+
+// A parameter that a part owns, or, inside a system that keeps one run-time
+// value for several parts (the stack temperature fc.T_st), reads from there:
+// then the part has no parameter of its own by that name, and the value has
+// one home. Passed to constructors as a number or as that shared Parameter.
+struct ParameterSource {
+  ParameterSource(double v) : value(v) {}                          // implicit: the part owns it
+  ParameterSource(const Parameter& p) : value(p()), shared(&p) {}  // implicit: the part reads p
+  double value;
+  const Parameter* shared = nullptr;
+};
+class SharedParameter {
+ public:
+  SharedParameter(Component& owner, std::string name, ParameterSource source, std::string unit,
+                  std::string description, Bounds bounds = {}) {
+    if (source.shared) {
+      p_ = source.shared;
+    } else {
+      own_ = std::make_unique<Parameter>(owner, std::move(name), source.value, std::move(unit),
+                                         std::move(description), bounds);
+      p_ = own_.get();
+    }
+  }
+  double operator()() const { return (*p_)(); }
+  const Parameter& parameter() const { return *p_; }  // its own or the shared one
+  bool is_shared() const { return !own_; }
+
+ private:
+  std::unique_ptr<Parameter> own_;
+  const Parameter* p_ = nullptr;
+};
 
 // Equations of a flow element carrying the total mass flow W (positive from a
 // to b) with the composition and temperature of the upstream port. The sign

@@ -95,8 +95,10 @@ class Nozzle : public Atomic<Nozzle> {
 // the outlet volume's composition back.
 class ProportionalValve : public Atomic<ProportionalValve> {
  public:
-  ProportionalValve(std::string name, double K1 = b1::K1, double K2 = b1::K2, double phi_out = b1::phi_an_in)
+  ProportionalValve(std::string name, double K1 = b1::K1, double K2 = b1::K2, double phi_out = b1::phi_an_in,
+                    b1::SaturationPressure p_sat_correlation = b1::Choices{}.p_sat)
       : Atomic(std::move(name)),
+        p_sat_correlation(p_sat_correlation),
         K1(*this, "K1", K1, "kg/(s.Pa)", "proportional gain", Bounds::positive()),
         K2(*this, "K2", K2, "1", "pressure ratio held across the valve", Bounds::positive()),
         phi_out(*this, "phi_out", phi_out, "1", "relative humidity of the delivered gas", Bounds::range(0, 1)) {}
@@ -116,7 +118,7 @@ class ProportionalValve : public Atomic<ProportionalValve> {
       moles = moles + e(a.p[i]);
     }
     const U M_dry = dry / moles;
-    const U pv = phi_out() * p_sat_nguyen_white(e(a.T));
+    const U pv = phi_out() * p_sat(p_sat_correlation, e(a.T));
     const U omega = kMolarMass[H2O] / M_dry * pv / smooth_positive(pb - pv, 1.0);
     const auto Xb = mass_fractions(e, b);
     for (int i = 0; i < kSpecies; ++i) {
@@ -134,6 +136,7 @@ class ProportionalValve : public Atomic<ProportionalValve> {
  private:
   EqArray flows = equation_array("flow", 10);
  public:
+  const b1::SaturationPressure p_sat_correlation;  // of the delivered humidity
   Parameter K1, K2, phi_out;
 };
 

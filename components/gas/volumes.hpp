@@ -21,8 +21,9 @@ namespace b1 = fuelcell::pukrushpan2004;
 // needed downstream (it leaves to ambient).
 class IsothermalVolume : public Atomic<IsothermalVolume> {
  public:
-  IsothermalVolume(std::string name, double V = b1::V_rm, double T = b1::T_st, double p0 = b1::reference_state::p_rm,
-                   double R_gas = b1::R_a, double y_O2_dry = b1::y_O2_atm, double y_v = 0.0)
+  IsothermalVolume(std::string name, double V = b1::V_rm, ParameterSource T = b1::T_st,
+                   double p0 = b1::reference_state::p_rm, double R_gas = b1::R_a, double y_O2_dry = b1::y_O2_atm,
+                   double y_v = 0.0)
       : Atomic(std::move(name)),
         V(*this, "V", V, "m3", "volume", Bounds::positive()),
         T(*this, "T", T, "K", "temperature (isothermal)", Bounds::positive()),
@@ -49,24 +50,28 @@ class IsothermalVolume : public Atomic<IsothermalVolume> {
   EqArray state = equation_array("state", 5);
   Eq mass = equation("mass");
  public:
-  Parameter V, T, R_gas, y_O2_dry, y_v, p_start;
+  Parameter V;
+  SharedParameter T;
+  Parameter R_gas, y_O2_dry, y_v, p_start;
 };
 
 // Filling/emptying with the energy balance (§1.5):
 //   dm/dt = sum_i W_i,  dp/dt = (gamma R_a / V) WT,  T = p V/(R_a m),
 // where WT = W_in T_in - W_out T is the port's temperature-weighted flow.
-// Fixed composition (the air it receives; by default ambient humid air).
+// Fixed composition (the air it receives; by default ambient humid air with
+// the vapour of the p_sat correlation chosen).
 class ManifoldVolume : public Atomic<ManifoldVolume> {
  public:
   ManifoldVolume(std::string name, double V = b1::V_sm, double p0 = b1::reference_state::p_sm,
-                 double m0 = b1::reference_state::m_sm, double y_v = -1.0)
+                 double m0 = b1::reference_state::m_sm, double y_v = -1.0,
+                 b1::SaturationPressure p_sat_correlation = b1::Choices{}.p_sat)
       : Atomic(std::move(name)),
         V(*this, "V", V, "m3", "volume", Bounds::positive()),
         gamma(*this, "gamma", b1::gamma, "1", "ratio of specific heats", {1.0, 2.0, true}),
         R_gas(*this, "R_gas", b1::R_a, "J/(kg.K)", "air gas constant", Bounds::positive()),
         y_O2_dry(*this, "y_O2_dry", b1::y_O2_atm, "1", "O2 mole fraction of the dry air", Bounds::range(0, 1)),
-        y_v(*this, "y_v", y_v >= 0 ? y_v : ambient_vapour_fraction(), "1", "vapour mole fraction (ambient by default)",
-            Bounds::range(0, 1)),
+        y_v(*this, "y_v", y_v >= 0 ? y_v : ambient_vapour_fraction(p_sat_correlation), "1",
+            "vapour mole fraction (ambient by default)", Bounds::range(0, 1)),
         p_start(*this, "p_start", p0, "Pa", "initial pressure", Bounds::positive()),
         m_start(*this, "m_start", m0, "kg", "initial air mass", Bounds::positive()) {}
   std::string type_name() const override { return "gas.ManifoldVolume"; }
@@ -75,7 +80,9 @@ class ManifoldVolume : public Atomic<ManifoldVolume> {
   Var m = variable("m", {.unit = "kg", .nominal = 1e-2, .description = "gas mass"});
 
   // Vapour mole fraction of ambient air (§1.6): phi_atm p_sat(T_atm) / p_atm.
-  static double ambient_vapour_fraction() { return b1::phi_atm * p_sat_nguyen_white(b1::T_atm) / b1::p_atm; }
+  static double ambient_vapour_fraction(b1::SaturationPressure c = b1::Choices{}.p_sat) {
+    return b1::phi_atm * p_sat(c, b1::T_atm) / b1::p_atm;
+  }
 
   template <class U> void equations(Local<U>& e) const {
     const U temperature = e(p) * V() / (R_gas() * e(m));
@@ -112,10 +119,12 @@ class MoistVolume : public Atomic<MoistVolume> {
  public:
   // holds: O2, N2, H2; m0: initial masses of O2, N2, H2 and water [kg].
   MoistVolume(std::string name, std::array<bool, 3> holds = {true, true, false}, double V = b1::V_ca,
-              double T = b1::T_st,
+              ParameterSource T = b1::T_st,
               std::array<double, 4> m0 = {b1::reference_state::m_O2, b1::reference_state::m_N2, 0.0,
-                                          b1::reference_state::m_w_ca})
+                                          b1::reference_state::m_w_ca},
+              b1::SaturationPressure p_sat_correlation = b1::Choices{}.p_sat)
       : Atomic(std::move(name)),
+        p_sat_correlation(p_sat_correlation),
         V(*this, "V", V, "m3", "volume", Bounds::positive()),
         T(*this, "T", T, "K", "temperature (isothermal)", Bounds::positive()),
         delta_rel(*this, "delta_rel", 1e-2, "1", "width of the smooth vapour cap / m_v,max", Bounds::positive()) {
@@ -133,7 +142,7 @@ class MoistVolume : public Atomic<MoistVolume> {
   std::array<Var, kSpecies> m;  // index -1 for species not held; m[H2O] = total water
 
   double vapour_capacity() const {  // m_v,max [kg]
-    return p_sat_nguyen_white(T()) * V() * kMolarMass[H2O] / (R_universal * T());
+    return p_sat(p_sat_correlation, T()) * V() * kMolarMass[H2O] / (R_universal * T());
   }
   template <class U> std::array<U, kSpecies> partial_pressures(const Local<U>& e) const {
     std::array<U, kSpecies> p;
@@ -163,7 +172,10 @@ class MoistVolume : public Atomic<MoistVolume> {
   std::array<Eq, kSpecies> balance;
 
  public:
-  Parameter V, T, delta_rel;
+  const b1::SaturationPressure p_sat_correlation;  // of the vapour cap
+  Parameter V;
+  SharedParameter T;
+  Parameter delta_rel;
   std::array<std::unique_ptr<Parameter>, kSpecies> m_start;
 };
 

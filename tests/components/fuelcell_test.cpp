@@ -12,6 +12,7 @@
 #include "framework/solver.hpp"
 #include "support.hpp"
 #include "systems/fuelcell_systems.hpp"
+#include "systems/scenarios.hpp"
 
 namespace fchps {
 namespace {
@@ -31,7 +32,7 @@ TEST(FuelCell, NineStatesEmergeFromTheParts) {
   }
   // Outer ports of the composite.
   fuelcell::FuelCellSystem fc("fc");
-  for (const char* p : {"p", "n", "v_cm", "W_cp", "p_sm", "v_st", "lambda_O2", "P_st", "P_cm", "P_net"})
+  for (const char* p : {"p", "n", "v_cm", "W_cp", "p_sm", "v_st", "lambda_O2", "P_st", "P_cm", "P_net", "omega_cp"})
     EXPECT_NO_THROW(fc.port(p)) << p;
   std::printf("FuelCellSystem + load: %d unknowns (%d differential), %d equations, %lld Jacobian non-zeros, "
               "%d components, %d AD sweeps\n",
@@ -47,9 +48,11 @@ struct SteadyPoint {
   double der(const std::string& name) const { return sim->yp()[a->find(name)]; }
 };
 
-SteadyPoint steady(double I, double v_cm) {
+SteadyPoint steady(double I, double v_cm, b1::Choices choices = {},
+                   const std::vector<std::pair<std::string, double>>& parameters = {}) {
   SteadyPoint s;
-  s.model = build_fc_steady(I, v_cm);
+  s.model = build_fc_steady(I, v_cm, choices);
+  for (const auto& [path, value] : parameters) s.model->set_parameter(path, value);
   s.a = std::make_unique<Assembly>(*s.model);
   s.sim = std::make_unique<Simulation>(*s.a, fc_options(1.0, 0.5));
   s.sim->initialize();
@@ -68,7 +71,7 @@ TEST(FuelCell, ReproducesTheB1ReferencePoint) {
       {"P_cm [kW]", s["fc.P_cm.y"] / 1e3, 6.953},
       {"P_net [kW]", s["fc.P_net.y"] / 1e3, 39.57},
       {"W_cp [g/s]", s["fc.comp.W"] * 1e3, 55.51},
-      {"omega_cp [krpm]", s["fc.shaft.w"] * 60 / (2 * M_PI) / 1e3, 80.66},
+      {"omega_cp [krpm]", s["fc.omega_cp"] * 60 / (2 * M_PI) / 1e3, 80.66},
       {"p_sm [bar]", s["fc.sm.p"] / 1e5, 2.266},
       {"p_ca [bar]", p_ca / 1e5, 2.113},
       {"p_rm [bar]", s["fc.rm.p"] / 1e5, 1.847},
@@ -91,6 +94,7 @@ TEST(FuelCell, ReproducesTheB1ReferencePoint) {
   // The cathode holds liquid water that is never removed: m_w,ca grows by ~7.1 g/s (§1.14),
   // while the 8 other states are at equilibrium.
   EXPECT_NEAR(s.der("fc.ca.m_w"), 7.1e-3, 0.1e-3);
+  EXPECT_EQ(s["fc.omega_cp"], s["fc.shaft.w"]);  // the outer name reads the shaft state
   // Saturated cathode (the smooth vapour cap is within 5 Pa of p_sat here).
   EXPECT_NEAR(s["fc.ca.port.p_v"], gas::p_sat_nguyen_white(b1::T_st), 5.0);
   for (const auto& name : fuelcell::FuelCellSystem::steady_state_names("fc."))
@@ -119,6 +123,169 @@ TEST(FuelCell, FeedForwardStaticMapMatchesTheReference) {
   }
   EXPECT_NEAR(lo, 1.88, 0.005);
   EXPECT_NEAR(hi, 2.09, 0.005);
+}
+
+// The uncertain items by name (pukrushpan2004::Choices): unknown names and
+// numbers are refused with the known ones listed.
+TEST(FuelCell, UncertainItemsAreNamedChoices) {
+  using b1::CompressorEfficiency;
+  using b1::SaturationPressure;
+  EXPECT_EQ(b1::choice_named<SaturationPressure>("nguyen-white"), SaturationPressure::NguyenWhite);
+  EXPECT_EQ(b1::choice_named<SaturationPressure>("book-polynomial"), SaturationPressure::BookPolynomial);
+  EXPECT_EQ(b1::choice_named<SaturationPressure>("ccps"), SaturationPressure::CCPS);
+  EXPECT_EQ(b1::choice_named<CompressorEfficiency>("max-0.8"), CompressorEfficiency::Max);
+  EXPECT_EQ(b1::choice_named<CompressorEfficiency>("ccps-0.7"), CompressorEfficiency::CCPS);
+  EXPECT_STREQ(b1::name_of(SaturationPressure::CCPS), "ccps");
+  // B1 is the default of every choice (fuel-cell.md §2).
+  EXPECT_EQ(b1::Choices{}.p_sat, SaturationPressure::NguyenWhite);
+  EXPECT_EQ(b1::compressor_efficiency(b1::Choices{}.eta_cp), 0.8);
+  EXPECT_EQ(b1::compressor_efficiency(CompressorEfficiency::CCPS), 0.7);
+  auto message = [](auto f) {
+    try {
+      f();
+    } catch (const ModelError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_EQ(message([] { b1::choice_named<SaturationPressure>("steam-tables"); }),
+            "unknown water saturation-pressure correlation 'steam-tables'; known: 0 nguyen-white (B1), "
+            "1 book-polynomial, 2 ccps");
+  EXPECT_EQ(message([] { b1::choice_named<CompressorEfficiency>("map"); }),
+            "unknown compressor efficiency 'map'; known: 0 max-0.8 (B1), 1 ccps-0.7");
+  EXPECT_EQ(message([] { b1::choice_at<SaturationPressure>(1.0); }), "no error");
+  for (double bad : {-1.0, 0.5, 3.0}) EXPECT_NE(message([&] { b1::choice_at<SaturationPressure>(bad); }), "no error");
+  EXPECT_EQ(message([] { b1::choice_at<CompressorEfficiency>(2.0); }),
+            "no compressor efficiency number 2; known: 0 max-0.8 (B1), 1 ccps-0.7");
+  // The scenarios take them by number (--set p_sat=1) and refuse unknown ones.
+  const Scenario& sc = find_scenario("fc-steady");
+  EXPECT_NO_THROW(sc.build({{"p_sat", 2}, {"eta_cp", 1}}));
+  EXPECT_THROW(sc.build({{"p_sat", 3}}), ModelError);
+  EXPECT_THROW(find_scenario("fc-step").build({{"eta_cp", 0.5}}), ModelError);
+}
+
+TEST(FuelCell, SaturationPressureVariantsAtTheReferenceTemperatures) {
+  // fuel-cell.md §1.13: the book polynomial as printed gives 42.67 / 2.81 kPa;
+  // Laboratory-CCPS hard-codes 47.373 / 3.17395 kPa (exact at both by construction).
+  EXPECT_NEAR(gas::p_sat_book_polynomial(353.15), 42670.0, 10.0);
+  EXPECT_NEAR(gas::p_sat_book_polynomial(298.15), 2810.0, 5.0);
+  EXPECT_NEAR(gas::p_sat_ccps(353.15), 47373.0, 1e-9 * 47373.0);
+  EXPECT_NEAR(gas::p_sat_ccps(298.15), 3173.95, 1e-9 * 3173.95);
+  for (double T = 293.15; T <= 363.15; T += 5.0)  // the two-point law stays near Nguyen-White over 20-90 C
+    EXPECT_LT(relative_error(gas::p_sat_ccps(T), gas::p_sat_nguyen_white(T)), 0.02) << T;
+  using C = b1::SaturationPressure;
+  EXPECT_EQ(gas::p_sat(C::NguyenWhite, 353.15), gas::p_sat_nguyen_white(353.15));
+  EXPECT_EQ(gas::p_sat(C::BookPolynomial, 353.15), gas::p_sat_book_polynomial(353.15));
+  EXPECT_EQ(gas::p_sat(C::CCPS, 353.15), gas::p_sat_ccps(353.15));
+}
+
+// Each choice moves the B1 point (191 A, 164 V) the way its equations say:
+//  - eta_cp = 0.7 (B3): the same shaft power does less compression work, so
+//    the shaft settles slower with less air: fuel-cell.md §4 erratum 3 gives
+//    lambda_O2 = 2.04 at 164 V; the delivered air leaves at the §1.3
+//    temperature with eta = 0.7.
+//  - a lower p_sat (book polynomial, 10 % low): the saturated cathode holds
+//    p_v = p_sat, so less vapour: lower p_ca and p_sm, more air (and drier
+//    ambient air), a higher lambda_O2 and p_O2, a slightly higher v_st.
+//  - ccps: 0.14 % above Nguyen-White at 80 C (1.7 % below at 25 C, which only
+//    sets the ambient humidity), so the point barely moves.
+TEST(FuelCell, SwitchingTheUncertainItemsMovesTheB1Point) {
+  using C = b1::SaturationPressure;
+  using E = b1::CompressorEfficiency;
+  struct Figures {
+    double lambda, v_st, P_net, W_cp, p_sm, omega, p_v_ca, T_cp, p_O2;
+  };
+  auto at = [](b1::Choices c) {
+    const auto s = steady(191.0, 164.0, c);
+    for (const auto& name : fuelcell::FuelCellSystem::steady_state_names("fc."))
+      EXPECT_LT(std::abs(s.der(name)), 1e-9 * std::abs(s[name])) << name;
+    const Figures f{s["fc.lambda_O2"], s["fc.v_st"], s["fc.P_net"], s["fc.W_cp"], s["fc.p_sm"],
+                    s["fc.omega_cp"], s["fc.ca.port.p_v"], s["fc.sm.port.T"], s["fc.ca.port.p_O2"]};
+    std::printf("  p_sat %-15s eta_cp %-8s lambda_O2 %.4f  v_st %7.2f V  P_net %6.3f kW  W_cp %6.3f g/s  "
+                "p_sm %.4f bar  omega %6.2f krpm  p_v,ca %6.3f kPa  T_cp %5.1f K\n",
+                b1::name_of(c.p_sat), b1::name_of(c.eta_cp), f.lambda, f.v_st, f.P_net / 1e3, f.W_cp * 1e3,
+                f.p_sm / 1e5, f.omega * 60 / (2 * M_PI) / 1e3, f.p_v_ca / 1e3, f.T_cp);
+    return f;
+  };
+  const Figures base = at({});
+  const Figures eta = at({C::NguyenWhite, E::CCPS});
+  const Figures book = at({C::BookPolynomial, E::Max});
+  const Figures ccps = at({C::CCPS, E::Max});
+  const Figures both = at({C::BookPolynomial, E::CCPS});
+  // The default is B1 exactly (§2).
+  EXPECT_NEAR(base.lambda, 2.122, 0.005 * 2.122);
+  // eta_cp = 0.7: B3's lambda_O2 = 2.04 (erratum 3; here 2.052: B3 may differ
+  // from B1 in more than eta_cp); slower shaft, less air, lower p_sm.
+  EXPECT_NEAR(eta.lambda, 2.04, 0.01 * 2.04);
+  EXPECT_LT(eta.omega, base.omega);
+  EXPECT_LT(eta.W_cp, base.W_cp);
+  EXPECT_LT(eta.p_sm, base.p_sm);
+  const double head = std::pow(eta.p_sm / b1::p_atm, (b1::gamma - 1) / b1::gamma) - 1;
+  EXPECT_NEAR(eta.T_cp, b1::T_atm + b1::T_atm / 0.7 * head, 1e-6 * eta.T_cp);  // §1.3 at steady state T_sm = T_cp
+  // Book polynomial: the saturated cathode vapour follows p_sat (smooth cap: within 5 Pa).
+  EXPECT_NEAR(book.p_v_ca, gas::p_sat_book_polynomial(b1::T_st), 5.0);
+  EXPECT_NEAR(base.p_v_ca, gas::p_sat_nguyen_white(b1::T_st), 5.0);
+  EXPECT_NEAR(ccps.p_v_ca, gas::p_sat_ccps(b1::T_st), 5.0);
+  EXPECT_LT(book.p_sm, base.p_sm);
+  EXPECT_GT(book.W_cp, base.W_cp);
+  EXPECT_GT(book.lambda, base.lambda);
+  EXPECT_GT(book.p_O2, base.p_O2);
+  EXPECT_GT(book.v_st, base.v_st);
+  EXPECT_LT(relative_error(ccps.lambda, base.lambda), 1e-3);
+  EXPECT_LT(relative_error(ccps.v_st, base.v_st), 1e-3);
+  // §2: the spread from the uncertain items is lambda_O2 2.04-2.15, P_net 38.5-39.6 kW.
+  for (const Figures* f : {&base, &eta, &book, &ccps, &both}) {
+    EXPECT_GT(f->lambda, 2.04 - 0.01);
+    EXPECT_LT(f->lambda, 2.15 + 0.01);
+    EXPECT_GT(f->P_net, 38.5e3 - 0.1e3);
+    EXPECT_LT(f->P_net, 39.6e3 + 0.1e3);
+  }
+}
+
+// T_st is one run-time parameter, fc.T_st: the parts that are isothermal at
+// the stack temperature read it (they have no T of their own), so setting it
+// moves them all together, and the stack voltage follows its ports.
+TEST(FuelCell, StackTemperatureIsOneParameter) {
+  fuelcell::FuelCellSystem fc("fc");
+  EXPECT_EQ(fc.parameter("T_st").value(), b1::T_st);
+  for (const char* gone : {"ca.T", "an.T", "rm.T", "cooler.T_out", "hum.T_out", "tank.T"})
+    EXPECT_THROW(fc.parameter(gone), ModelError) << gone;
+  EXPECT_THROW(fc.set_parameter("T_st", 80.0), ModelError);  // deg C by mistake: outside 273.15-373.15 K
+  const double T = 343.15;
+  const auto hot = steady(191.0, 164.0);
+  const auto s = steady(191.0, 164.0, {}, {{"fc.T_st", T}});
+  auto outlet_T = [&](const char* part) {  // the stream temperature WT / W a conditioner delivers
+    double W = 0;
+    for (const char* sp : {"W_O2", "W_N2", "W_H2", "W_v"}) W += s[std::string(part) + ".b." + sp];
+    return s[std::string(part) + ".b.WT"] / W;
+  };
+  for (const char* port : {"fc.ca.port.T", "fc.an.port.T", "fc.rm.port.T", "fc.tank.port.T"})
+    EXPECT_EQ(s[port], T) << port;
+  EXPECT_NEAR(outlet_T("fc.cooler"), T, 1e-9 * T);
+  EXPECT_NEAR(outlet_T("fc.hum"), T, 1e-9 * T);
+  for (const auto& name : fuelcell::FuelCellSystem::steady_state_names("fc."))
+    EXPECT_LT(std::abs(s.der(name)), 1e-9 * std::abs(s[name])) << name;
+  // The saturated cathode holds p_sat at the new temperature (smooth cap: within 5 Pa).
+  EXPECT_NEAR(s["fc.ca.port.p_v"], gas::p_sat_nguyen_white(T), 5.0);
+  // The stack voltage follows the port temperature: cooler stack, lower voltage.
+  EXPECT_LT(s["fc.v_st"], hot["fc.v_st"]);
+  std::printf("  T_st %.2f K: v_st %.2f V (%.2f at %.2f K), lambda_O2 %.4f, p_v,ca %.0f Pa\n", T, s["fc.v_st"],
+              hot["fc.v_st"], b1::T_st, s["fc.lambda_O2"], s["fc.ca.port.p_v"]);
+}
+
+// fchps run fc-steady writes one row: the steady state, with the outputs and
+// the 9 states.
+TEST(FuelCell, SteadyScenarioRecordsOneRow) {
+  const Scenario& sc = find_scenario("fc-steady");
+  auto run = testing::simulate(sc.build(), sc.options_for(), sc.record);
+  ASSERT_EQ(run.times().size(), 1u);
+  EXPECT_EQ(run.times()[0], 0.0);
+  for (const char* name : {"fc.lambda_O2", "fc.v_st", "fc.P_net", "fc.P_st", "fc.W_cp", "fc.p_sm", "fc.omega_cp",
+                           "fc.ca.m_O2", "fc.an.m_H2", "fc.ca.m_N2", "fc.shaft.w", "fc.sm.p", "fc.sm.m", "fc.an.m_w",
+                           "fc.ca.m_w", "fc.rm.p"})
+    EXPECT_EQ(run.column(name).size(), 1u) << name;
+  EXPECT_NEAR(run.column("fc.lambda_O2")[0], 2.122, 0.005 * 2.122);
+  EXPECT_NEAR(run.column("fc.P_net")[0], 39.57e3, 0.005 * 39.57e3);
 }
 
 TEST(FuelCell, VoltageTermsAtTheReferencePoint) {
@@ -221,6 +388,48 @@ TEST(FuelCell, CathodeSpeciesAreConservedOverTheLoadSteps) {
   EXPECT_LE(worst_O2, 1e-8);
   EXPECT_LE(worst_N2, 1e-8);
   std::printf("  cathode balance over 20 s: O2 %.2e, N2 %.2e (relative to the throughput)\n", worst_O2, worst_N2);
+}
+
+// The anode over the load steps, with integrators on its inlet flows (the
+// inner flow sensor an_in), the stack current and the membrane water flow:
+//   m_H2(t) - m_H2(0) = int W_H2,in - n M_H2/(2F) int I_st          (§1.9)
+//   m_w,an(t) - m_w,an(0) = int W_v,in - int W_v,membr
+// are linear invariants of the DAE, which BDF keeps to the Newton tolerance.
+TEST(FuelCell, AnodeHydrogenAndWaterAreConservedOverTheLoadSteps) {
+  auto sys = build_fc_step();
+  auto& root = static_cast<Composite&>(*sys);
+  auto& fc = static_cast<Composite&>(*root.child("fc"));
+  auto integrate = [&](const std::string& name, const char* part, const char* output) {
+    auto& integ = root.add<control::Integrator>(name);
+    root.connect(fc.child(part)->port(output), integ.u);
+  };
+  integrate("H2_in", "an_in", "W_H2");
+  integrate("charge", "stack", "I_st");
+  integrate("v_in", "an_in", "W_v");
+  integrate("v_membr", "stack", "W_v_membr");
+  auto o = fc_options(20.0, 0.25);
+  o.rtol = 1e-9;
+  auto run = testing::simulate(std::move(sys), o, {"fc.an.m_H2", "fc.an.m_w", "H2_in.y", "charge.y", "v_in.y", "v_membr.y"});
+  const auto m_H2 = run.column("fc.an.m_H2"), m_w = run.column("fc.an.m_w");
+  const auto H2_in = run.column("H2_in.y"), Q = run.column("charge.y");
+  const auto v_in = run.column("v_in.y"), v_membr = run.column("v_membr.y");
+  const double H2_per_C = b1::n_cells * gas::kMolarMass[gas::H2] / (2 * gas::F_faraday);  // [kg/C]
+  double worst_H2 = 0, worst_w = 0;
+  for (std::size_t k = 0; k < m_H2.size(); ++k) {
+    const double H2 = m_H2[k] - m_H2[0] - (H2_in[k] - H2_per_C * Q[k]);
+    const double w = m_w[k] - m_w[0] - (v_in[k] - v_membr[k]);
+    worst_H2 = std::max(worst_H2, std::abs(H2) / H2_in.back());
+    worst_w = std::max(worst_w, std::abs(w) / v_in.back());
+  }
+  // Relative to the mass that flowed in over 20 s; the anode mass itself moves
+  // with the steps (p_an follows p_sm).
+  EXPECT_GT(H2_in.back(), 1e-2);
+  EXPECT_GT(std::abs(m_H2.back() - m_H2.front()), 1e-5);
+  EXPECT_NEAR(Q.back(), 5 * (100.0 + 150.0 + 191.0 + 250.0), 1e-6 * Q.back());  // the current steps
+  EXPECT_LE(worst_H2, 1e-8);
+  EXPECT_LE(worst_w, 1e-8);
+  std::printf("  anode balance over 20 s: H2 %.2e (in %.4f kg), water %.2e (in %.4f kg)\n", worst_H2, H2_in.back(),
+              worst_w, v_in.back());
 }
 
 using testing::expect_jacobian_matches;

@@ -60,6 +60,35 @@ TEST(Gas, SaturationPressureIsNguyenWhite) {
   EXPECT_NEAR(p_sat_nguyen_white(298.15), 3230.0, 5.0);
 }
 
+// A part built with a system's Parameter reads it (no parameter of its own,
+// one home for the value, e.g. fc.T_st); built with a number it owns one.
+// The p_sat correlation chosen at construction is the one its equations use.
+TEST(Gas, PartsReadASharedParameterAndTheChosenSaturationPressure) {
+  using C = b1::SaturationPressure;
+  Composite sys("sys");
+  Parameter T(sys, "T", 343.15, "K", "shared temperature", Bounds::positive());
+  auto& v = sys.add<MoistVolume>("v", std::array<bool, 3>{true, true, false}, 0.01, T,
+                                 std::array<double, 4>{1e-3, 5e-3, 0.0, 1e-3}, C::BookPolynomial);
+  auto& cooler = sys.add<Cooler>("cooler", T);
+  auto& own = sys.add<Cooler>("own", 330.0);
+  EXPECT_TRUE(v.T.is_shared());
+  EXPECT_FALSE(own.T_out.is_shared());
+  EXPECT_THROW(sys.parameter("v.T"), ModelError);
+  EXPECT_THROW(sys.parameter("cooler.T_out"), ModelError);
+  EXPECT_EQ(sys.parameter("own.T_out").value(), 330.0);
+  T.set(333.15);  // run time: every reader follows
+  EXPECT_EQ(v.T(), 333.15);
+  EXPECT_EQ(cooler.T_out(), 333.15);
+  EXPECT_NEAR(v.vapour_capacity(), p_sat_book_polynomial(333.15) * 0.01 * kMolarMass[H2O] / (R_universal * 333.15),
+              1e-15);
+  // Boundaries and the manifold's ambient vapour follow the choice too.
+  Ambient amb("amb", b1::p_atm, b1::T_atm, b1::phi_atm, b1::y_O2_atm, C::CCPS);
+  EXPECT_NEAR(amb.partial_pressures()[H2O], b1::phi_atm * 3173.95, 1e-6);
+  EXPECT_NEAR(ManifoldVolume::ambient_vapour_fraction(C::BookPolynomial),
+              b1::phi_atm * p_sat_book_polynomial(b1::T_atm) / b1::p_atm, 1e-15);
+  EXPECT_EQ(ManifoldVolume::ambient_vapour_fraction(), b1::phi_atm * p_sat_nguyen_white(b1::T_atm) / b1::p_atm);
+}
+
 TEST(Gas, AmbientAirHasTheReferenceHumidityAndOxygenFraction) {
   Ambient amb("amb");
   const auto p = amb.partial_pressures();

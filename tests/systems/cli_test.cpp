@@ -92,6 +92,23 @@ TEST(Cli, BadValuesAndScenariosAreRefused) {
   EXPECT_NE(r.output.find("did you mean rlc"), std::string::npos) << r.output;
   r = fchps("frobnicate");
   EXPECT_EQ(r.status, 2);
+  // Named choices: an unknown name lists the known ones; a scenario file key without its unit is named.
+  r = fchps("run fc-steady --set p_sat=magnus");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("known: nguyen-white, book-polynomial, ccps"), std::string::npos) << r.output;
+  r = fchps("run sim1 --set battery.soc0=1.5");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("battery.soc0"), std::string::npos) << r.output;
+  r = fchps("run sim1 --set ekf.sample_time=1");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("ekf.sample_time_s"), std::string::npos) << r.output;
+}
+
+TEST(Cli, NamedChoiceSelectsTheCorrelation) {
+  const fs::path a = scratch("psat_b1"), b = scratch("psat_book");
+  ASSERT_EQ(fchps("run fc-steady --out " + a.string()).status, 0);
+  ASSERT_EQ(fchps("run fc-steady --set p_sat=book-polynomial --out " + b.string()).status, 0);
+  EXPECT_NE(read(a / "results.csv"), read(b / "results.csv"));  // the steady point moved
 }
 
 TEST(Cli, FailedRunKeepsResultsUpToTheFailure) {
