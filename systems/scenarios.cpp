@@ -6,6 +6,7 @@
 #include <filesystem>
 
 #include "components/battery/p2d_cell.hpp"
+#include "components/battery/p2d_observables.hpp"
 #include "components/reference/heat2d.hpp"
 #include "components/reference/robertson.hpp"
 #include "framework/text.hpp"
@@ -140,6 +141,8 @@ const std::vector<Scenario>& scenarios() {
       c.options = options(4500.0, 30.0, 1e-6, 1e-8);
       c.adjust = [](const Settings& s, SolverOptions& o) { discharge_window(s.at("c_rate"), 1.0, o); };
       c.record = {"cell.v", "cell.i", "cell.soc", "cell.soc_n"};
+      // Power, surface and electrolyte extremes, lithium inventories (post-processed).
+      c.columns = [](const Assembly& a) { return battery::p2d_observables(a, "cell"); };
       c.summarize = [](const Recorder& r, const Simulation& sim, const Settings&) {
         const auto i = r.column("cell.i"), v = r.column("cell.v");
         const auto& t = r.times();
@@ -160,6 +163,7 @@ const std::vector<Scenario>& scenarios() {
       pack.adjust = [](const Settings& st, SolverOptions& o) { discharge_window(st.at("c_rate"), st.at("soc0"), o); };
       pack.record = {"pack.scale.v", "pack.scale.i", "pack.cell.soc"};
       pack.summarize = nullptr;
+      pack.columns = [](const Assembly& a) { return battery::p2d_observables(a, "pack.cell"); };
       s.push_back(pack);
       Scenario string = c;
       string.name = "series-string";
@@ -173,6 +177,7 @@ const std::vector<Scenario>& scenarios() {
       string.adjust = c.adjust;
       string.record = {"string.cell0.v", "string.cell0.soc"};
       string.summarize = nullptr;
+      string.columns = [](const Assembly& a) { return battery::p2d_observables(a, "string.cell0"); };
       s.push_back(string);
       Scenario profile = c;
       profile.name = "cell-profile";
@@ -201,6 +206,7 @@ const std::vector<Scenario>& scenarios() {
                       {"soc0", 1.0, "1", "start state of charge (cathode based)"}};
       spm.builder = [](const Settings& st) { return build_spm_discharge(st.at("c_rate"), st.at("soc0")); };
       spm.record = {"cell.v", "cell.i", "cell.soc"};
+      spm.columns = nullptr;
       s.push_back(spm);
     }
     // The FCHPS scenarios are files (systems/scenarios/*.toml), in name order.
