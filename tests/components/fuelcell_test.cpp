@@ -353,17 +353,23 @@ TEST(FuelCell, FeedForwardLoadStepsKeepTheOxygenExcessRatioNearTwo) {
               run.simulation->stats().wall_time_s);
 }
 
+// An integrator `name` at the top of the load-step system on the output of
+// the fuel cell's part `part`: the time integral of a boundary flow.
+void integrate_output(Component& sys, const std::string& name, const char* part, const char* output) {
+  auto& root = static_cast<Composite&>(sys);
+  auto& fc = static_cast<Composite&>(*root.child("fc"));
+  auto& integ = root.add<control::Integrator>(name);
+  root.connect(fc.child(part)->port(output), integ.u);
+}
+
 // The load-step system with integrators on the cathode's boundary flows (the
 // inner flow sensors ca_in and ca_exh and the stack's O2 consumption):
 // m_O2 + int(W_out + W_rct - W_in) and m_N2 + int(W_out - W_in) are linear
 // invariants of the DAE, which BDF keeps to the Newton tolerance.
 TEST(FuelCell, CathodeSpeciesAreConservedOverTheLoadSteps) {
   auto sys = build_fc_step();
-  auto& root = static_cast<Composite&>(*sys);
-  auto& fc = static_cast<Composite&>(*root.child("fc"));
-  auto integrate = [&](const std::string& name, const char* part, const char* output) {
-    auto& integ = root.add<control::Integrator>(name);
-    root.connect(fc.child(part)->port(output), integ.u);
+  auto integrate = [&sys](const std::string& name, const char* part, const char* output) {
+    integrate_output(*sys, name, part, output);
   };
   integrate("O2_in", "ca_in", "W_O2");
   integrate("O2_out", "ca_exh", "W_O2");
@@ -397,11 +403,8 @@ TEST(FuelCell, CathodeSpeciesAreConservedOverTheLoadSteps) {
 // are linear invariants of the DAE, which BDF keeps to the Newton tolerance.
 TEST(FuelCell, AnodeHydrogenAndWaterAreConservedOverTheLoadSteps) {
   auto sys = build_fc_step();
-  auto& root = static_cast<Composite&>(*sys);
-  auto& fc = static_cast<Composite&>(*root.child("fc"));
-  auto integrate = [&](const std::string& name, const char* part, const char* output) {
-    auto& integ = root.add<control::Integrator>(name);
-    root.connect(fc.child(part)->port(output), integ.u);
+  auto integrate = [&sys](const std::string& name, const char* part, const char* output) {
+    integrate_output(*sys, name, part, output);
   };
   integrate("H2_in", "an_in", "W_H2");
   integrate("charge", "stack", "I_st");
