@@ -33,7 +33,8 @@ class Cycler : public Atomic<Cycler> {
   Var i = variable("i", {.unit = "A", .description = "current drawn from the device's p"});
   Var v = variable("v", {.unit = "V", .description = "device voltage p.v - n.v"});
 
-  enum Mode { CC = 0, CV = 1, Rest = 2 };
+  // Modes, as the values of the discrete state `mode`.
+  static constexpr double CC = 0, CV = 1, Rest = 2;
   template <class T> void equations(Local<T>& e) const {
     const double m = e(mode);
     e[current_balance] = e(p.i) + e(n.i);
