@@ -42,7 +42,7 @@ struct UnionFind {
 // ---------------------------------------------------------------- flattening
 Assembly::Assembly(const Component& root) {
   flatten(root);
-  trace_and_build(/*square=*/true);
+  trace_and_build();
   check_structure();
   color_columns();
 }
@@ -63,7 +63,7 @@ Assembly Assembly::isolated(const AtomicComponent& component) {
   a.leaves_.push_back(std::move(leaf));
   a.flow_row0_ = a.equation_count();
   for (int k = 0; k < a.size(); ++k) a.by_name_[a.unknowns_[k].name] = k;
-  a.trace_and_build(/*square=*/false);
+  a.trace_and_build();
   a.color_columns();
   return a;
 }
@@ -273,7 +273,7 @@ void Assembly::flatten(const Component& root) {
 }
 
 // ---------------------------------------------------------------- pattern
-void Assembly::trace_and_build(bool square) {
+void Assembly::trace_and_build() {
   const int n = size();
   const int rows = equation_count();
   std::vector<double> y(n), yp(n);
@@ -339,11 +339,14 @@ void Assembly::trace_and_build(bool square) {
     for (int k = 0; k < n; ++k) p.colptr[k + 1] += p.colptr[k];
   };
   build(incidence_);
-  // IDA adds cj on differential diagonals; keep every diagonal so that the
-  // pattern is the same for any cj and any choice of seeds.
-  if (square)
-    for (int k = 0; k < std::min(n, rows); ++k) entries.emplace_back(k, k);
-  build(pattern_);
+  // KLU factors the incidence and nothing more: every entry any seeds can
+  // fill is in it (cj only scales dF/dy' entries; IDA adds nothing to a user
+  // Jacobian). Entries that are always zero cost KLU dearly: with the full
+  // diagonal that used to be added here, BTF's maximum transversal returned
+  // the identity, so nearly every diagonal pivot was an exact zero (sim1: 732
+  // of 737), partial pivoting left the fill-reducing order (L+U 52 000
+  // instead of 3 600) and BTF found 6 diagonal blocks instead of 185.
+  pattern_ = incidence_;
 
   // Per-component colouring and CSC slots of every local non-zero.
   for (std::size_t li = 0; li < leaves_.size(); ++li) {

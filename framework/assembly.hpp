@@ -3,7 +3,7 @@
 //    variables one per port, signal inputs aliased to the driving output),
 //  - one row block per atomic component plus one "flows sum to zero" row per
 //    connection set and through variable,
-//  - a CSC sparsity pattern fixed once (structural union, diagonal present),
+//  - a CSC sparsity pattern fixed once (structural union of all branches),
 //  - per-component column colourings so that the Jacobian
 //    J(:, j) = a_j dF/dy_j + b_j dF/dy'_j comes from ceil(colours/8)
 //    residual sweeps on Jet, each entry written into a precomputed CSC slot.
@@ -109,7 +109,7 @@ class Assembly {
  private:
   Assembly() = default;
   void flatten(const Component& root);
-  void trace_and_build(bool square);
+  void trace_and_build();
   void color_columns();
   void gather(const Leaf& L, const double* y, const double* yp) const;
   bool hand_jacobian(const Leaf& L, double t, const double* y, const double* yp, const double* a, const double* b,
@@ -123,7 +123,7 @@ class Assembly {
   std::vector<std::vector<int32_t>> flow_sets_;  // through unknowns summed in each flow row
   int32_t flow_row0_ = 0;
   std::vector<std::vector<int64_t>> flow_slots_;
-  SparsityPattern pattern_;    // incidence plus the full diagonal: what KLU factors
+  SparsityPattern pattern_;    // what KLU factors: the incidence, no always-zero entries
   SparsityPattern incidence_;  // where equations really depend on unknowns
   std::vector<double> discrete_, discrete_initial_;
   int root_count_ = 0;

@@ -210,7 +210,6 @@ SolverOptions fchps_options(const FchpsConfig& c, double t_end_s, double output_
   o.atol = 1e-8;
   o.init = InitMode::SteadyState;
   o.steady_states = fchps_steady_states(system);
-  o.klu_ordering = 1;  // COLAMD: half the fill of AMD on this matrix (docs/status.md)
   double v_st = 250.0;  // V, a first guess
   for (int pass = 0; pass < 3; ++pass) {
     const double I_st = c.load_power_W.front() / v_st;

@@ -44,7 +44,9 @@ TEST(Cycler, ConstantCurrentThenConstantVoltageChargeEndsAtTheTaperCurrent) {
   for (std::size_t k = cv; k < v.size(); ++k) {
     EXPECT_NEAR(v[k], 3.95, 1e-9) << "output " << k;  // held
     EXPECT_GT(i[k], -6.0);                              // tapering charge current
-    if (k > cv) EXPECT_GE(i[k], i[k - 1] - 1e-12);      // monotonic towards 0
+    if (k > cv) {
+      EXPECT_GE(i[k], i[k - 1] - 1e-12);  // monotonic towards 0
+    }
   }
   EXPECT_NEAR(i.back(), -0.3, 1e-6);  // the root ends the step exactly at C/20
   EXPECT_GT(soc.back(), soc[cv]);     // the CV step adds charge
