@@ -120,11 +120,9 @@ void validate(const FileRun& out, const ScenarioFile& f) {
   if (!(r.config.D_min >= 0 && r.config.D_min < r.config.D_max && r.config.D_max <= 1))
     fail("power_ctrl.D_max", "needs 0 <= D_min < D_max <= 1");
   if (!(out.supercap.capacitance_F > 0)) fail("supercap.capacitance_F", "must be positive");
-  for (const char* key : {"model_error.relative", "model_error.c_smax_p", "model_error.c_smax_n", "model_error.D_s_n",
-                          "model_error.D_s_p", "model_error.a_s_p", "model_error.a_s_n", "model_error.area"})
-    for (const Key& k : scalar_keys())
-      if (std::string(k.name) == key && !(member(out, k) > -1.0))
-        fail(key, "must be above -1 (a relative error)");
+  for (const Key& k : scalar_keys())
+    if (std::string(k.name).rfind("model_error.", 0) == 0 && !(member(out, k) > -1.0))
+      fail(k.name, "must be above -1 (a relative error)");
 }
 
 

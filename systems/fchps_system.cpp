@@ -210,19 +210,12 @@ SolverOptions fchps_options(const FchpsConfig& c, double t_end_s, double output_
   o.atol = 1e-8;
   o.init = InitMode::SteadyState;
   o.steady_states = fchps_steady_states(system);
+  // The fuel cell alone at the first load's current, I_st = P_load / v_st, by fixed point on v_st.
   double v_st = 250.0;  // V, a first guess
   for (int pass = 0; pass < 3; ++pass) {
-    const double I_st = c.load_power_W.front() / v_st;
-    auto fc = build_fc_steady(I_st, 20.16 + 0.712 * I_st);  // v_cm of eq. (16)
-    Assembly a(*fc);
-    Simulation sim(a, fc_options(1.0, 1.0));
-    sim.initialize();
-    v_st = sim.y()[a.find("fc.v_st")];
-    if (pass < 2) continue;
-    for (int k = 0; k < a.size(); ++k) {
-      const std::string& name = a.unknowns()[k].name;
-      if (name.rfind("fc.", 0) == 0) o.start_values.emplace_back(name, sim.y()[k]);
-    }
+    o.start_values = fc_steady_values(c.load_power_W.front() / v_st);
+    for (const auto& [name, value] : o.start_values)
+      if (name == "fc.v_st") v_st = value;
   }
   return o;
 }

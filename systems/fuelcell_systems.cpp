@@ -5,6 +5,7 @@
 #include "components/control/sources.hpp"
 #include "components/electrical/basic.hpp"
 #include "components/electrical/sources.hpp"
+#include "components/fuelcell/air_flow_controller.hpp"
 #include "components/fuelcell/fuel_cell_system.hpp"
 
 namespace fchps {
@@ -29,8 +30,8 @@ std::unique_ptr<Component> build_fc_step(fuelcell::pukrushpan2004::Choices choic
   auto& demand = sys->add<control::PiecewiseConstant>("I_st", kFcStepTimes, kFcStepCurrents);
   auto& load = sys->add<electrical::SignalCurrent>("load");
   auto& ground = sys->add<electrical::Ground>("ground");
-  // Feed-forward compressor voltage (paper eq. 16): v_cm = 20.16 V + 0.712 V/A I_st.
-  auto feed_forward = [](auto I) { return 20.16 + 0.712 * I; };
+  // Feed-forward compressor voltage (paper eq. 16).
+  auto feed_forward = [](auto I) { return fuelcell::feed_forward_v_cm(I); };
   auto& ff = sys->add<control::StaticFunction<decltype(feed_forward)>>("v_cm_ff", feed_forward);
   sys->connect(demand.y, load.i);
   sys->connect(demand.y, ff.u);
@@ -39,6 +40,17 @@ std::unique_ptr<Component> build_fc_step(fuelcell::pukrushpan2004::Choices choic
   sys->connect(load.n, fc.n());
   sys->connect(fc.n(), ground.p);
   return sys;
+}
+
+std::vector<std::pair<std::string, double>> fc_steady_values(double I_st) {
+  auto model = build_fc_steady(I_st, fuelcell::feed_forward_v_cm(I_st));
+  Assembly a(*model);
+  Simulation sim(a, fc_options(1.0, 1.0));
+  sim.initialize();
+  std::vector<std::pair<std::string, double>> values;
+  for (int k = 0; k < a.size(); ++k)
+    if (a.unknowns()[k].name.rfind("fc.", 0) == 0) values.emplace_back(a.unknowns()[k].name, sim.y()[k]);
+  return values;
 }
 
 SolverOptions fc_options(double t_end, double output_interval) {

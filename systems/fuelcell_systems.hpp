@@ -4,6 +4,7 @@
 
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "components/fuelcell/pukrushpan2004.hpp"
@@ -31,6 +32,11 @@ SolverOptions fc_options(double t_end, double output_interval);
 // horizon that IDA needs for its start and nothing more is written.
 // `--set output_interval=...` (with t_end) turns it back into a trajectory.
 SolverOptions fc_steady_options();
+// Every unknown of `fc` (by name) at the steady state of build_fc_steady at
+// I_st [A] with v_cm from eq. (16): a warm start for systems that contain
+// the fuel cell, whose coupled Newton would not find it from the book's
+// 191 A reference state (SolverOptions::start_values).
+std::vector<std::pair<std::string, double>> fc_steady_values(double I_st);
 // Outputs worth recording.
 std::vector<std::string> fc_record();
 

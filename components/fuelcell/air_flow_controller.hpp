@@ -40,14 +40,20 @@ inline double air_flow_per_ampere(b1::SaturationPressure p_sat_correlation = b1:
   return b1::n_cells * kMolarMass[gas::O2] * (1.0 + omega_atm) / (4.0 * gas::F_faraday * x_O2);
 }
 
+// The paper's feed-forward law (16), v_cm = 20.16 V + 0.712 V/A I_st: its one home.
+inline constexpr double kFeedForwardOffset_V = 20.16, kFeedForwardSlope_V_per_A = 0.712;
+template <class T> T feed_forward_v_cm(const T& I_st_A) {
+  return kFeedForwardOffset_V + kFeedForwardSlope_V_per_A * I_st_A;
+}
+
 class AirFlowController : public Atomic<AirFlowController> {
  public:
   explicit AirFlowController(std::string name, b1::SaturationPressure p_sat_correlation = b1::Choices{}.p_sat)
       : Atomic(std::move(name)),
         W_per_A(air_flow_per_ampere(p_sat_correlation)),
         lambda_ref(*this, "lambda_ref", 2.0, "1", "oxygen excess ratio set-point (eq. 2)", Bounds::positive()),
-        v_ff0(*this, "v_ff0", 20.16, "V", "feed-forward offset (eq. 16)"),
-        k_ff(*this, "k_ff", 0.712, "V/A", "feed-forward slope (eq. 16)"),
+        v_ff0(*this, "v_ff0", kFeedForwardOffset_V, "V", "feed-forward offset (eq. 16)"),
+        k_ff(*this, "k_ff", kFeedForwardSlope_V_per_A, "V/A", "feed-forward slope (eq. 16)"),
         Kp(*this, "Kp", 1.5e3, "V s/kg", "proportional gain on the air-flow error"),
         Ki(*this, "Ki", 2.5e4, "V/kg", "integral gain on the air-flow error", Bounds::positive()),
         v_min(*this, "v_min", 0.0, "V", "lowest motor voltage"),

@@ -48,21 +48,14 @@ TEST(AirFlowController, ReferenceFlowOfEquationTwoGivesLambdaTwoAtSteadyState) {
     auto model = fuel_cell_with_air_control(I);
     SolverOptions o = fc_options(1.0, 0.5);
     o.steady_states.push_back("air_ctrl.I");
-    {  // warm start from the open-loop steady state at the feed-forward voltage
-      auto open_loop = build_fc_steady(I, 20.16 + 0.712 * I);
-      Assembly a(*open_loop);
-      Simulation sim(a, fc_options(1.0, 1.0));
-      sim.initialize();
-      for (int k = 0; k < a.size(); ++k)
-        if (a.unknowns()[k].name.rfind("fc.", 0) == 0) o.start_values.emplace_back(a.unknowns()[k].name, sim.y()[k]);
-    }
+    o.start_values = fc_steady_values(I);  // the open-loop steady state at the feed-forward voltage
     auto run = testing::simulate(std::move(model), o, {"fc.lambda_O2", "fc.W_cp", "air_ctrl.W_cp_ref", "fc.v_cm"});
     EXPECT_NEAR(run.column("fc.lambda_O2").back(), 2.0, 1e-5) << I << " A";
     EXPECT_NEAR(run.column("fc.W_cp").back(), run.column("air_ctrl.W_cp_ref").back(), 1e-6 * run.column("fc.W_cp").back())
         << I << " A";  // the PI integral has removed the error (to the smoothing of the flow clip)
     EXPECT_NEAR(run.column("air_ctrl.W_cp_ref").back(), fuelcell::air_flow_per_ampere() * 2.0 * I, 1e-12);
     // The feed-forward (eq. 16) alone is within a few volts of the voltage that gives lambda = 2.
-    EXPECT_NEAR(run.column("fc.v_cm").back(), 20.16 + 0.712 * I, 6.0) << I << " A";
+    EXPECT_NEAR(run.column("fc.v_cm").back(), fuelcell::feed_forward_v_cm(I), 6.0) << I << " A";
   }
 }
 
