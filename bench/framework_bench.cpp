@@ -3,6 +3,11 @@
 // up to 3 600 unknowns. Figures only: the issue tracker's goals live in
 // bench/README.md, never in tests.
 #include <benchmark/benchmark.h>
+#include <nvector/nvector_serial.h>
+#include <sunlinsol/sunlinsol_dense.h>
+#include <sunlinsol/sunlinsol_klu.h>
+#include <sunmatrix/sunmatrix_dense.h>
+#include <sunmatrix/sunmatrix_sparse.h>
 
 #include <algorithm>
 #include <cmath>
@@ -105,6 +110,62 @@ void BM_LinearSolver(benchmark::State& state) {
   state.counters["steps"] = static_cast<double>(last.steps);
   state.counters["setup_share"] = last.linear_setup_time_s / last.wall_time_s;
 }
+
+// One Newton matrix, factored and solved as IDA does at each Jacobian: KLU
+// (a refactorisation on the kept analysis, IDA's usual call) against
+// SUNDIALS' dense LU (a full factorisation every time), on the Heat2D matrix
+// dF/dy + 25 dF/dy' at m x m (m = 60: 3 600 unknowns). Whole dense runs at
+// 3 600 unknowns take many minutes (BM_LinearSolver stops at 900); this is
+// the per-Jacobian ratio behind the goal "KLU >= 10x dense LU".
+void BM_FactorAndSolve(benchmark::State& state) {
+  const int m = static_cast<int>(state.range(0));
+  const bool dense = state.range(1) == 1;
+  reference::Heat2D heat("heat", m);
+  Assembly a(heat);
+  const int n = a.size();
+  const SparsityPattern& P = a.pattern();
+  std::vector<double> y(n), yp(n), ones(n, 1.0), cj(n, 25.0), values(P.nnz());
+  a.start_values(y.data(), yp.data());
+  a.jacobian(0.0, y.data(), yp.data(), ones.data(), cj.data(), values.data());
+  SUNContext ctx = nullptr;
+  SUNContext_Create(nullptr, &ctx);
+  N_Vector x = N_VNew_Serial(n, ctx), b = N_VNew_Serial(n, ctx);
+  N_VConst(1.0, b);
+  SUNMatrix A, work;
+  SUNLinearSolver LS;
+  if (dense) {
+    A = SUNDenseMatrix(n, n, ctx);
+    for (int64_t c = 0; c < P.cols; ++c)
+      for (int64_t k = P.colptr[c]; k < P.colptr[c + 1]; ++k) SM_ELEMENT_D(A, P.rowind[k], c) = values[k];
+    work = SUNDenseMatrix(n, n, ctx);
+    LS = SUNLinSol_Dense(x, work, ctx);
+  } else {
+    A = SUNSparseMatrix(n, n, P.nnz(), CSC_MAT, ctx);
+    std::copy(P.colptr.begin(), P.colptr.end(), SUNSparseMatrix_IndexPointers(A));
+    std::copy(P.rowind.begin(), P.rowind.end(), SUNSparseMatrix_IndexValues(A));
+    std::copy(values.begin(), values.end(), SUNSparseMatrix_Data(A));
+    work = SUNSparseMatrix(n, n, P.nnz(), CSC_MAT, ctx);
+    LS = SUNLinSol_KLU(x, work, ctx);
+  }
+  SUNLinSolInitialize(LS);
+  SUNMatCopy(A, work);
+  SUNLinSolSetup(LS, work);  // KLU: the analysis and first factorisation, outside the timing
+  for (auto _ : state) {
+    SUNMatCopy(A, work);  // dense LU overwrites its matrix; copied on both sides alike
+    SUNLinSolSetup(LS, work);
+    SUNLinSolSolve(LS, work, x, b, 0.0);
+    benchmark::DoNotOptimize(N_VGetArrayPointer(x));
+  }
+  state.SetLabel(dense ? "dense LU" : "KLU-AMD refactor");
+  state.counters["unknowns"] = n;
+  SUNLinSolFree(LS);
+  SUNMatDestroy(work);
+  SUNMatDestroy(A);
+  N_VDestroy(x);
+  N_VDestroy(b);
+  SUNContext_Free(&ctx);
+}
+BENCHMARK(BM_FactorAndSolve)->ArgsProduct({{30, 60}, {0, 1}})->Unit(benchmark::kMillisecond);
 
 void BM_Run(benchmark::State& state) {
   const int which = static_cast<int>(state.range(0));

@@ -68,6 +68,13 @@ struct Simulation::Impl {
   int (*klu_setup)(SUNLinearSolver, SUNMatrix) = nullptr;
   bool klu_analyzed = false;
   bool pivot_again = false;  // the next factorisation pivots afresh (after a restart)
+  // The initialisation Newton's KLU analysis (ordering and block structure
+  // depend on the pattern only, fixed for the whole run): done on the first
+  // call, kept for the others (sim1 calls Newton 167 times). Every Newton
+  // iteration still factors afresh with partial pivoting (klu_l_factor).
+  klu_l_common newton_common;
+  klu_l_symbolic* newton_symbolic = nullptr;
+  std::vector<SuiteSparse_long> newton_colptr, newton_rowind;
 
   SolverStats ida_counters() const {
     SolverStats s;
@@ -83,6 +90,7 @@ struct Simulation::Impl {
   }
 
   ~Impl() {
+    if (newton_symbolic) klu_l_free_symbolic(&newton_symbolic, &newton_common);
     if (ida) IDAFree(&ida);
     if (LS) SUNLinSolFree(LS);
     if (J) SUNMatDestroy(J);
@@ -432,16 +440,22 @@ void Simulation::newton(std::vector<char> unknown_is_y, const char* purpose) {
     a[j] = unknown_is_y[j] ? 1.0 : 0.0;
     b[j] = unknown_is_y[j] ? 0.0 : 1.0;
   }
-  std::vector<SuiteSparse_long> colptr(P.colptr.begin(), P.colptr.end()), rowind(P.rowind.begin(), P.rowind.end());
-  klu_l_common common;
-  klu_l_defaults(&common);
-  common.ordering = options_.klu_ordering == 1 ? 1 : 0;
-  klu_l_symbolic* symbolic = klu_l_analyze(n, colptr.data(), rowind.data(), &common);
-  if (!symbolic) throw SolverError(std::string(purpose) + ": KLU analysis failed", t_);
+  Impl& im = *impl_;
+  if (!im.newton_symbolic) {  // first call: analyse once, keep it (the pattern never changes)
+    im.newton_colptr.assign(P.colptr.begin(), P.colptr.end());
+    im.newton_rowind.assign(P.rowind.begin(), P.rowind.end());
+    klu_l_defaults(&im.newton_common);
+    im.newton_common.ordering = options_.klu_ordering == 1 ? 1 : 0;
+    im.newton_symbolic = klu_l_analyze(n, im.newton_colptr.data(), im.newton_rowind.data(), &im.newton_common);
+    if (!im.newton_symbolic) throw SolverError(std::string(purpose) + ": KLU analysis failed", t_);
+  }
+  std::vector<SuiteSparse_long>& colptr = im.newton_colptr;  // KLU takes non-const index arrays
+  std::vector<SuiteSparse_long>& rowind = im.newton_rowind;
+  klu_l_common& common = im.newton_common;
+  klu_l_symbolic* const symbolic = im.newton_symbolic;
   klu_l_numeric* numeric = nullptr;
-  auto release = [&] {
+  auto release = [&] {  // the numeric factors are this call's; the analysis stays
     if (numeric) klu_l_free_numeric(&numeric, &common);
-    klu_l_free_symbolic(&symbolic, &common);
   };
   auto norm2 = [&](const std::vector<double>& v) {
     double s = 0;
