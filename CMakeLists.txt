@@ -21,6 +21,9 @@ endif()
 find_package(SUNDIALS 6.4 REQUIRED CONFIG)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(tomlplusplus 3.3 REQUIRED CONFIG)  # scenario files
+find_package(nlohmann_json 3.11 REQUIRED CONFIG)  # sweep manifests and result rows
+find_package(Pagmo 2.18 REQUIRED CONFIG)  # genetic algorithm / CMA-ES of `fchps tune`
+find_package(MPI REQUIRED COMPONENTS C)  # `fchps sweep mpi` (OpenMPI, already pulled in by SUNDIALS)
 # Debian installs klu.h under suitesparse/; sunlinsol_klu.h includes <klu.h>.
 find_path(KLU_INCLUDE_DIR klu.h PATH_SUFFIXES suitesparse REQUIRED)
 find_library(KLU_LIBRARY klu REQUIRED)

@@ -12,6 +12,9 @@ packages=(
   libbenchmark-dev         # bench/
   libtomlplusplus-dev      # toml++ 3.3: the scenario files (systems/scenarios/*.toml)
   python3-matplotlib       # the figures of the main job (scripts/plot_fchps.py, Debian python)
+  nlohmann-json3-dev       # JSON 3.11: sweep manifests and result rows
+  libpagmo-dev             # pagmo 2.18: the genetic algorithm (sga) and CMA-ES of `fchps tune`
+  libopenmpi-dev openmpi-bin  # `mpirun fchps sweep mpi` (SUNDIALS pulls OpenMPI in already)
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -64,6 +64,25 @@ void add_air_flow_control(Composite& sys, fuelcell::FuelCellSystem& fc, const Fc
   sys.connect(air_ctrl.v_cm, fc.v_cm());
 }
 
+// The EKF of §1.2 on the filter model `spm`, fed the pack current and voltage.
+Ekf& add_soc_observer(Composite& sys, const std::string& name, const Spm& spm, const battery::PackParams& pack,
+                      const FchpsConfig& c, Port& current, Port& voltage) {
+  const FilterModel model{spm};
+  Ekf::Filter::Filter::Options options{c.ekf_sample_time_s, 10, Ekf::Filter::Filter::NoiseDiscretization::VanLoan};
+  const auto x0 = model.uniform_state(c.ekf_soc0);
+  const double theta_sd = c.ekf_sigma_soc0 * (spm.theta0_p - spm.theta100_p);
+  // A SOC error moves all cathode nodes together: a fully correlated prior, plus a little
+  // independent spread; the anode lag state starts known (at rest).
+  Ekf::Filter::Mx P0 = Ekf::Filter::Mx::Identity() * 1e-8, Qc = Ekf::Filter::Mx::Identity() * c.ekf_q_theta;
+  P0.topLeftCorner<11, 11>().array() += theta_sd * theta_sd;
+  const Ekf::Filter::My Rd = Ekf::Filter::My::Constant(c.ekf_sigma_v_V * c.ekf_sigma_v_V);
+  auto& ekf = sys.add<Ekf>(name, model, options, Ekf::Filter::Vx(x0.data()), P0, Qc, Rd, pack.n_series,
+                           pack.n_parallel, Ekf::Filter::OutputHold::Ramp);
+  sys.connect(current, *ekf.i);
+  sys.connect(voltage, *ekf.v);
+  return ekf;
+}
+
 // J = int (lambda_O2 - 2)^2 dt, the figure of merit of the Q/R tuning, as a state.
 void add_lambda_cost(Composite& sys, fuelcell::FuelCellSystem& fc) {
   auto square_error = [](auto lambda) { return (lambda - 2.0) * (lambda - 2.0); };
@@ -110,19 +129,25 @@ std::unique_ptr<Component> build_fchps(const FchpsConfig& c) {
 
   // ---- SOC estimation (§1.2)
   const Spm spm = filter_model(pack, c);
-  const FilterModel model{spm};
-  Ekf::Filter::Filter::Options options{c.ekf_sample_time_s, 10, Ekf::Filter::Filter::NoiseDiscretization::VanLoan};
-  const auto x0 = model.uniform_state(c.ekf_soc0);
-  const double theta_sd = c.ekf_sigma_soc0 * (spm.theta0_p - spm.theta100_p);
-  // A SOC error moves all cathode nodes together: a fully correlated prior, plus a little
-  // independent spread; the anode lag state starts known (at rest).
-  Ekf::Filter::Mx P0 = Ekf::Filter::Mx::Identity() * 1e-8, Qc = Ekf::Filter::Mx::Identity() * c.ekf_q_theta;
-  P0.topLeftCorner<11, 11>().array() += theta_sd * theta_sd;
-  const Ekf::Filter::My Rd = Ekf::Filter::My::Constant(c.ekf_sigma_v_V * c.ekf_sigma_v_V);
-  auto& ekf = sys->add<Ekf>("ekf", model, options, Ekf::Filter::Vx(x0.data()), P0, Qc, Rd, pack.n_series,
-                            pack.n_parallel, Ekf::Filter::OutputHold::Ramp);
-  sys->connect(measured(*sys, batt_current.i, "current_noise", c.noise_current_A, c, 2), *ekf.i);
-  sys->connect(measured(*sys, bus_voltage.v, "voltage_noise", c.noise_voltage_V, c, 3), *ekf.v);
+  Port& i_measured = measured(*sys, batt_current.i, "current_noise", c.noise_current_A, c, 2);
+  Port& v_measured = measured(*sys, bus_voltage.v, "voltage_noise", c.noise_voltage_V, c, 3);
+  auto& ekf = add_soc_observer(*sys, "ekf", spm, pack, c, i_measured, v_measured);
+  if (c.nominal_shadow_filter != 0.0) {
+    // The robustness study (Table 2): a nominal filter on the same measurements
+    // beside the one in the loop, and eq. (27), int (soc_nom - soc_par)^2 dt, as a state.
+    FchpsConfig nominal = c;
+    nominal.model_error = nominal.error_c_smax_p = nominal.error_c_smax_n = nominal.error_D_s_n = 0.0;
+    nominal.error_D_s_p = nominal.error_a_s_p = nominal.error_a_s_n = nominal.error_area = 0.0;
+    auto& shadow = add_soc_observer(*sys, "ekf_nominal", filter_model(pack, nominal), pack, c, i_measured, v_measured);
+    auto& soc_error = sys->add<control::Sum>("soc_error", std::vector<double>{1.0, -1.0});
+    auto square = [](auto x) { return x * x; };
+    auto& soc_error_sq = sys->add<control::StaticFunction<decltype(square)>>("soc_error_sq", square);
+    auto& soc_error_cost = sys->add<control::Integrator>("soc_error_cost");
+    sys->connect(*shadow.soc, soc_error.u(0));
+    sys->connect(*ekf.soc, soc_error.u(1));
+    sys->connect(soc_error.y, soc_error_sq.u);
+    sys->connect(soc_error_sq.y, soc_error_cost.u);
+  }
 
   // ---- LQ power split (§2.2)
   hybrid::PowerSplitModel split{battery::pack_ocv_table(pack)};
@@ -265,6 +290,9 @@ std::vector<Recorder::Derived> fchps_columns(const Assembly& a) {
        }},
   };
   for (auto& d : battery::p2d_observables(a, "battery.cell")) columns.push_back(std::move(d));
+  // The robustness study's shadow filter and eq. (27), when present.
+  for (const char* name : {"ekf_nominal.soc", "soc_error_cost.y"})
+    if (const int k = a.find(name); k >= 0) columns.push_back({name, "1", [k](const double* y) { return y[k]; }});
   return columns;
 }
 
@@ -369,6 +397,18 @@ std::vector<std::pair<std::string, double>> fchps_summary(const Recorder& r, con
   for (std::size_t k = 0; k < t.size(); ++k)
     if (t[k] >= t.front() + 0.1 * (t.back() - t.front())) soc_error = std::max(soc_error, std::abs(soc[k] - soc_hat[k]));
   out.push_back({"ekf_soc_error_max", soc_error});
+  if (std::find(r.names().begin(), r.names().end(), "soc_error_cost.y") != r.names().end()) {
+    // Eq. (27): int (soc_nominal - soc_loop)^2 dt over the run, and as a mean
+    // square in SOC percentage points (Table 2's "% on SOC mean square error").
+    const double integral = r.column("soc_error_cost.y").back();
+    const double duration = t.back() - t.front();
+    out.push_back({"soc_estimate_mse_integral_s", integral});
+    out.push_back({"soc_estimate_mse_pct2", duration > 0 ? 1e4 * integral / duration : std::nan("")});
+    const auto nominal = r.column("ekf_nominal.soc");
+    double max_difference = 0;
+    for (std::size_t k = 0; k < t.size(); ++k) max_difference = std::max(max_difference, std::abs(nominal[k] - soc_hat[k]));
+    out.push_back({"soc_estimate_max_difference", max_difference});
+  }
   out.push_back({"riccati_solves", discrete_of(sim, "power_ctrl", [](const AtomicComponent& a) {
                    return dynamic_cast<const PowerCtrl&>(a).solves();
                  })});

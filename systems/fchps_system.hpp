@@ -53,6 +53,10 @@ struct FchpsConfig {
   double model_error = 0.0;
   double error_c_smax_p = 0.0, error_c_smax_n = 0.0, error_D_s_n = 0.0, error_D_s_p = 0.0;
   double error_a_s_p = 0.0, error_a_s_n = 0.0, error_area = 0.0;
+  // Robustness study (Table 2): a second, nominal filter on the same
+  // measurements beside the (perturbed) one in the loop, and eq. (27) as the
+  // state soc_error_cost.y = int (soc_nominal - soc_loop)^2 dt.
+  double nominal_shadow_filter = 0.0;  // 1 = on
 };
 
 std::unique_ptr<Component> build_fchps(const FchpsConfig& config);

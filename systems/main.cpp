@@ -15,7 +15,14 @@
 
 #include "framework/recorder.hpp"
 #include "framework/text.hpp"
+#include "systems/run.hpp"
 #include "systems/scenarios.hpp"
+#include "systems/studies.hpp"
+#include "systems/sweep.hpp"
+#include "systems/sweep_mpi.hpp"
+#include "systems/tune.hpp"
+
+#include <mpi.h>
 
 namespace fs = std::filesystem;
 using namespace fchps;
@@ -28,6 +35,14 @@ usage:
   fchps list                         known scenarios
   fchps info <scenario> [--set k=v]  components, unknowns, Jacobian non-zeros, colours
   fchps run <scenario> [options]     simulate; writes DIR/results.csv and DIR/summary.json
+  fchps sweep plan <study> -o M.json [--scenario S] [--set k=v]... [--vary k=v1,v2,...]... [--seeds N]
+                                     plan a sweep: robustness (Table 2) or grid (any scenario)
+  fchps sweep run M.json [--shard i/n]   run shard i of n (0 <= i < n) of the plan; skips finished rows
+  fchps sweep merge M.json           join the rows into M.csv (+ the study's report)
+  mpirun -np N fchps sweep mpi M.json    the same under MPI: rank 0 schedules, ranks 1.. run
+  fchps robustness [--scenario S] [--set k=v]... [--out DIR]
+                                     Table 2 in one command: plan, run (restartable), merge, report
+  fchps tune [options]               Q and R of the LQ power split by a genetic algorithm (see fchps tune --help)
   fchps --help
 
 run options:
@@ -39,60 +54,9 @@ run options:
   --record pattern   variables to record (names or globs; repeatable; default per scenario)
   --out DIR          output directory (default: results/<scenario>)
 
-exit status: 0 success, 1 the simulation failed (results up to the failure are kept),
-             2 bad command line or model error
+exit status: 0 success, 1 the simulation failed (results up to the failure are kept) or a
+             sweep has failed or missing rows, 2 bad command line or model error
 )";
-
-struct UsageError : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
-
-double parse_number(const std::string& key, const std::string& text) {
-  std::size_t used = 0;
-  double v = 0;
-  try {
-    v = std::stod(text, &used);
-  } catch (...) {
-    used = 0;
-  }
-  if (used != text.size() || text.empty()) throw UsageError("--set " + key + ": '" + text + "' is not a number");
-  return v;
-}
-
-const std::vector<std::string>& solver_keys() {
-  static const std::vector<std::string> keys = {"t0",        "t_end",     "rtol",         "atol",
-                                                "output_interval", "max_step",  "max_steps",    "klu_ordering",
-                                                "jacobian",  "init",      "reuse_klu_analysis", "linear_solver"};
-  return keys;
-}
-
-bool apply_solver_setting(SolverOptions& o, const std::string& key, const std::string& value) {
-  if (key == "t0") o.t0 = parse_number(key, value);
-  else if (key == "t_end") o.t_end = parse_number(key, value);
-  else if (key == "rtol") o.rtol = parse_number(key, value);
-  else if (key == "atol") o.atol = parse_number(key, value);
-  else if (key == "output_interval") { o.output_interval = parse_number(key, value); o.output_times.clear(); }
-  else if (key == "max_step") o.max_step = parse_number(key, value);
-  else if (key == "max_steps") o.max_steps = static_cast<long>(parse_number(key, value));
-  else if (key == "klu_ordering") o.klu_ordering = static_cast<int>(parse_number(key, value));
-  else if (key == "reuse_klu_analysis") o.reuse_klu_analysis = parse_number(key, value) != 0;
-  else if (key == "jacobian") {
-    if (value == "ad") o.jacobian = JacobianMethod::AutomaticDifferentiation;
-    else if (value == "fd") o.jacobian = JacobianMethod::ColoredFiniteDifferences;
-    else throw UsageError("--set jacobian: expected 'ad' or 'fd', got '" + value + "'");
-  } else if (key == "linear_solver") {
-    if (value == "klu") o.linear_solver = LinearSolver::KLU;
-    else if (value == "dense") o.linear_solver = LinearSolver::Dense;
-    else if (value == "band") o.linear_solver = LinearSolver::Band;
-    else throw UsageError("--set linear_solver: expected klu, dense or band, got '" + value + "'");
-  } else if (key == "init") {
-    if (value == "consistent") o.init = InitMode::Consistent;
-    else if (value == "steady") o.init = InitMode::SteadyState;
-    else if (value == "given") o.init = InitMode::Given;
-    else throw UsageError("--set init: expected consistent, steady or given, got '" + value + "'");
-  } else return false;
-  return true;
-}
 
 struct Command {
   std::string verb, scenario, out;
@@ -131,60 +95,6 @@ Command parse(int argc, char** argv) {
   return c;
 }
 
-// --set keys: scenario settings choose how the model is built; solver
-// settings and component parameters (by path) are applied after.
-void apply_sets(const Command& c, const Scenario& sc, Component& model, SolverOptions& options) {
-  for (const auto& [key, value] : c.sets) {
-    if (std::any_of(sc.settings.begin(), sc.settings.end(), [&](const ScenarioSetting& s) { return s.name == key; }))
-      continue;  // used when building
-    if (apply_solver_setting(options, key, value)) continue;
-    try {
-      Parameter& p = model.parameter(key);
-      p.set(parse_number(key, value));
-    } catch (const ModelError& e) {
-      std::string msg = e.what();
-      if (msg.rfind("unknown parameter", 0) == 0) {
-        auto names = model.parameter_paths();
-        names.insert(names.end(), solver_keys().begin(), solver_keys().end());
-        for (const auto& setting : sc.settings) names.push_back(setting.name);
-        const auto near = close_matches(key, names);
-        msg = "--set: unknown parameter or setting '" + key + "'";
-        if (!near.empty()) msg += "; did you mean " + join_names(near) + "?";
-      }
-      throw ModelError(msg);
-    }
-  }
-}
-
-std::string json_escape(const std::string& s) {
-  std::string out;
-  for (char ch : s) {
-    switch (ch) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '\t': out += "\\t"; break;
-      default:
-        if (static_cast<unsigned char>(ch) < 0x20) {
-          char buf[8];
-          std::snprintf(buf, sizeof buf, "\\u%04x", ch);
-          out += buf;
-        } else {
-          out += ch;
-        }
-    }
-  }
-  return out;
-}
-
-std::string json_number(double v) {
-  if (!std::isfinite(v)) return "null";
-  std::ostringstream s;
-  s.precision(12);
-  s << v;
-  return s.str();
-}
-
 int cmd_list() {
   for (const auto& s : scenarios()) {
     std::cout << s.name << "\t" << s.description << "\n";
@@ -198,36 +108,10 @@ int cmd_list() {
   return 0;
 }
 
-// The scenario's model and options with the command line's --set applied.
-struct Prepared {
-  const Scenario& scenario;
-  std::unique_ptr<Component> model;
-  SolverOptions options;
-  Settings settings;  // the scenario settings chosen with --set
-};
-Prepared prepare(const Command& c) {
-  const Scenario& sc = find_scenario(c.scenario);
-  Settings chosen;
-  for (const auto& [key, value] : c.sets)
-    for (const auto& setting : sc.settings) {
-      if (setting.name != key) continue;
-      const auto named = std::find(setting.names.begin(), setting.names.end(), value);
-      if (named != setting.names.end()) {
-        chosen[key] = static_cast<double>(named - setting.names.begin());
-      } else if (!setting.names.empty() && (value.empty() || !(std::isdigit(static_cast<unsigned char>(value[0]))))) {
-        throw UsageError("--set " + key + ": unknown choice '" + value + "' (known: " + join_names(setting.names) + ")");
-      } else {
-        chosen[key] = parse_number(key, value);
-      }
-    }
-  Prepared p{sc, sc.build(chosen), sc.options_for(chosen), chosen};
-  apply_sets(c, sc, *p.model, p.options);
-  return p;
-}
-
 int cmd_info(const Command& c) {
-  auto [sc, model, options, settings] = prepare(c);
-  Assembly a(*model);
+  const PreparedRun p = prepare_run({c.scenario, c.sets, {}, ""});
+  const Scenario& sc = *p.scenario;
+  Assembly a(*p.model);
   std::cout << "scenario            " << sc.name << "  (" << sc.description << ")\n"
             << "components          " << a.component_count() << "\n"
             << "unknowns            " << a.size() << "\n"
@@ -238,7 +122,7 @@ int cmd_info(const Command& c) {
             << "AD sweeps/Jacobian  " << a.total_sweeps() << "  (" << kLanes << " lanes each)\n"
             << "root functions      " << a.root_count() << "\n"
             << "discrete states     " << a.discrete().size() << "\n"
-            << "parameters          " << model->parameter_paths().size() << "\n";
+            << "parameters          " << p.model->parameter_paths().size() << "\n";
   // Differential states by top-level part (the FCHPS: fc 9 + battery 300 + converter 1 = 310 plant states).
   std::vector<std::pair<std::string, int>> parts;
   for (const auto& u : a.unknowns()) {
@@ -255,74 +139,144 @@ int cmd_info(const Command& c) {
 }
 
 int cmd_run(const Command& c) {
-  auto [sc, model, options, settings] = prepare(c);
-  const fs::path out = c.out.empty() ? fs::path("results") / sc.name : fs::path(c.out);
-  std::error_code ec;
-  fs::create_directories(out, ec);
-  if (ec) throw ModelError("--out: cannot create '" + out.string() + "': " + ec.message());
-
-  Assembly assembly(*model);
-  Recorder recorder(assembly, c.record.empty() ? sc.record : c.record, (out / "results.csv").string(),
-                    sc.columns ? sc.columns(assembly) : std::vector<Recorder::Derived>{});
-  Simulation sim(assembly, options);
-  sim.add_observer(&recorder);
-  std::string status = "ok", message;
-  try {
-    sim.run();
-  } catch (const std::exception& e) {
-    status = "failed";
-    message = e.what();
-  }
-  const SolverStats st = sim.stats();
-  std::vector<std::pair<std::string, double>> extra;
-  if (sc.summarize && !recorder.times().empty()) {
-    try {
-      extra = sc.summarize(recorder, sim, settings);
-    } catch (const std::exception& e) {
-      std::cerr << "fchps: summary figures unavailable: " << e.what() << "\n";
-    }
-  }
-  std::ofstream js(out / "summary.json");
-  js << "{\n"
-     << "  \"scenario\": \"" << json_escape(sc.name) << "\",\n"
-     << "  \"status\": \"" << status << "\",\n"
-     << "  \"message\": \"" << json_escape(message) << "\",\n"
-     << "  \"stop_reason\": \"" << json_escape(sim.stop_reason()) << "\",\n"
-     << "  \"t_end\": " << json_number(options.t_end) << ",\n"
-     << "  \"t_reached\": " << json_number(sim.time()) << ",\n"
-     << "  \"wall_time_s\": " << json_number(st.wall_time_s) << ",\n"
-     << "  \"residual_time_s\": " << json_number(st.residual_time_s) << ",\n"
-     << "  \"jacobian_time_s\": " << json_number(st.jacobian_time_s) << ",\n"
-     << "  \"linear_setup_time_s\": " << json_number(st.linear_setup_time_s) << ",\n"
-     << "  \"steps\": " << st.steps << ",\n"
-     << "  \"residual_evals\": " << st.residual_evals << ",\n"
-     << "  \"jacobian_evals\": " << st.jacobian_evals << ",\n"
-     << "  \"nonlinear_iterations\": " << st.nonlinear_iterations << ",\n"
-     << "  \"error_test_failures\": " << st.error_test_failures << ",\n"
-     << "  \"convergence_failures\": " << st.convergence_failures << ",\n"
-     << "  \"klu_analyses\": " << st.klu_analyses << ",\n"
-     << "  \"klu_factorizations\": " << st.klu_factorizations << ",\n"
-     << "  \"klu_refactorizations\": " << st.klu_refactorizations << ",\n"
-     << "  \"reinits\": " << st.reinits << ",\n"
-     << "  \"events\": " << st.events << ",\n"
-     << "  \"unknowns\": " << assembly.size() << ",\n"
-     << "  \"differential\": " << assembly.differential_count() << ",\n"
-     << "  \"jacobian_nonzeros\": " << assembly.pattern().nnz() << ",\n"
-     << "  \"components\": " << assembly.component_count() << ",\n"
-     << "  \"recorded\": " << recorder.times().size();
-  for (const auto& [key, value] : extra) js << ",\n  \"" << json_escape(key) << "\": " << json_number(value);
-  js << "\n}\n";
-  js.close();
-  if (!sim.stop_reason().empty()) std::cout << "stopped: " << sim.stop_reason() << "\n";
-  for (const auto& [key, value] : extra) std::cout << key << " = " << value << "\n";
-  std::cout << sc.name << ": " << status << ", t = " << sim.time() << " s, " << st.steps << " steps, "
-            << st.residual_evals << " residuals, " << st.jacobian_evals << " Jacobians, " << st.wall_time_s * 1e3
-            << " ms; wrote " << (out / "results.csv").string() << " and " << (out / "summary.json").string() << "\n";
-  if (status != "ok") {
-    std::cerr << "fchps: simulation failed: " << message << "\n";
+  const std::string out = c.out.empty() ? (fs::path("results") / c.scenario).string() : c.out;
+  const RunOutcome r = run_scenario({c.scenario, c.sets, c.record, out});
+  if (!r.stop_reason.empty()) std::cout << "stopped: " << r.stop_reason << "\n";
+  for (const auto& [key, value] : r.figures) std::cout << key << " = " << value << "\n";
+  const fs::path dir(out);
+  std::cout << r.scenario << ": " << r.status << ", t = " << r.t_reached << " s, " << r.stats.steps << " steps, "
+            << r.stats.residual_evals << " residuals, " << r.stats.jacobian_evals << " Jacobians, "
+            << r.stats.wall_time_s * 1e3 << " ms; wrote " << (dir / "results.csv").string() << " and "
+            << (dir / "summary.json").string() << "\n";
+  if (r.status != "ok") {
+    std::cerr << "fchps: simulation failed: " << r.message << "\n";
     return 1;
   }
+  if (!r.message.empty()) std::cerr << "fchps: " << r.message << "\n";
   return 0;
+}
+
+// Options of the study commands (sweep, robustness).
+struct StudyCommand {
+  std::vector<std::string> positional;
+  std::string out, scenario, shard = "0/1";
+  KeyValues sets;
+  std::vector<Vary> vary;
+  int seeds = 1;
+};
+
+StudyCommand parse_study(const std::vector<std::string>& args) {
+  StudyCommand c;
+  for (std::size_t k = 0; k < args.size(); ++k) {
+    const std::string& a = args[k];
+    auto value = [&]() -> std::string {
+      if (k + 1 >= args.size()) throw UsageError(a + " needs a value");
+      return args[++k];
+    };
+    if (a == "--set") {
+      const std::string kv = value();
+      const auto eq = kv.find('=');
+      if (eq == std::string::npos || eq == 0) throw UsageError("--set expects name=value, got '" + kv + "'");
+      c.sets.emplace_back(kv.substr(0, eq), kv.substr(eq + 1));
+    } else if (a == "-o" || a == "--out") {
+      c.out = value();
+    } else if (a == "--scenario") {
+      c.scenario = value();
+    } else if (a == "--shard") {
+      c.shard = value();
+    } else if (a == "--vary") {
+      c.vary.push_back(parse_vary(value()));
+    } else if (a == "--seeds") {
+      c.seeds = static_cast<int>(parse_integer("--seeds", value()));
+    } else if (!a.empty() && a[0] == '-') {
+      throw UsageError("unknown option '" + a + "'");
+    } else {
+      c.positional.push_back(a);
+    }
+  }
+  return c;
+}
+
+void log_line(const std::string& line) { std::cout << line << std::endl; }
+
+// Prints the merge and returns 1 when rows failed or are missing.
+int finish_merge(const std::string& manifest_path, const Manifest& m) {
+  const MergeReport merged = merge_sweep(manifest_path, m);
+  std::cout << "wrote " << merged_csv_path(manifest_path) << ": " << merged.rows.size() << " rows, " << merged.failed
+            << " failed, " << merged.missing << " missing\n";
+  write_study_report(manifest_path, m, merged, std::cout);
+  if (merged.missing > 0) std::cerr << "fchps: " << merged.missing << " scenarios have no row yet (run their shards)\n";
+  if (merged.failed > 0) std::cerr << "fchps: " << merged.failed << " scenarios failed; their rows say why\n";
+  return merged.failed + merged.missing > 0 ? 1 : 0;
+}
+
+int cmd_sweep(int argc, char** argv) {
+  std::vector<std::string> args(argv + 2, argv + argc);
+  if (args.empty()) throw UsageError("sweep needs plan, run, merge or mpi");
+  const std::string what = args[0];
+  const StudyCommand c = parse_study(std::vector<std::string>(args.begin() + 1, args.end()));
+  if (c.positional.size() != 1)
+    throw UsageError("sweep " + what + " needs exactly one " + (what == "plan" ? "study name" : "manifest path"));
+  if (what == "plan") {
+    if (c.out.empty()) throw UsageError("sweep plan needs -o manifest.json");
+    const Manifest m = plan_study(c.positional[0], c.scenario, c.sets, c.vary, c.seeds);
+    // Every item's keys and values are checked now, not hours later on a cluster.
+    for (const SweepItem& item : m.items) {
+      try {
+        prepare_run({item.scenario, item.sets, {}, ""});
+      } catch (const std::exception& e) {
+        throw UsageError("sweep plan: scenario '" + item.id + "': " + e.what());
+      }
+    }
+    write_manifest(m, c.out);
+    std::cout << "wrote " << c.out << ": study " << m.study << ", " << m.items.size() << " scenarios\n";
+    return 0;
+  }
+  const std::string path = c.positional[0];
+  if (what == "mpi") {
+    MPI_Init(&argc, &argv);
+    int status = 0;
+    try {
+      status = sweep_mpi(path, std::cout);
+    } catch (...) {
+      MPI_Finalize();
+      throw;
+    }
+    MPI_Finalize();
+    return status;
+  }
+  const Manifest m = read_manifest(path);
+  if (what == "run") {
+    const auto [shard, shards] = parse_shard(c.shard);
+    const ShardReport r = run_shard(path, m, shard, shards, log_line);
+    std::cout << "shard " << shard << "/" << shards << ": ran " << r.ran << ", skipped " << r.skipped
+              << " already done, " << r.failed << " failed\n";
+    return r.failed > 0 ? 1 : 0;
+  }
+  if (what == "merge") return finish_merge(path, m);
+  throw UsageError("unknown sweep command '" + what + "' (known: plan, run, merge, mpi)");
+}
+
+int cmd_robustness(int argc, char** argv) {
+  const StudyCommand c = parse_study(std::vector<std::string>(argv + 2, argv + argc));
+  if (!c.positional.empty()) throw UsageError("robustness takes no positional argument ('" + c.positional[0] + "')");
+  const fs::path dir = c.out.empty() ? fs::path("results/robustness") : fs::path(c.out);
+  const std::string path = (dir / "robustness.json").string();
+  const Manifest planned = plan_robustness(c.scenario.empty() ? "sim1" : c.scenario, c.sets);
+  // A finished plan with other settings must not be mixed with this one.
+  if (fs::exists(path)) {
+    const Manifest old = read_manifest(path);
+    bool same = old.items.size() == planned.items.size();
+    for (std::size_t k = 0; same && k < old.items.size(); ++k)
+      same = old.items[k].scenario == planned.items[k].scenario && old.items[k].sets == planned.items[k].sets;
+    if (!same)
+      throw UsageError("robustness: " + path + " holds a plan with other settings; choose another --out or remove it");
+  } else {
+    write_manifest(planned, path);
+  }
+  const ShardReport r = run_shard(path, planned, 0, 1, log_line);
+  std::cout << "robustness: ran " << r.ran << ", reused " << r.skipped << ", " << r.failed << " failed\n";
+  return finish_merge(path, planned);
 }
 
 }  // namespace
@@ -334,6 +288,10 @@ int main(int argc, char** argv) {
       std::cout << kUsage;
       return 0;
     }
+    if (argc >= 2 && std::strcmp(argv[1], "sweep") == 0) return cmd_sweep(argc, argv);
+    if (argc >= 2 && std::strcmp(argv[1], "robustness") == 0) return cmd_robustness(argc, argv);
+    if (argc >= 2 && std::strcmp(argv[1], "tune") == 0)
+      return tune_command(std::vector<std::string>(argv + 2, argv + argc), std::cout, std::cerr);
     const Command c = parse(argc, argv);
     if (c.verb == "list") return cmd_list();
     if (c.verb == "info" || c.verb == "run") {

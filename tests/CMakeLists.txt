@@ -32,10 +32,12 @@ add_executable(fchps_tests
   components/fuelcell_linearization_test.cpp
   systems/cli_test.cpp
   systems/fchps_test.cpp
+  systems/tune_test.cpp
+  systems/sweep_test.cpp
 )
 target_link_libraries(fchps_tests PRIVATE fchps_systems GTest::gtest_main)
 target_include_directories(fchps_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_compile_definitions(fchps_tests PRIVATE FCHPS_CLI="$<TARGET_FILE:fchps>")
+target_compile_definitions(fchps_tests PRIVATE FCHPS_CLI="$<TARGET_FILE:fchps>" FCHPS_MPIEXEC="${MPIEXEC_EXECUTABLE}")
 add_dependencies(fchps_tests fchps)
 gtest_discover_tests(fchps_tests DISCOVERY_TIMEOUT 60)
 

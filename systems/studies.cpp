@@ -1,0 +1,237 @@
+#include "systems/studies.hpp"
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <sstream>
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace fchps {
+
+namespace {
+
+// Table 2's parameters in the paper's order, with their scenario keys.
+struct FilterParameter {
+  const char* name;  // as in the table
+  const char* key;   // model_error.<...>
+};
+const FilterParameter kParameters[] = {
+    {"c_smax_p", "model_error.c_smax_p"}, {"c_smax_n", "model_error.c_smax_n"}, {"D_s_n", "model_error.D_s_n"},
+    {"a_s_p", "model_error.a_s_p"},       {"a_s_n", "model_error.a_s_n"},       {"A", "model_error.area"},
+};
+const int kVariations[] = {-20, -10, 10, 20};  // percent
+
+// The paper's Table 2, "% on SOC mean square error", in its row order
+// (6 parameters x 4 variations, then the c_smax,p + c_smax,n worst case).
+const double kPaperTable2[25] = {1.1e-1,  4.32e-2, 3.86e-2, 7.36e-1, 1.75e-1, 7.87e-2, 6.44e-2, 1.16e-1, 6.11e-3,
+                                 2.77e-3, 2.51e-3, 5.65e-3, 4.85e-2, 2.15e-2, 1.17e-2, 3.18e-2, 1.71e-1, 8.12e-2,
+                                 6.83e-2, 1.01e-1, 2.89e-2, 1.22e-2, 1.02e-2, 1.99e-2, 8.89e-1};
+
+std::string percent(int v) { return (v > 0 ? "+" : "") + std::to_string(v) + "%"; }
+// Ids: c_smax_p_m20, c_smax_p_p20_c_smax_n_m20.
+std::string variation_id(const std::string& name, int v) {
+  return name + (v < 0 ? "_m" : "_p") + std::to_string(std::abs(v));
+}
+
+// The shortest text that reads back as v exactly (-0.2, not -0.20000000000000001).
+std::string number_text(double v) {
+  for (int digits = 1;; ++digits) {
+    std::ostringstream s;
+    s << std::setprecision(digits) << v;
+    if (digits >= 17 || std::stod(s.str()) == v) return s.str();
+  }
+}
+
+SweepItem robustness_item(const std::string& scenario, const KeyValues& base, const std::string& id,
+                          const json& tags, const KeyValues& errors) {
+  SweepItem it{id, scenario, base, 0, tags};
+  it.sets.emplace_back("ekf.nominal_shadow", "1");
+  for (const auto& kv : errors) it.sets.push_back(kv);
+  return it;
+}
+
+}  // namespace
+
+Manifest plan_robustness(const std::string& scenario, const KeyValues& base) {
+  Manifest m{"robustness", code_version(), json::object(), {}};
+  m.meta = {{"scenario", scenario},
+            {"metric", "soc_estimate_mse_pct2: (100/T) * 100 * int (soc_nominal - soc_perturbed)^2 dt, in (SOC %)^2"},
+            {"protocol", "the perturbed filter in the loop, a nominal filter on the same measurements (eq. 27)"}};
+  m.items.push_back(robustness_item(scenario, base, "nominal", {{"parameter", "nominal"}, {"variation", "0%"}}, {}));
+  for (const auto& p : kParameters)
+    for (int v : kVariations)
+      m.items.push_back(robustness_item(scenario, base, variation_id(p.name, v),
+                                        {{"parameter", p.name}, {"variation", percent(v)}},
+                                        {{p.key, number_text(v / 100.0)}}));
+  for (int vp : {-20, 20})
+    for (int vn : {-20, 20})
+      m.items.push_back(robustness_item(
+          scenario, base, variation_id("c_smax_p", vp) + variation_id("_c_smax_n", vn),
+          {{"parameter", "c_smax_p+c_smax_n"}, {"variation", percent(vp) + " / " + percent(vn)}},
+          {{"model_error.c_smax_p", number_text(vp / 100.0)}, {"model_error.c_smax_n", number_text(vn / 100.0)}}));
+  return m;
+}
+
+Vary parse_vary(const std::string& text) {
+  const auto eq = text.find('=');
+  if (eq == std::string::npos || eq == 0 || eq + 1 == text.size())
+    throw UsageError("--vary expects key=v1,v2,... , got '" + text + "'");
+  Vary v{text.substr(0, eq), {}};
+  std::stringstream values(text.substr(eq + 1));
+  for (std::string item; std::getline(values, item, ',');) {
+    if (item.empty()) throw UsageError("--vary " + text + ": an empty value");
+    v.values.push_back(item);
+  }
+  return v;
+}
+
+Manifest plan_grid(const std::string& scenario, const KeyValues& base, const std::vector<Vary>& vary, int seeds) {
+  if (vary.empty()) throw UsageError("sweep plan grid: give at least one --vary key=v1,v2,...");
+  if (seeds < 1) throw UsageError("--seeds must be at least 1");
+  Manifest m{"grid", code_version(), {{"scenario", scenario}}, {}};
+  std::vector<std::size_t> index(vary.size(), 0);
+  for (;;) {
+    for (int seed = 1; seed <= seeds; ++seed) {
+      SweepItem it{"", scenario, base, static_cast<std::uint64_t>(seeds > 1 ? seed : 0), json::object()};
+      std::string id;
+      for (std::size_t k = 0; k < vary.size(); ++k) {
+        const std::string& value = vary[k].values[index[k]];
+        it.sets.emplace_back(vary[k].key, value);
+        it.tags[vary[k].key] = value;
+        id += (id.empty() ? "" : "_") + vary[k].key + "=" + value;
+      }
+      if (seeds > 1) {
+        it.sets.emplace_back("noise.seed", std::to_string(seed));
+        id += "_seed" + std::to_string(seed);
+      }
+      it.id = stable_id(id);
+      for (const auto& other : m.items)
+        if (other.id == it.id) throw UsageError("sweep plan grid: two points share the id '" + it.id + "'");
+      m.items.push_back(std::move(it));
+    }
+    std::size_t k = vary.size();
+    while (k > 0 && ++index[k - 1] == vary[k - 1].values.size()) index[--k] = 0;
+    if (k == 0) break;
+  }
+  return m;
+}
+
+Manifest plan_study(const std::string& study, const std::string& scenario, const KeyValues& base,
+                    const std::vector<Vary>& vary, int seeds) {
+  if (study == "robustness") {
+    if (!vary.empty()) throw UsageError("sweep plan robustness: --vary is for the grid study");
+    return plan_robustness(scenario.empty() ? "sim1" : scenario, base);
+  }
+  if (study == "grid") {
+    if (scenario.empty()) throw UsageError("sweep plan grid: give --scenario NAME");
+    return plan_grid(scenario, base, vary, seeds);
+  }
+  throw UsageError("unknown study '" + study + "' (known: robustness, grid)");
+}
+
+std::vector<RobustnessRow> robustness_table(const Manifest& m, const MergeReport& merged) {
+  auto figure = [](const json& row, const char* key) {
+    const json f = row.value("figures", json::object());
+    return f.contains(key) && f[key].is_number() ? f[key].get<double>() : std::nan("");
+  };
+  auto row_of = [&](const std::string& id) -> const json* {
+    for (std::size_t k = 0; k < m.items.size(); ++k)
+      if (m.items[k].id == id) return &merged.rows[k];
+    return nullptr;
+  };
+  auto make = [&](const std::string& parameter, const std::string& variation, double paper, const json* row) {
+    RobustnessRow r{parameter, variation, paper, std::nan(""), std::nan(""), std::nan(""), "missing"};
+    if (row) {
+      r.status = row->value("status", "missing");
+      r.e_pct2 = figure(*row, "soc_estimate_mse_pct2");
+      r.integral_s = figure(*row, "soc_estimate_mse_integral_s");
+      r.max_difference = figure(*row, "soc_estimate_max_difference");
+    }
+    return r;
+  };
+  std::vector<RobustnessRow> table;
+  for (std::size_t p = 0; p < std::size(kParameters); ++p)
+    for (std::size_t k = 0; k < std::size(kVariations); ++k) {
+      const int v = kVariations[k];
+      table.push_back(make(kParameters[p].name, percent(v), kPaperTable2[p * 4 + k],
+                           row_of(variation_id(kParameters[p].name, v))));
+    }
+  // The last row: c_smax,p and c_smax,n wrong together, the worst of the four +-20 % combinations.
+  RobustnessRow worst = make("c_smax_p+c_smax_n", "", kPaperTable2[24], nullptr);
+  for (int vp : {-20, 20})
+    for (int vn : {-20, 20}) {
+      RobustnessRow r = make("c_smax_p+c_smax_n", percent(vp) + " / " + percent(vn), kPaperTable2[24],
+                             row_of(variation_id("c_smax_p", vp) + variation_id("_c_smax_n", vn)));
+      if (worst.variation.empty() || r.status != "ok" || (worst.status == "ok" && r.e_pct2 > worst.e_pct2)) worst = r;
+    }
+  table.push_back(worst);
+  table.push_back(make("nominal", "0%", std::nan(""), row_of("nominal")));
+  return table;
+}
+
+namespace {
+
+std::string sci(double v) {
+  if (!std::isfinite(v)) return "";
+  std::ostringstream s;
+  s << std::scientific << std::setprecision(3) << v;
+  return s.str();
+}
+
+std::string stem_path(const std::string& manifest_path) {
+  const fs::path p(manifest_path);
+  return (p.parent_path() / p.stem()).string();
+}
+
+void write_robustness_report(const std::string& manifest_path, const Manifest& m, const MergeReport& merged,
+                             std::ostream& log) {
+  const auto table = robustness_table(m, merged);
+  const std::string stem = stem_path(manifest_path);
+  {
+    std::ofstream csv(stem + "-table.csv");
+    csv << "parameter,variation,e_pct2,paper_e_pct2,ratio_to_paper,integral_s,max_difference,status\n";
+    for (const auto& r : table)
+      csv << r.parameter << "," << r.variation << "," << json_number(r.e_pct2) << "," << json_number(r.paper_e_pct2)
+          << "," << json_number(r.e_pct2 / r.paper_e_pct2) << "," << json_number(r.integral_s) << ","
+          << json_number(r.max_difference) << "," << r.status << "\n";
+  }
+  std::ofstream md(stem + "-table.md");
+  md << "# Robustness of the SOC filter (Table 2)\n\n"
+     << "Scenario `" << m.meta.value("scenario", "?") << "`, code " << m.version << ". "
+     << "The perturbed filter runs in the loop; a nominal filter runs beside it on the same measurements. "
+     << "ē% = (1/T) ∫ (100 (SÔC_nom − SÔC_par))² dt, in (SOC %)², eq. (27) as a mean over the run.\n\n"
+     << "| parameter | variation | ē% ours | ē% paper | ours / paper | max \\|ΔSOC\\| | status |\n"
+     << "|---|---|---|---|---|---|---|\n";
+  for (const auto& r : table)
+    md << "| " << r.parameter << " | " << r.variation << " | " << sci(r.e_pct2) << " | " << sci(r.paper_e_pct2)
+       << " | " << (std::isfinite(r.e_pct2 / r.paper_e_pct2) ? sci(r.e_pct2 / r.paper_e_pct2) : "") << " | "
+       << sci(r.max_difference) << " | " << r.status << " |\n";
+  md << "\nAll four ±20 % combinations of c_smax,p and c_smax,n (the table keeps the worst):\n\n| c_smax,p / c_smax,n | ē% ours |\n|---|---|\n";
+  for (std::size_t k = 0; k < m.items.size(); ++k)
+    if (m.items[k].tags.value("parameter", "") == "c_smax_p+c_smax_n") {
+      const json f = merged.rows[k].value("figures", json::object());
+      const json e = f.value("soc_estimate_mse_pct2", json());
+      md << "| " << m.items[k].tags.value("variation", "") << " | " << (e.is_number() ? sci(e.get<double>()) : "")
+         << " |\n";
+    }
+  md.close();
+  log << "wrote " << stem << "-table.csv and " << stem << "-table.md\n";
+  // The plot: Debian's python3 with matplotlib (the python3 on PATH may lack it).
+  const std::string script = std::string(FCHPS_SOURCE_DIR) + "/scripts/plot_robustness.py";
+  const std::string cmd = "/usr/bin/python3 '" + script + "' '" + stem + "-table.csv' '" + stem + "-table.png'";
+  if (fs::exists(script) && std::system(cmd.c_str()) == 0) log << "wrote " << stem << "-table.png\n";
+  else log << "robustness: no plot (needs /usr/bin/python3 with matplotlib and " << script << ")\n";
+}
+
+}  // namespace
+
+void write_study_report(const std::string& manifest_path, const Manifest& m, const MergeReport& merged,
+                        std::ostream& log) {
+  if (m.study == "robustness") write_robustness_report(manifest_path, m, merged, log);
+}
+
+}  // namespace fchps

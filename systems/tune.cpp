@@ -1,0 +1,512 @@
+#include "systems/tune.hpp"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <iomanip>
+#include <limits>
+#include <memory>
+#include <set>
+#include <tuple>
+
+#include <nlohmann/json.hpp>
+#include <pagmo/algorithm.hpp>
+#include <pagmo/algorithms/cmaes.hpp>
+#include <pagmo/algorithms/sga.hpp>
+#include <pagmo/population.hpp>
+#include <pagmo/problem.hpp>
+
+#include "systems/sweep.hpp"
+
+#ifndef FCHPS_SOURCE_DIR
+#define FCHPS_SOURCE_DIR "."
+#endif
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace fchps {
+
+namespace {
+
+const char* kQIKey = "power_ctrl.q_I_conv_per_A2";
+const char* kQSocKey = "power_ctrl.q_soc";
+const char* kRKey = "power_ctrl.r_D";
+
+std::string printf_double(const char* format, double v) {
+  char buffer[64];
+  std::snprintf(buffer, sizeof buffer, format, v);
+  return buffer;
+}
+// %.17g round-trips through strtod, so the run sees exactly the searched value.
+std::string exact(double v) { return printf_double("%.17g", v); }
+std::string short_number(double v) { return printf_double("%.4g", v); }
+
+// FNV-1a: a hash that is the same on every machine and every run (std::hash is not promised to be).
+std::string context_hash(const KeyValues& sets) {
+  std::uint64_t h = 1469598103934665603ull;
+  for (const auto& [k, v] : sets)
+    for (char ch : k + "=" + v + ";") h = (h ^ static_cast<unsigned char>(ch)) * 1099511628211ull;
+  char buffer[17];
+  std::snprintf(buffer, sizeof buffer, "%016llx", static_cast<unsigned long long>(h));
+  return std::string(buffer, 8);
+}
+
+// One cost evaluation = one sweep row under DIR/evaluations.rows/.
+class Evaluator {
+ public:
+  Evaluator(const TuneOptions& o, std::ostream& log, std::function<void()> on_evaluation)
+      : o_(o), log_(log), manifest_((fs::path(o.out_dir) / "evaluations.json").string()),
+        context_(o.sets.empty() ? "" : context_hash(o.sets)), on_evaluation_(std::move(on_evaluation)) {}
+
+  struct Outcome {
+    double cost;
+    bool simulated;
+    std::string status, message, id;
+  };
+
+  // log10 weights -> cost; `search` says whether it counts as an evaluation of the search.
+  Outcome evaluate(double log10_q_I, double log10_q_soc, bool search) {
+    const double q_I = std::pow(10.0, log10_q_I), q_soc = std::pow(10.0, log10_q_soc);
+    SweepItem item;
+    // The id holds the exact weights (%a: every bit), so equal weights are one row.
+    item.id = stable_id(o_.scenario + (context_.empty() ? "" : " " + context_) + " qI=" +
+                        printf_double("%a", q_I) + " qsoc=" + printf_double("%a", q_soc));
+    item.scenario = o_.scenario;
+    item.sets = o_.sets;
+    item.sets.emplace_back(kQIKey, exact(q_I));
+    item.sets.emplace_back(kQSocKey, exact(q_soc));
+    item.sets.emplace_back(kRKey, exact(kTuneR));
+    item.tags = {{"study", "tune"}, {"log10_q_I", log10_q_I}, {"log10_q_soc", log10_q_soc}};
+
+    json row = read_row(manifest_, item.id);
+    const bool reuse = !row.is_null() && matches(row, item);
+    if (!reuse) {
+      row = run_item(item);
+      write_row(manifest_, row);
+      ++simulations;
+      if (search) ++search_simulations;
+    }
+    Outcome out{o_.penalty, !reuse, row.value("status", "error"), row.value("message", ""), item.id};
+    if (search && row.contains("stats") && timed_.insert(item.id).second)  // a repeated point ran once
+      evaluation_time_s += row["stats"].value("wall_time_s", 0.0);
+    const json figures = row.value("figures", json::object());
+    const auto cost = figures.find("lambda_cost");
+    const bool finite = cost != figures.end() && cost->is_number() && std::isfinite(cost->get<double>());
+    if (out.status == "ok" && finite) {
+      out.cost = cost->get<double>();
+    } else {
+      if (out.status == "ok") out.message = "no finite lambda_cost";
+      if (search) ++penalised;
+      // The row keeps the solver's whole diagnostic; the log line its start.
+      const std::string brief = out.message.size() > 100 ? out.message.substr(0, 100) + "..." : out.message;
+      notice("penalised: q_I=" + short_number(q_I) + " q_soc=" + short_number(q_soc) + ": " + out.status + " (" +
+             brief + "), cost " + short_number(o_.penalty));
+    }
+    if (search) {
+      ++evaluations;
+      trace.push_back({generation, log10_q_I, log10_q_soc, q_I, q_soc, out.cost, out.status, out.simulated, item.id});
+      if (out.cost < best.cost) best = {log10_q_I, log10_q_soc, out.cost};
+      if (on_evaluation_) on_evaluation_();
+    }
+    return out;
+  }
+
+  // Messages between progress-bar redraws start on a fresh line.
+  void notice(const std::string& text) {
+    if (o_.progress_bar) log_ << "\r\033[K";
+    log_ << text << "\n";
+  }
+
+  struct Trace {
+    int generation;
+    double log10_q_I, log10_q_soc, q_I, q_soc, cost;
+    std::string status;
+    bool simulated;
+    std::string id;
+  };
+  std::vector<Trace> trace;
+  TunePoint best{0, 0, std::numeric_limits<double>::infinity()};
+  int generation = 0;
+  long evaluations = 0, simulations = 0, search_simulations = 0, penalised = 0;
+  double evaluation_time_s = 0;  // the simulations' own wall time, stored rows included
+
+ private:
+  // A stored row counts only if it is this very run: same scenario, settings and code version.
+  static bool matches(const json& row, const SweepItem& item) {
+    json sets = json::object();
+    for (const auto& [k, v] : item.sets) sets[k] = v;
+    return row.value("scenario", "") == item.scenario && row.value("sets", json()) == sets &&
+           row.value("version", "") == code_version();
+  }
+
+  const TuneOptions& o_;
+  std::ostream& log_;
+  std::string manifest_, context_;
+  std::function<void()> on_evaluation_;
+  std::set<std::string> timed_;
+};
+
+// The pagmo problem: minimise the cost over the log10 weights. pagmo copies
+// problems, so the state lives behind a shared pointer.
+struct WeightProblem {
+  std::shared_ptr<Evaluator> evaluator;
+  std::vector<double> lower, upper;
+  pagmo::vector_double fitness(const pagmo::vector_double& x) const {
+    return {evaluator->evaluate(x[0], x[1], true).cost};
+  }
+  std::pair<pagmo::vector_double, pagmo::vector_double> get_bounds() const { return {lower, upper}; }
+  std::string get_name() const { return "fchps LQ weights (log10 q_I_conv, log10 q_soc)"; }
+};
+
+pagmo::algorithm make_algorithm(const TuneOptions& o) {
+  const unsigned seed = o.seed + 1u;  // another stream than the initial population's
+  if (o.algorithm == "cmaes")
+    // One generation per evolve call; memory keeps the adapted mean, covariance
+    // and step between calls, force_bounds keeps every sample in the box.
+    return pagmo::algorithm{pagmo::cmaes(1, -1, -1, -1, -1, 0.5, 1e-6, 1e-6, true, true, seed)};
+  // Real-coded GA: SBX crossover, polynomial mutation with probability 1/dimension.
+  // pagmo's default mutation rate (0.02) suits long chromosomes: with two genes
+  // the search would hardly leave the initial population's coordinates.
+  return pagmo::algorithm{pagmo::sga(1, 0.9, 10.0, 0.5, 20.0, 2, "sbx", "polynomial", "tournament", seed)};
+}
+
+void check_options(const TuneOptions& o) {
+  if (o.algorithm != "sga" && o.algorithm != "cmaes")
+    throw UsageError("--algorithm: expected sga or cmaes, got '" + o.algorithm + "'");
+  if (o.generations < 1) throw UsageError("--generations must be at least 1");
+  const int min_population = o.algorithm == "cmaes" ? 5 : 2;
+  if (o.population < min_population)
+    throw UsageError("--population must be at least " + std::to_string(min_population) + " for " + o.algorithm +
+                     ", got " + std::to_string(o.population));
+  if (o.algorithm == "sga" && o.population % 2 != 0)
+    throw UsageError("--population must be even for sga (its SBX crossover pairs the parents), got " +
+                     std::to_string(o.population));
+  auto check_range = [](const char* flag, double lo, double hi) {
+    if (!(std::isfinite(lo) && std::isfinite(hi) && lo < hi && lo >= -12 && hi <= 12))
+      throw UsageError(std::string(flag) + ": need -12 <= min < max <= 12, got " + short_number(lo) + ":" +
+                       short_number(hi));
+  };
+  check_range("--log10-q-I", o.log10_q_I_min, o.log10_q_I_max);
+  check_range("--log10-q-soc", o.log10_q_soc_min, o.log10_q_soc_max);
+  if (!(std::isfinite(o.penalty) && o.penalty > 0)) throw UsageError("--penalty must be a positive number");
+  for (const auto& [key, value] : o.sets)
+    if (key == kQIKey || key == kQSocKey || key == kRKey)
+      throw UsageError("--set " + key + ": tune searches q_I_conv and q_soc and keeps R = 1e6; set other keys only");
+  // The scenario and every override are checked once here, not penalised in every evaluation.
+  try {
+    prepare_run({o.scenario, o.sets, {}, ""});
+  } catch (const UsageError&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw UsageError(e.what());
+  }
+}
+
+class Progress {
+ public:
+  Progress(const TuneOptions& o, std::ostream& log) : o_(o), log_(log) {}
+  void set_generation(int g) { generation_ = g; }
+  // On a terminal: the bar, redrawn after every evaluation.
+  void redraw(const Evaluator& e) {
+    if (!o_.progress_bar) return;
+    const long total = static_cast<long>(o_.generations + 1) * o_.population;
+    const int width = 24, filled = static_cast<int>(width * std::min(1.0, double(e.evaluations) / double(total)));
+    log_ << "\r\033[Kgeneration " << generation_ << "/" << o_.generations << " [" << std::string(filled, '#')
+         << std::string(width - filled, '.') << "] " << e.evaluations << " evaluations, best "
+         << short_number(e.best.cost) << std::flush;
+  }
+  // Elsewhere: one line per generation.
+  void generation_done(const Evaluator& e, const TuneGeneration& g) {
+    if (o_.progress_bar) return redraw(e);
+    log_ << "generation " << g.generation << "/" << o_.generations << ": " << g.evaluations << " evaluations ("
+         << e.search_simulations << " simulated), best " << short_number(g.best.cost) << " at log10 q_I "
+         << short_number(g.best.log10_q_I) << ", log10 q_soc " << short_number(g.best.log10_q_soc)
+         << "; population mean " << short_number(g.mean_cost) << "\n";
+  }
+  void finish() {
+    if (o_.progress_bar) log_ << "\n";
+  }
+
+ private:
+  const TuneOptions& o_;
+  std::ostream& log_;
+  int generation_ = 0;
+};
+
+void write_history(const std::string& path, const std::vector<TuneGeneration>& history) {
+  std::ofstream out(path);
+  if (!out) throw UsageError("cannot write '" + path + "'");
+  out << std::setprecision(12)
+      << "generation,evaluations,best_cost,best_log10_q_I_conv,best_log10_q_soc,population_mean_cost\n";
+  for (const auto& g : history)
+    out << g.generation << "," << g.evaluations << "," << g.best.cost << "," << g.best.log10_q_I << ","
+        << g.best.log10_q_soc << "," << g.mean_cost << "\n";
+}
+
+void write_trace(const std::string& path, const std::vector<Evaluator::Trace>& trace) {
+  std::ofstream out(path);
+  if (!out) throw UsageError("cannot write '" + path + "'");
+  out << std::setprecision(12)
+      << "evaluation,generation,log10_q_I_conv,log10_q_soc,q_I_conv_per_A2,q_soc,cost,status,simulated,id\n";
+  for (std::size_t k = 0; k < trace.size(); ++k) {
+    const auto& t = trace[k];
+    out << k + 1 << "," << t.generation << "," << t.log10_q_I << "," << t.log10_q_soc << "," << t.q_I << ","
+        << t.q_soc << "," << t.cost << "," << t.status << "," << (t.simulated ? 1 : 0) << "," << t.id << "\n";
+  }
+}
+
+json number_or_null(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+
+void write_best(const std::string& path, const TuneOptions& o, const TuneResult& r) {
+  json sets = json::object();
+  for (const auto& [k, v] : o.sets) sets[k] = v;
+  const json j = {
+      {"algorithm", o.algorithm},
+      {"seed", o.seed},
+      {"generations", o.generations},
+      {"population", o.population},
+      {"scenario", o.scenario},
+      {"sets", sets},
+      {"version", code_version()},
+      {"cost", "lambda_cost = int (lambda_O2 - 2)^2 dt from the step [s]"},
+      {"note", "R is fixed at 1e6: the LQ gain depends only on Q/R"},
+      {"bounds_log10", {{"q_I_conv", {o.log10_q_I_min, o.log10_q_I_max}},
+                        {"q_soc", {o.log10_q_soc_min, o.log10_q_soc_max}}}},
+      {"best", {{"q_I_conv_per_A2", std::pow(10.0, r.best.log10_q_I)},
+                {"q_soc", std::pow(10.0, r.best.log10_q_soc)},
+                {"r_D", kTuneR},
+                {"log10_q_I_conv", r.best.log10_q_I},
+                {"log10_q_soc", r.best.log10_q_soc},
+                {"cost", r.best.cost}}},
+      {"paper", {{"q_I_conv_per_A2", kPaperQI}, {"q_soc", kPaperQSoc}, {"r_D", kTuneR},
+                 {"cost", number_or_null(r.paper_cost)}}},
+      {"evaluations", r.evaluations},
+      {"simulations", r.simulations},
+      {"penalised", r.penalised},
+      {"penalty", o.penalty},
+      {"wall_time_s", r.wall_time_s},
+      {"evaluation_time_s", r.evaluation_time_s}};
+  std::ofstream out(path);
+  if (!out) throw UsageError("cannot write '" + path + "'");
+  out << j.dump(1) << "\n";
+}
+
+std::string shell_quote(const std::string& s) {
+  std::string q = "'";
+  for (char ch : s) q += ch == '\'' ? std::string("'\\''") : std::string(1, ch);
+  return q + "'";
+}
+
+// Debian's python has matplotlib; a failed plot is reported, never fatal.
+void plot(const std::string& dir, std::ostream& log) {
+  const std::string script = std::string(FCHPS_SOURCE_DIR) + "/scripts/plot_tune.py";
+  const std::string cmd = "/usr/bin/python3 " + shell_quote(script) + " " + shell_quote(dir) + " 2>&1";
+  std::string output;
+  int status = -1;
+  if (FILE* pipe = popen(cmd.c_str(), "r")) {
+    char buffer[512];
+    while (std::fgets(buffer, sizeof buffer, pipe)) output += buffer;
+    status = pclose(pipe);
+  }
+  if (status == 0) log << output;
+  else log << "plot failed (" << cmd << "):\n" << output << "(the tuning results above are complete)\n";
+}
+
+}  // namespace
+
+TuneResult tune(const TuneOptions& o, std::ostream& log) {
+  check_options(o);
+  const auto start = std::chrono::steady_clock::now();
+  fs::create_directories(o.out_dir);
+
+  Progress progress(o, log);
+  std::shared_ptr<Evaluator> evaluator;
+  evaluator = std::make_shared<Evaluator>(o, log, [&] { progress.redraw(*evaluator); });
+
+  log << "fchps tune: " << o.algorithm << ", population " << o.population << ", " << o.generations
+      << " generations, seed " << o.seed << "; scenario " << o.scenario;
+  for (const auto& [k, v] : o.sets) log << " --set " << k << "=" << v;
+  log << "\n  cost: lambda_cost = int (lambda_O2 - 2)^2 dt from the step\n"
+      << "  R = 1e6 fixed (the LQ gain depends only on Q/R); searching log10 q_I_conv in [" << o.log10_q_I_min << ", "
+      << o.log10_q_I_max << "], log10 q_soc in [" << o.log10_q_soc_min << ", " << o.log10_q_soc_max << "]\n"
+      << "  evaluations stored in " << rows_dir((fs::path(o.out_dir) / "evaluations.json").string()) << "\n";
+
+  TuneResult r;
+  r.paper_cost = std::nan("");
+  if (o.compare_paper) {
+    const auto paper = evaluator->evaluate(std::log10(kPaperQI), std::log10(kPaperQSoc), false);
+    if (paper.status == "error") throw UsageError("the paper's weights cannot run: " + paper.message);
+    r.paper_cost = paper.status == "ok" ? paper.cost : std::nan("");
+    log << "  paper Q = diag(10, 0.143), R = 1e6: cost " << short_number(paper.cost)
+        << (paper.status == "ok" ? "" : " (penalised: " + paper.status + ")")
+        << (paper.simulated ? "" : " (stored row)") << "\n";
+  }
+
+  pagmo::problem problem{WeightProblem{evaluator,
+                                       {o.log10_q_I_min, o.log10_q_soc_min},
+                                       {o.log10_q_I_max, o.log10_q_soc_max}}};
+  auto record = [&](const pagmo::population& pop, int g) {
+    double sum = 0;
+    for (const auto& f : pop.get_f()) sum += f[0];
+    TuneGeneration row{g, evaluator->evaluations, evaluator->best, sum / static_cast<double>(pop.size())};
+    r.history.push_back(row);
+    progress.generation_done(*evaluator, row);
+  };
+  pagmo::population pop{problem, static_cast<pagmo::population::size_type>(o.population), o.seed};
+  record(pop, 0);
+  pagmo::algorithm algorithm = make_algorithm(o);
+  for (int g = 1; g <= o.generations; ++g) {
+    evaluator->generation = g;
+    progress.set_generation(g);
+    const long before = evaluator->evaluations;
+    pop = algorithm.evolve(pop);
+    if (evaluator->evaluations == before) {  // CMA-ES stops sampling once its ftol/xtol is met
+      evaluator->notice("converged after generation " + std::to_string(g - 1) + ": no new samples");
+      break;
+    }
+    record(pop, g);
+  }
+  progress.finish();
+
+  r.best = evaluator->best;
+  r.evaluations = evaluator->evaluations;
+  r.simulations = evaluator->simulations;
+  r.penalised = evaluator->penalised;
+  r.evaluation_time_s = evaluator->evaluation_time_s;
+  r.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+
+  const fs::path dir(o.out_dir);
+  write_history((dir / "history.csv").string(), r.history);
+  write_trace((dir / "evaluations.csv").string(), evaluator->trace);
+  write_best((dir / "best.json").string(), o, r);
+
+  const double q_I = std::pow(10.0, r.best.log10_q_I), q_soc = std::pow(10.0, r.best.log10_q_soc);
+  log << "\n" << std::left << std::setw(16) << "" << std::setw(20) << "q_I_conv [1/A^2]" << std::setw(14)
+      << "q_soc [-]" << std::setw(9) << "R" << "lambda_cost [s]\n";
+  if (o.compare_paper)
+    log << std::setw(16) << "paper" << std::setw(20) << short_number(kPaperQI) << std::setw(14)
+        << short_number(kPaperQSoc) << std::setw(9) << "1e6"
+        << (std::isfinite(r.paper_cost) ? short_number(r.paper_cost) : "failed") << "\n";
+  log << std::setw(16) << ("tuned (" + o.algorithm + ")") << std::setw(20) << short_number(q_I) << std::setw(14)
+      << short_number(q_soc) << std::setw(9) << "1e6" << short_number(r.best.cost) << std::right << "\n";
+  if (o.compare_paper && std::isfinite(r.paper_cost) && r.paper_cost > 0)
+    log << "tuned cost = " << short_number(100.0 * r.best.cost / r.paper_cost) << " % of the paper's\n";
+  log << r.evaluations << " evaluations (" << evaluator->search_simulations << " simulated, the rest read back; "
+      << r.penalised << " penalised) in " << short_number(r.wall_time_s) << " s; the simulations took "
+      << short_number(r.evaluation_time_s) << " s when they ran\n"
+      << "wrote " << (dir / "history.csv").string() << ", " << (dir / "evaluations.csv").string() << ", "
+      << (dir / "best.json").string() << "\n";
+  if (r.penalised == r.evaluations)
+    log << "warning: every evaluation failed (see the penalised lines and the rows); check the --set overrides\n";
+  if (o.plot) plot(o.out_dir, log);
+  return r;
+}
+
+const char* tune_usage() {
+  return R"(usage: fchps tune [options]
+  Tunes the LQ power split's Q = diag(q_I_conv, q_soc) with R = 1e6 fixed (the
+  gain depends only on Q/R) by minimising lambda_cost = int (lambda_O2 - 2)^2 dt
+  over a 30 -> 35 kW step, and compares with the paper's Q = diag(10, 0.143).
+
+  --algorithm sga|cmaes   pagmo2's genetic algorithm (default) or CMA-ES
+  --generations N         generations after the initial population (default 10)
+  --population N          individuals per generation (default 20, the paper's;
+                          sga: even and at least 2; cmaes: at least 5)
+  --seed S                seeds the initial population and the algorithm (default 1)
+  --scenario NAME         the manoeuvre (default step-30-35)
+  --set key=value         an extra override for every run (e.g. run.t_end_s=20)
+  --log10-q-I MIN:MAX     search range of log10 q_I_conv [1/A^2] (default -2:4)
+  --log10-q-soc MIN:MAX   search range of log10 q_soc (default -4:2)
+  --penalty C             cost of a failed run (default 1000)
+  --no-plot               skip DIR/history.png
+  --out DIR               output directory (default results/tune)
+
+  Writes DIR/history.csv, DIR/evaluations.csv, DIR/best.json, DIR/history.png;
+  every evaluation is a row file in DIR/evaluations.rows/, read back on a rerun.
+)";
+}
+
+namespace {
+
+std::pair<double, double> parse_range(const std::string& flag, const std::string& text) {
+  const auto colon = text.find(':');
+  if (colon == std::string::npos) throw UsageError(flag + " expects MIN:MAX, got '" + text + "'");
+  return {parse_number(flag, text.substr(0, colon)), parse_number(flag, text.substr(colon + 1))};
+}
+
+TuneOptions parse_tune(const std::vector<std::string>& args) {
+  TuneOptions o;
+  for (std::size_t k = 0; k < args.size(); ++k) {
+    const std::string& a = args[k];
+    auto value = [&]() -> const std::string& {
+      if (k + 1 >= args.size()) throw UsageError(a + " needs a value");
+      return args[++k];
+    };
+    if (a == "--algorithm") {
+      o.algorithm = value();
+    } else if (a == "--generations") {
+      const long n = parse_integer(a, value());
+      if (n < 1 || n > 100000) throw UsageError("--generations must be between 1 and 100000");
+      o.generations = static_cast<int>(n);
+    } else if (a == "--population") {
+      const long n = parse_integer(a, value());
+      if (n < 0 || n > 100000) throw UsageError("--population must be between 2 and 100000");
+      o.population = static_cast<int>(n);
+    } else if (a == "--seed") {
+      const long s = parse_integer(a, value());
+      if (s < 0 || s > 4294967295L) throw UsageError("--seed must be in [0, 4294967295]");
+      o.seed = static_cast<unsigned>(s);
+    } else if (a == "--scenario") {
+      o.scenario = value();
+    } else if (a == "--set") {
+      const std::string& kv = value();
+      const auto eq = kv.find('=');
+      if (eq == std::string::npos || eq == 0) throw UsageError("--set expects name=value, got '" + kv + "'");
+      o.sets.emplace_back(kv.substr(0, eq), kv.substr(eq + 1));
+    } else if (a == "--log10-q-I") {
+      std::tie(o.log10_q_I_min, o.log10_q_I_max) = parse_range(a, value());
+    } else if (a == "--log10-q-soc") {
+      std::tie(o.log10_q_soc_min, o.log10_q_soc_max) = parse_range(a, value());
+    } else if (a == "--penalty") {
+      o.penalty = parse_number(a, value());
+    } else if (a == "--no-plot") {
+      o.plot = false;
+    } else if (a == "--out") {
+      o.out_dir = value();
+    } else {
+      throw UsageError((!a.empty() && a[0] == '-' ? "unknown option '" : "unexpected argument '") + a + "'");
+    }
+  }
+  return o;
+}
+
+}  // namespace
+
+int tune_command(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
+  for (const auto& a : args)
+    if (a == "--help" || a == "-h") {
+      out << tune_usage();
+      return 0;
+    }
+  try {
+    TuneOptions o = parse_tune(args);
+    o.progress_bar = &out == &std::cout && isatty(STDOUT_FILENO);
+    tune(o, out);
+    return 0;
+  } catch (const UsageError& e) {
+    err << "fchps tune: " << e.what() << "\n\n" << tune_usage();
+    return 2;
+  } catch (const std::exception& e) {
+    err << "fchps tune: " << e.what() << "\n";
+    return 2;
+  }
+}
+
+}  // namespace fchps
