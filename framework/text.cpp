@@ -68,4 +68,10 @@ std::string join_names(const std::vector<std::string>& names, std::size_t limit)
   return out;
 }
 
+std::string shell_quote(const std::string& text) {
+  std::string q = "'";
+  for (char ch : text) q += ch == '\'' ? std::string("'\\''") : std::string(1, ch);
+  return q + "'";
+}
+
 }  // namespace fchps

@@ -158,11 +158,19 @@ int cmd_run(const Command& c) {
 
 // Options of the study commands (sweep, robustness).
 struct StudyCommand {
-  std::vector<std::string> positional;
+  std::vector<std::string> positional, given;  // given: the options used, to refuse foreign ones
   std::string out, scenario, shard = "0/1";
   KeyValues sets;
   std::vector<Vary> vary;
   int seeds = 1;
+
+  // An option the command does not take is an error, not silently ignored.
+  void allow(const std::string& command, const std::vector<std::string>& options) const {
+    for (const auto& flag : given)
+      if (std::find(options.begin(), options.end(), flag) == options.end())
+        throw UsageError(command + " does not take " + flag +
+                         (options.empty() ? std::string(" (it takes no options)") : " (it takes " + join_names(options) + ")"));
+  }
 };
 
 StudyCommand parse_study(const std::vector<std::string>& args) {
@@ -173,6 +181,7 @@ StudyCommand parse_study(const std::vector<std::string>& args) {
       if (k + 1 >= args.size()) throw UsageError(a + " needs a value");
       return args[++k];
     };
+    if (!a.empty() && a[0] == '-') c.given.push_back(a == "-o" ? "--out" : a);
     if (a == "--set") {
       const std::string kv = value();
       const auto eq = kv.find('=');
@@ -199,35 +208,21 @@ StudyCommand parse_study(const std::vector<std::string>& args) {
 
 void log_line(const std::string& line) { std::cout << line << std::endl; }
 
-// Prints the merge and returns 1 when rows failed or are missing.
-int finish_merge(const std::string& manifest_path, const Manifest& m) {
-  const MergeReport merged = merge_sweep(manifest_path, m);
-  std::cout << "wrote " << merged_csv_path(manifest_path) << ": " << merged.rows.size() << " rows, " << merged.failed
-            << " failed, " << merged.missing << " missing\n";
-  write_study_report(manifest_path, m, merged, std::cout);
-  if (merged.missing > 0) std::cerr << "fchps: " << merged.missing << " scenarios have no row yet (run their shards)\n";
-  if (merged.failed > 0) std::cerr << "fchps: " << merged.failed << " scenarios failed; their rows say why\n";
-  return merged.failed + merged.missing > 0 ? 1 : 0;
-}
-
 int cmd_sweep(int argc, char** argv) {
   std::vector<std::string> args(argv + 2, argv + argc);
   if (args.empty()) throw UsageError("sweep needs plan, run, merge or mpi");
   const std::string what = args[0];
   const StudyCommand c = parse_study(std::vector<std::string>(args.begin() + 1, args.end()));
+  if (what == "plan") c.allow("sweep plan", {"--out", "--scenario", "--set", "--vary", "--seeds"});
+  else if (what == "run") c.allow("sweep run", {"--shard"});
+  else if (what == "merge" || what == "mpi") c.allow("sweep " + what, {});
+  else throw UsageError("unknown sweep command '" + what + "' (known: plan, run, merge, mpi)");
   if (c.positional.size() != 1)
     throw UsageError("sweep " + what + " needs exactly one " + (what == "plan" ? "study name" : "manifest path"));
   if (what == "plan") {
     if (c.out.empty()) throw UsageError("sweep plan needs -o manifest.json");
     const Manifest m = plan_study(c.positional[0], c.scenario, c.sets, c.vary, c.seeds);
-    // Every item's keys and values are checked now, not hours later on a cluster.
-    for (const SweepItem& item : m.items) {
-      try {
-        prepare_run({item.scenario, item.sets, {}, ""});
-      } catch (const std::exception& e) {
-        throw UsageError("sweep plan: scenario '" + item.id + "': " + e.what());
-      }
-    }
+    check_items(m);  // every key and value now, not hours later on a cluster
     write_manifest(m, c.out);
     std::cout << "wrote " << c.out << ": study " << m.study << ", " << m.items.size() << " scenarios\n";
     return 0;
@@ -238,31 +233,36 @@ int cmd_sweep(int argc, char** argv) {
     int status = 0;
     try {
       status = sweep_mpi(path, std::cout);
-    } catch (...) {
+    } catch (const UsageError&) {  // a bad manifest: every rank knows and stops cleanly
       MPI_Finalize();
       throw;
+    } catch (const std::exception& e) {
+      // Other ranks may be waiting for this one: stop them all rather than hang.
+      std::cerr << "fchps: sweep mpi: " << e.what() << std::endl;
+      MPI_Abort(MPI_COMM_WORLD, 2);
     }
     MPI_Finalize();
     return status;
   }
+  const auto [shard, shards] = parse_shard(c.shard);  // before reading: a bad flag is named first
   const Manifest m = read_manifest(path);
   if (what == "run") {
-    const auto [shard, shards] = parse_shard(c.shard);
     const ShardReport r = run_shard(path, m, shard, shards, log_line);
     std::cout << "shard " << shard << "/" << shards << ": ran " << r.ran << ", skipped " << r.skipped
-              << " already done, " << r.failed << " failed\n";
+              << " already done, " << r.failed << " not ok\n";
     return r.failed > 0 ? 1 : 0;
   }
-  if (what == "merge") return finish_merge(path, m);
-  throw UsageError("unknown sweep command '" + what + "' (known: plan, run, merge, mpi)");
+  return merge_and_report(path, m, std::cout, std::cerr);
 }
 
 int cmd_robustness(int argc, char** argv) {
   const StudyCommand c = parse_study(std::vector<std::string>(argv + 2, argv + argc));
+  c.allow("robustness", {"--out", "--scenario", "--set"});
   if (!c.positional.empty()) throw UsageError("robustness takes no positional argument ('" + c.positional[0] + "')");
   const fs::path dir = c.out.empty() ? fs::path("results/robustness") : fs::path(c.out);
   const std::string path = (dir / "robustness.json").string();
   const Manifest planned = plan_robustness(c.scenario.empty() ? "sim1" : c.scenario, c.sets);
+  check_items(planned);
   // A finished plan with other settings must not be mixed with this one.
   if (fs::exists(path)) {
     const Manifest old = read_manifest(path);
@@ -275,8 +275,8 @@ int cmd_robustness(int argc, char** argv) {
     write_manifest(planned, path);
   }
   const ShardReport r = run_shard(path, planned, 0, 1, log_line);
-  std::cout << "robustness: ran " << r.ran << ", reused " << r.skipped << ", " << r.failed << " failed\n";
-  return finish_merge(path, planned);
+  std::cout << "robustness: ran " << r.ran << ", reused " << r.skipped << ", " << r.failed << " not ok\n";
+  return merge_and_report(path, planned, std::cout, std::cerr);
 }
 
 }  // namespace

@@ -12,15 +12,9 @@
 #include "framework/text.hpp"
 #include "systems/scenarios.hpp"
 
-#ifndef FCHPS_VERSION
-#define FCHPS_VERSION "unknown"
-#endif
-
 namespace fs = std::filesystem;
 
 namespace fchps {
-
-const char* code_version() { return FCHPS_VERSION; }
 
 double RunOutcome::figure(const std::string& name) const {
   for (const auto& [key, value] : figures)
@@ -143,6 +137,20 @@ PreparedRun prepare_run(const RunRequest& request) {
   p.options = sc.options_for(p.settings);
   apply_sets(request.sets, sc, *p.model, p.options);
   return p;
+}
+
+void check_run(const RunRequest& request) {
+  try {
+    auto [scenario, model, options, settings] = prepare_run(request);
+    Assembly assembly(*model);
+    Recorder recorder(assembly, request.record.empty() ? scenario->record : request.record, "",
+                      scenario->columns ? scenario->columns(assembly) : std::vector<Recorder::Derived>{});
+    Simulation sim(assembly, options);
+  } catch (const UsageError&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw UsageError(e.what());
+  }
 }
 
 RunOutcome run_scenario(const RunRequest& request) {

@@ -1,5 +1,7 @@
 #include "systems/studies.hpp"
 
+#include "framework/text.hpp"
+
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -57,6 +59,10 @@ SweepItem robustness_item(const std::string& scenario, const KeyValues& base, co
 }  // namespace
 
 Manifest plan_robustness(const std::string& scenario, const KeyValues& base) {
+  // The study sets these itself; a base value would perturb the nominal filter too.
+  for (const auto& [key, value] : base)
+    if (key.rfind("model_error.", 0) == 0 || key == "ekf.nominal_shadow")
+      throw UsageError("robustness: --set " + key + " is the study's own knob (each row sets it); leave it out");
   Manifest m{"robustness", code_version(), json::object(), {}};
   m.meta = {{"scenario", scenario},
             {"metric", "soc_estimate_mse_pct2: (100/T) * 100 * int (soc_nominal - soc_perturbed)^2 dt, in (SOC %)^2"},
@@ -182,15 +188,10 @@ std::string sci(double v) {
   return s.str();
 }
 
-std::string stem_path(const std::string& manifest_path) {
-  const fs::path p(manifest_path);
-  return (p.parent_path() / p.stem()).string();
-}
-
 void write_robustness_report(const std::string& manifest_path, const Manifest& m, const MergeReport& merged,
                              std::ostream& log) {
   const auto table = robustness_table(m, merged);
-  const std::string stem = stem_path(manifest_path);
+  const std::string stem = sweep_stem(manifest_path);
   {
     std::ofstream csv(stem + "-table.csv");
     csv << "parameter,variation,e_pct2,paper_e_pct2,ratio_to_paper,integral_s,max_difference,status\n";
@@ -222,7 +223,8 @@ void write_robustness_report(const std::string& manifest_path, const Manifest& m
   log << "wrote " << stem << "-table.csv and " << stem << "-table.md\n";
   // The plot: Debian's python3 with matplotlib (the python3 on PATH may lack it).
   const std::string script = std::string(FCHPS_SOURCE_DIR) + "/scripts/plot_robustness.py";
-  const std::string cmd = "/usr/bin/python3 '" + script + "' '" + stem + "-table.csv' '" + stem + "-table.png'";
+  const std::string cmd = "/usr/bin/python3 " + shell_quote(script) + " " + shell_quote(stem + "-table.csv") + " " +
+                          shell_quote(stem + "-table.png");
   if (fs::exists(script) && std::system(cmd.c_str()) == 0) log << "wrote " << stem << "-table.png\n";
   else log << "robustness: no plot (needs /usr/bin/python3 with matplotlib and " << script << ")\n";
 }
@@ -232,6 +234,16 @@ void write_robustness_report(const std::string& manifest_path, const Manifest& m
 void write_study_report(const std::string& manifest_path, const Manifest& m, const MergeReport& merged,
                         std::ostream& log) {
   if (m.study == "robustness") write_robustness_report(manifest_path, m, merged, log);
+}
+
+int merge_and_report(const std::string& manifest_path, const Manifest& m, std::ostream& out, std::ostream& err) {
+  const MergeReport merged = merge_sweep(manifest_path, m);
+  out << "wrote " << merged_csv_path(manifest_path) << ": " << merged.rows.size() << " rows, " << merged.failed
+      << " failed, " << merged.missing << " missing\n";
+  write_study_report(manifest_path, m, merged, out);
+  if (merged.missing > 0) err << "fchps: " << merged.missing << " scenarios have no row of this plan yet (run their shards)\n";
+  if (merged.failed > 0) err << "fchps: " << merged.failed << " scenarios failed; their rows say why\n";
+  return merged.failed + merged.missing > 0 ? 1 : 0;
 }
 
 }  // namespace fchps

@@ -38,6 +38,12 @@ Manifest plan_study(const std::string& study, const std::string& scenario, const
 void write_study_report(const std::string& manifest_path, const Manifest& manifest, const MergeReport& merged,
                         std::ostream& log);
 
+// Merges the rows (sweep.hpp), writes the study's report and prints what
+// happened on `out` (hints on `err`). Returns the exit status: 0 when every
+// planned scenario has an ok row, 1 when some failed or are missing.
+int merge_and_report(const std::string& manifest_path, const Manifest& manifest, std::ostream& out,
+                     std::ostream& err);
+
 // Table 2 as rows: our metric beside the paper's value (NaN where we have no row).
 struct RobustnessRow {
   std::string parameter;  // c_smax_p, ..., "c_smax_p+c_smax_n", "nominal"

@@ -32,12 +32,47 @@ const json& field(const json& j, const char* key, json::value_t type, const std:
   return *it;
 }
 
-std::string stem_of(const std::string& manifest_path) {
-  fs::path p(manifest_path);
-  return (p.parent_path() / p.stem()).string();
+std::string host_name() {
+  char host[256] = "";
+  gethostname(host, sizeof host - 1);
+  return host;
+}
+
+// Writes text to path atomically: a temporary beside it (named after this
+// host and process, so requeued shards on a shared file system never
+// collide), then a rename, which on one file system is all or nothing.
+void write_atomically(const std::string& path, const std::string& text) {
+  const std::string tmp = path + ".tmp." + host_name() + "." + std::to_string(getpid());
+  {
+    std::ofstream out(tmp);
+    out << text;
+    out.flush();
+    if (!out) {
+      std::error_code ec;
+      fs::remove(tmp, ec);
+      throw std::runtime_error("cannot write '" + tmp + "' (disk full or no permission?)");
+    }
+  }
+  std::error_code ec;
+  fs::rename(tmp, path, ec);
+  if (ec) {
+    fs::remove(tmp, ec);
+    throw std::runtime_error("cannot rename '" + tmp + "' to '" + path + "': " + ec.message());
+  }
 }
 
 }  // namespace
+
+json sets_object(const KeyValues& sets) {
+  json j = json::object();
+  for (const auto& [k, v] : sets) j[k] = v;
+  return j;
+}
+
+bool row_matches(const json& row, const SweepItem& item) {
+  return row.value("scenario", "") == item.scenario && row.value("sets", json()) == sets_object(item.sets) &&
+         row.value("version", "") == code_version();
+}
 
 std::string stable_id(const std::string& text) {
   std::string id;
@@ -54,11 +89,15 @@ std::string stable_id(const std::string& text) {
   return id.empty() ? "item" : id;
 }
 
-std::string rows_dir(const std::string& manifest_path) { return stem_of(manifest_path) + ".rows"; }
+std::string sweep_stem(const std::string& manifest_path) {
+  fs::path p(manifest_path);
+  return (p.parent_path() / p.stem()).string();
+}
+std::string rows_dir(const std::string& manifest_path) { return sweep_stem(manifest_path) + ".rows"; }
 std::string row_path(const std::string& manifest_path, const std::string& id) {
   return (fs::path(rows_dir(manifest_path)) / (id + ".json")).string();
 }
-std::string merged_csv_path(const std::string& manifest_path) { return stem_of(manifest_path) + ".csv"; }
+std::string merged_csv_path(const std::string& manifest_path) { return sweep_stem(manifest_path) + ".csv"; }
 
 void write_manifest(const Manifest& m, const std::string& path) {
   json j = {{"study", m.study}, {"version", m.version}, {"meta", m.meta}, {"items", json::array()}};
@@ -69,9 +108,7 @@ void write_manifest(const Manifest& m, const std::string& path) {
   }
   const fs::path p(path);
   if (!p.parent_path().empty()) fs::create_directories(p.parent_path());
-  std::ofstream out(path);
-  if (!out) throw UsageError("cannot write manifest '" + path + "'");
-  out << j.dump(1) << "\n";
+  write_atomically(path, j.dump(1) + "\n");
 }
 
 Manifest read_manifest(const std::string& path) {
@@ -117,15 +154,20 @@ Manifest manifest_from_text(const std::string& text, const std::string& path) {
   return m;
 }
 
+void check_items(const Manifest& m) {
+  for (const SweepItem& item : m.items) {
+    try {
+      check_run({item.scenario, item.sets, {}, ""});
+    } catch (const std::exception& e) {
+      throw UsageError("scenario '" + item.id + "' of the plan: " + e.what());
+    }
+  }
+}
+
 json run_item(const SweepItem& item) {
-  json row = {{"id", item.id}, {"scenario", item.scenario}, {"seed", item.seed}, {"tags", item.tags},
-              {"version", code_version()}};
-  json sets = json::object();
-  for (const auto& [k, v] : item.sets) sets[k] = v;
-  row["sets"] = sets;
-  char host[256] = "";
-  gethostname(host, sizeof host - 1);
-  row["host"] = host;
+  json row = {{"id", item.id},           {"scenario", item.scenario}, {"seed", item.seed},
+              {"tags", item.tags},       {"version", code_version()}, {"sets", sets_object(item.sets)},
+              {"host", host_name()}};
   auto number = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
   try {
     const RunOutcome r = run_scenario({item.scenario, item.sets, {}, ""});
@@ -159,14 +201,8 @@ json run_item(const SweepItem& item) {
 void write_row(const std::string& manifest_path, const json& row) {
   const std::string id = row.at("id").get<std::string>();
   fs::create_directories(rows_dir(manifest_path));
-  const std::string final_path = row_path(manifest_path, id);
-  const std::string tmp = final_path + ".tmp." + std::to_string(getpid());
-  {
-    std::ofstream out(tmp);
-    out << row.dump(1) << "\n";
-    if (!out.flush()) throw std::runtime_error("cannot write row file '" + tmp + "'");
-  }
-  fs::rename(tmp, final_path);  // atomic on one file system: a reader sees all or nothing
+  // Invalid UTF-8 in a message must not lose the row: replace it.
+  write_atomically(row_path(manifest_path, id), row.dump(1, ' ', false, json::error_handler_t::replace) + "\n");
 }
 
 json read_row(const std::string& manifest_path, const std::string& id) {
@@ -174,8 +210,10 @@ json read_row(const std::string& manifest_path, const std::string& id) {
   if (!in) return nullptr;
   try {
     json j = json::parse(in);
-    if (j.is_object() && j.value("id", "") == id && j.contains("status")) return j;
-  } catch (const json::parse_error&) {
+    if (j.is_object() && j.value("id", "") == id && j.contains("status") && j["status"].is_string() &&
+        j.value("figures", json::object()).is_object())
+      return j;
+  } catch (const json::exception&) {
   }
   return nullptr;  // unreadable rows are run again
 }
@@ -210,10 +248,14 @@ ShardReport run_shard(const std::string& manifest_path, const Manifest& m, int s
   ShardReport rep;
   for (std::size_t k : shard_items(m.items.size(), shard, shards)) {
     const SweepItem& item = m.items[k];
-    if (!read_row(manifest_path, item.id).is_null()) {
+    const json stored = read_row(manifest_path, item.id);
+    if (!stored.is_null() && row_matches(stored, item)) {
       ++rep.skipped;
+      if (stored["status"] != "ok") ++rep.failed;
       continue;
     }
+    if (!stored.is_null()) log("[" + std::to_string(k + 1) + "/" + std::to_string(m.items.size()) + "] " + item.id +
+                               ": its row is from another plan or code version; running it again");
     const json row = run_item(item);
     write_row(manifest_path, row);
     ++rep.ran;
@@ -256,12 +298,12 @@ MergeReport merge_sweep(const std::string& manifest_path, const Manifest& m) {
   MergeReport rep;
   for (const SweepItem& item : m.items) {
     json row = read_row(manifest_path, item.id);
-    if (row.is_null()) {
-      json sets = json::object();
-      for (const auto& [k, v] : item.sets) sets[k] = v;
-      row = {{"id", item.id}, {"scenario", item.scenario}, {"seed", item.seed}, {"tags", item.tags},
-             {"sets", sets}, {"status", "missing"}, {"message", "no row file: not run yet"},
-             {"figures", json::object()}};
+    if (row.is_null() || !row_matches(row, item)) {
+      const char* why = row.is_null() ? "no row file: not run yet"
+                                      : "its row is from another plan or code version: run its shard again";
+      row = {{"id", item.id},          {"scenario", item.scenario}, {"seed", item.seed},
+             {"tags", item.tags},      {"sets", sets_object(item.sets)}, {"status", "missing"},
+             {"message", why},         {"figures", json::object()}};
       ++rep.missing;
     } else if (row["status"] != "ok") {
       ++rep.failed;

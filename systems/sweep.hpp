@@ -41,13 +41,18 @@ void write_manifest(const Manifest& manifest, const std::string& path);
 Manifest read_manifest(const std::string& path);
 Manifest manifest_from_text(const std::string& text, const std::string& source);
 
-// Where a manifest's rows and merged table live (beside it).
+// Where a manifest's rows and merged table live (beside it): M.json -> M.
+std::string sweep_stem(const std::string& manifest_path);
 std::string rows_dir(const std::string& manifest_path);
 std::string row_path(const std::string& manifest_path, const std::string& id);
 std::string merged_csv_path(const std::string& manifest_path);
 
 // A file-name safe id from free text ("c_smax_p -20%" -> "c_smax_p_m20pct").
 std::string stable_id(const std::string& text);
+
+// check_run for every item (UsageError naming the item's id): planning
+// refuses a bad key or value before anything is written or run.
+void check_items(const Manifest& manifest);
 
 // Runs one item and returns its row; never throws: bad input is a row with
 // status "error", a solver failure one with status "failed", both with the message.
@@ -57,6 +62,12 @@ nlohmann::json run_item(const SweepItem& item);
 void write_row(const std::string& manifest_path, const nlohmann::json& row);
 // The row of an item if its file exists and parses, else null.
 nlohmann::json read_row(const std::string& manifest_path, const std::string& id);
+// A stored row counts for an item only if it is this very run: the same
+// scenario, the same settings and the same code version. A row of another
+// plan under the same id (or of older code) is run again, never reused.
+bool row_matches(const nlohmann::json& row, const SweepItem& item);
+// An item's `--set` overrides as a JSON object (how rows record them).
+nlohmann::json sets_object(const KeyValues& sets);
 
 // The items of shard i of n (0 <= i < n): every n-th item from the i-th, so
 // the shards' union is the plan and no item is in two shards.
@@ -65,9 +76,9 @@ std::vector<std::size_t> shard_items(std::size_t item_count, int shard, int shar
 std::pair<int, int> parse_shard(const std::string& text);
 
 struct ShardReport {
-  int ran = 0, skipped = 0, failed = 0;
+  int ran = 0, skipped = 0, failed = 0;  // failed: rows of the shard (new or kept) that are not ok
 };
-// Runs the shard's items that have no row yet; `log` receives one line per item.
+// Runs the shard's items that have no matching row yet; `log` receives one line per item.
 ShardReport run_shard(const std::string& manifest_path, const Manifest& manifest, int shard, int shards,
                       const std::function<void(const std::string&)>& log);
 

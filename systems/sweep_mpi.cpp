@@ -2,7 +2,11 @@
 
 #include <mpi.h>
 
+#include <algorithm>
+#include <chrono>
 #include <fstream>
+#include <iostream>
+#include <thread>
 #include <sstream>
 #include <vector>
 
@@ -19,9 +23,15 @@ void send_text(const std::string& text, int to, int tag) {
   MPI_Send(text.data(), static_cast<int>(text.size()), MPI_CHAR, to, tag, MPI_COMM_WORLD);
 }
 
+// Waits for a message by polling with short sleeps: a blocking probe spins
+// a core in OpenMPI, which rank 0 would take from the workers.
 std::string receive_text(int from, int tag, MPI_Status* status) {
   MPI_Status probe;
-  MPI_Probe(from, tag, MPI_COMM_WORLD, &probe);
+  for (int arrived = 0;;) {
+    MPI_Iprobe(from, tag, MPI_COMM_WORLD, &arrived, &probe);
+    if (arrived) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
   int length = 0;
   MPI_Get_count(&probe, MPI_CHAR, &length);
   std::string text(static_cast<std::size_t>(length), '\0');
@@ -44,18 +54,28 @@ void worker(const Manifest& m) {
     int index = -1;
     MPI_Recv(&index, 1, MPI_INT, 0, MPI_ANY_TAG, MPI_COMM_WORLD, &status);
     if (status.MPI_TAG == kStop) return;
-    nlohmann::json row = run_item(m.items.at(static_cast<std::size_t>(index)));
     int rank = 0;
     MPI_Comm_rank(MPI_COMM_WORLD, &rank);
-    row["rank"] = rank;
-    send_text(row.dump(), 0, kRow);
+    const SweepItem& item = m.items.at(static_cast<std::size_t>(index));
+    std::string text;
+    try {  // the master waits for this row: always send one
+      nlohmann::json row = run_item(item);
+      row["rank"] = rank;
+      text = row.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+    } catch (const std::exception& e) {
+      text = nlohmann::json{{"id", item.id}, {"scenario", item.scenario}, {"status", "error"}, {"rank", rank},
+                            {"message", std::string("worker: ") + e.what()}, {"figures", nlohmann::json::object()}}
+                 .dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+    }
+    send_text(text, 0, kRow);
   }
 }
 
 int master(const std::string& path, const Manifest& m, int size, std::ostream& log) {
   std::vector<int> pending;
   for (std::size_t k = 0; k < m.items.size(); ++k)
-    if (read_row(path, m.items[k].id).is_null()) pending.push_back(static_cast<int>(k));
+    if (const auto row = read_row(path, m.items[k].id); row.is_null() || !row_matches(row, m.items[k]))
+      pending.push_back(static_cast<int>(k));
   log << "sweep mpi: " << pending.size() << " of " << m.items.size() << " scenarios to run on " << std::max(1, size - 1)
       << " worker(s)\n";
   std::size_t next = 0, done = 0;
@@ -89,11 +109,7 @@ int master(const std::string& path, const Manifest& m, int size, std::ostream& l
       }
     }
   }
-  const MergeReport merged = merge_sweep(path, m);
-  log << "wrote " << merged_csv_path(path) << ": " << merged.rows.size() << " rows, " << merged.failed
-      << " failed, " << merged.missing << " missing\n";
-  write_study_report(path, m, merged, log);
-  return merged.failed + merged.missing > 0 ? 1 : 0;
+  return merge_and_report(path, m, log, std::cerr);
 }
 
 }  // namespace

@@ -22,6 +22,7 @@
 #include <pagmo/population.hpp>
 #include <pagmo/problem.hpp>
 
+#include "framework/text.hpp"
 #include "systems/sweep.hpp"
 
 #ifndef FCHPS_SOURCE_DIR
@@ -86,7 +87,7 @@ class Evaluator {
     item.tags = {{"study", "tune"}, {"log10_q_I", log10_q_I}, {"log10_q_soc", log10_q_soc}};
 
     json row = read_row(manifest_, item.id);
-    const bool reuse = !row.is_null() && matches(row, item);
+    const bool reuse = !row.is_null() && row_matches(row, item);
     if (!reuse) {
       row = run_item(item);
       write_row(manifest_, row);
@@ -138,14 +139,6 @@ class Evaluator {
   double evaluation_time_s = 0;  // the simulations' own wall time, stored rows included
 
  private:
-  // A stored row counts only if it is this very run: same scenario, settings and code version.
-  static bool matches(const json& row, const SweepItem& item) {
-    json sets = json::object();
-    for (const auto& [k, v] : item.sets) sets[k] = v;
-    return row.value("scenario", "") == item.scenario && row.value("sets", json()) == sets &&
-           row.value("version", "") == code_version();
-  }
-
   const TuneOptions& o_;
   std::ostream& log_;
   std::string manifest_, context_;
@@ -200,13 +193,7 @@ void check_options(const TuneOptions& o) {
     if (key == kQIKey || key == kQSocKey || key == kRKey)
       throw UsageError("--set " + key + ": tune searches q_I_conv and q_soc and keeps R = 1e6; set other keys only");
   // The scenario and every override are checked once here, not penalised in every evaluation.
-  try {
-    prepare_run({o.scenario, o.sets, {}, ""});
-  } catch (const UsageError&) {
-    throw;
-  } catch (const std::exception& e) {
-    throw UsageError(e.what());
-  }
+  check_run({o.scenario, o.sets, {}, ""});
 }
 
 class Progress {
@@ -265,8 +252,7 @@ void write_trace(const std::string& path, const std::vector<Evaluator::Trace>& t
 json number_or_null(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
 
 void write_best(const std::string& path, const TuneOptions& o, const TuneResult& r) {
-  json sets = json::object();
-  for (const auto& [k, v] : o.sets) sets[k] = v;
+  const json sets = sets_object(o.sets);
   const json j = {
       {"algorithm", o.algorithm},
       {"seed", o.seed},
@@ -296,12 +282,6 @@ void write_best(const std::string& path, const TuneOptions& o, const TuneResult&
   std::ofstream out(path);
   if (!out) throw UsageError("cannot write '" + path + "'");
   out << j.dump(1) << "\n";
-}
-
-std::string shell_quote(const std::string& s) {
-  std::string q = "'";
-  for (char ch : s) q += ch == '\'' ? std::string("'\\''") : std::string(1, ch);
-  return q + "'";
 }
 
 // Debian's python has matplotlib; a failed plot is reported, never fatal.

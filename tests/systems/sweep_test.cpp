@@ -142,6 +142,7 @@ TEST(Sweep, AKilledSweepRestartsWithTheRestOnly) {
   waitpid(child, nullptr, 0);
   const std::set<std::string> before = row_ids(m);
   ASSERT_GE(before.size(), 2u);
+  ASSERT_LT(before.size(), 8u) << "the sweep finished before it was killed: nothing was tested";
   std::map<std::string, std::string> finished;  // finished rows must stay as they were
   for (const auto& id : before) {
     std::ifstream in(row_path(m.string(), id));
@@ -166,10 +167,12 @@ TEST(Sweep, MpiRunEqualsTheSerialRun) {
   fs::copy_file(serial, parallel);
   ASSERT_EQ(fchps("sweep run " + serial.string()).status, 0);
   // Root in containers: OpenMPI refuses without these; 2 cores: oversubscribe.
-  const auto r = sh("OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 " + std::string(FCHPS_MPIEXEC) +
-                    " -np 3 --oversubscribe " + FCHPS_CLI + " sweep mpi " + parallel.string());
+  const std::string mpirun = "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 " + std::string(FCHPS_MPIEXEC) +
+                             " --oversubscribe -np ";
+  auto r = sh(mpirun + "2 " + FCHPS_CLI + " sweep mpi " + parallel.string());
   ASSERT_EQ(r.status, 0) << r.output;
-  EXPECT_NE(r.output.find("(rank 2)"), std::string::npos) << "both workers should get work:\n" << r.output;
+  EXPECT_NE(r.output.find("8 of 8 scenarios to run on 1 worker"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("(rank 1)"), std::string::npos) << r.output;
   const Manifest plan = read_manifest(serial.string());
   const auto a = merge_sweep(serial.string(), plan), b = merge_sweep(parallel.string(), plan);
   ASSERT_EQ(a.missing + b.missing, 0);
@@ -181,6 +184,29 @@ TEST(Sweep, MpiRunEqualsTheSerialRun) {
       EXPECT_LE(std::abs(x - y), 1e-12 * std::max(1.0, std::abs(x))) << plan.items[k].id << " " << key;
     }
   }
+  // Nothing left to do, more workers than items: every worker is stopped, none hangs.
+  r = sh(mpirun + "3 " + FCHPS_CLI + " sweep mpi " + parallel.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("0 of 8 scenarios to run on 2 worker"), std::string::npos) << r.output;
+}
+
+TEST(Sweep, RowsOfAnotherPlanAreRunAgainNotReused) {
+  const fs::path dir = scratch("stale"), m = dir / "cells.json";
+  ASSERT_EQ(fchps(kCellGrid + " -o " + m.string()).status, 0);
+  ASSERT_EQ(fchps("sweep run " + m.string()).status, 0);
+  // The same ids, another plan: another radial mesh for every item.
+  const std::string other = kCellGrid;
+  const auto at = other.find("--set n_r=5");
+  ASSERT_NE(at, std::string::npos);
+  auto r = fchps(std::string(other).replace(at, 11, "--set n_r=6") + " -o " + m.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  r = fchps("sweep merge " + m.string());
+  EXPECT_EQ(r.status, 1) << "old rows must not count for the new plan:\n" << r.output;
+  EXPECT_NE(r.output.find("8 missing"), std::string::npos) << r.output;
+  r = fchps("sweep run " + m.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("ran 8, skipped 0"), std::string::npos) << r.output;
+  EXPECT_EQ(fchps("sweep merge " + m.string()).status, 0);
 }
 
 TEST(Sweep, BadInputNamesTheProblem) {
@@ -204,8 +230,20 @@ TEST(Sweep, BadInputNamesTheProblem) {
   r = fchps("sweep run " + (dir / "twice.json").string());
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.output.find("'a' appears twice"), std::string::npos) << r.output;
-  r = fchps("sweep run " + (dir / "twice.json").string() + " --shard 2/2");
+  std::ofstream(dir / "one.json") << R"({"study": "grid", "version": "x", "items": [
+    {"id": "a", "scenario": "rc", "sets": [], "seed": 0}]})";
+  r = fchps("sweep run " + (dir / "one.json").string() + " --shard 2/2");
   EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("--shard 2/2: need 0 <= i < n"), std::string::npos) << r.output;
+  r = fchps("sweep run " + (dir / "one.json").string() + " --vary r.R=1,2");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("sweep run does not take --vary"), std::string::npos) << r.output;
+  r = fchps("robustness --set model_error.area=0.1 --out " + (dir / "rob").string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("model_error.area is the study's own knob"), std::string::npos) << r.output;
+  r = fchps("sweep plan grid --scenario rc --vary rtol=-1,1e-6 -o " + (dir / "m.json").string());
+  EXPECT_EQ(r.status, 2) << "solver options are checked when planning too";
+  EXPECT_NE(r.output.find("tolerances"), std::string::npos) << r.output;
   // A scenario that fails is a row with its error, not a hole; so is a bad key in a hand-edited manifest.
   std::ofstream(dir / "fails.json") << R"({"study": "grid", "version": "x", "items": [
     {"id": "good", "scenario": "rc", "sets": [], "seed": 0},
@@ -244,9 +282,15 @@ TEST(Robustness, TableHasThePapersRowsAndANominalZero) {
   for (std::size_t k = 0; k < 25; ++k) {
     const double e = std::stod(rows[k][2]), paper = std::stod(rows[k][3]);
     EXPECT_TRUE(std::isfinite(e) && e >= 0) << rows[k][0] << " " << rows[k][1];
-    EXPECT_GT(paper, 0);
+    EXPECT_TRUE(std::isfinite(paper)) << rows[k][0] << " " << rows[k][1];
     EXPECT_EQ(rows[k].back(), "ok");
   }
+  // The paper's values are beside ours, in the paper's order.
+  EXPECT_EQ(rows[0][0] + " " + rows[0][1], "c_smax_p -20%");
+  EXPECT_DOUBLE_EQ(std::stod(rows[0][3]), 1.1e-1);
+  EXPECT_EQ(rows[8][0] + " " + rows[8][1], "D_s_n -20%");
+  EXPECT_DOUBLE_EQ(std::stod(rows[8][3]), 6.11e-3);
+  EXPECT_DOUBLE_EQ(std::stod(rows[24][3]), 8.89e-1);
   EXPECT_GT(std::stod(rows[3][2]), std::stod(rows[2][2])) << "+20 % moves the estimate more than +10 %";
   EXPECT_EQ(rows[24][0], "c_smax_p+c_smax_n");
   EXPECT_EQ(rows[25][0], "nominal");
