@@ -279,6 +279,27 @@ int cmd_robustness(int argc, char** argv) {
   return merge_and_report(path, planned, std::cout, std::cerr);
 }
 
+// `fchps tune ...`; with --mpi (under mpirun) rank 0 runs the algorithm and
+// the other ranks run each generation's scenarios.
+int cmd_tune(int argc, char** argv) {
+  std::vector<std::string> args(argv + 2, argv + argc);
+  const auto mpi = std::find(args.begin(), args.end(), "--mpi");
+  if (mpi == args.end()) return tune_command(args, std::cout, std::cerr);
+  args.erase(mpi);
+  MPI_Init(&argc, &argv);
+  WorkerPool pool;
+  int status = 0;
+  if (pool.is_master()) {
+    status = tune_command(args, std::cout, std::cerr,
+                          [&pool](const std::vector<SweepItem>& items, const RowCallback& on_row) { pool.run(items, on_row); });
+    pool.stop();
+  } else {
+    pool.serve();
+  }
+  MPI_Finalize();
+  return status;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -290,8 +311,7 @@ int main(int argc, char** argv) {
     }
     if (argc >= 2 && std::strcmp(argv[1], "sweep") == 0) return cmd_sweep(argc, argv);
     if (argc >= 2 && std::strcmp(argv[1], "robustness") == 0) return cmd_robustness(argc, argv);
-    if (argc >= 2 && std::strcmp(argv[1], "tune") == 0)
-      return tune_command(std::vector<std::string>(argv + 2, argv + argc), std::cout, std::cerr);
+    if (argc >= 2 && std::strcmp(argv[1], "tune") == 0) return cmd_tune(argc, argv);
     const Command c = parse(argc, argv);
     if (c.verb == "list") return cmd_list();
     if (c.verb == "info" || c.verb == "run") {

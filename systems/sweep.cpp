@@ -99,13 +99,31 @@ std::string row_path(const std::string& manifest_path, const std::string& id) {
 }
 std::string merged_csv_path(const std::string& manifest_path) { return sweep_stem(manifest_path) + ".csv"; }
 
+json item_json(const SweepItem& it) {
+  json sets = json::array();
+  for (const auto& [k, v] : it.sets) sets.push_back({k, v});
+  return {{"id", it.id}, {"scenario", it.scenario}, {"sets", sets}, {"seed", it.seed}, {"tags", it.tags}};
+}
+
+SweepItem item_from_json(const json& e, const std::string& where) {
+  if (!e.is_object()) bad_manifest(where, "expected an object");
+  SweepItem it;
+  it.id = field(e, "id", json::value_t::string, where).get<std::string>();
+  if (it.id.empty() || stable_id(it.id) != it.id) bad_manifest(where, "id '" + it.id + "' is not file-name safe");
+  it.scenario = field(e, "scenario", json::value_t::string, where).get<std::string>();
+  for (const json& kv : field(e, "sets", json::value_t::array, where)) {
+    if (!kv.is_array() || kv.size() != 2 || !kv[0].is_string() || !kv[1].is_string())
+      bad_manifest(where, "\"sets\" entries must be [\"key\", \"value\"] pairs of strings");
+    it.sets.emplace_back(kv[0].get<std::string>(), kv[1].get<std::string>());
+  }
+  it.seed = field(e, "seed", json::value_t::number_unsigned, where).get<std::uint64_t>();
+  if (e.contains("tags")) it.tags = e["tags"];
+  return it;
+}
+
 void write_manifest(const Manifest& m, const std::string& path) {
   json j = {{"study", m.study}, {"version", m.version}, {"meta", m.meta}, {"items", json::array()}};
-  for (const SweepItem& it : m.items) {
-    json sets = json::array();
-    for (const auto& [k, v] : it.sets) sets.push_back({k, v});
-    j["items"].push_back({{"id", it.id}, {"scenario", it.scenario}, {"sets", sets}, {"seed", it.seed}, {"tags", it.tags}});
-  }
+  for (const SweepItem& it : m.items) j["items"].push_back(item_json(it));
   const fs::path p(path);
   if (!p.parent_path().empty()) fs::create_directories(p.parent_path());
   write_atomically(path, j.dump(1) + "\n");
@@ -134,21 +152,9 @@ Manifest manifest_from_text(const std::string& text, const std::string& path) {
   const json& items = field(j, "items", json::value_t::array, path);
   std::set<std::string> ids;
   for (std::size_t k = 0; k < items.size(); ++k) {
-    const std::string where = path + ": items[" + std::to_string(k) + "]";
-    const json& e = items[k];
-    if (!e.is_object()) bad_manifest(where, "expected an object");
-    SweepItem it;
-    it.id = field(e, "id", json::value_t::string, where).get<std::string>();
-    if (it.id.empty() || stable_id(it.id) != it.id) bad_manifest(where, "id '" + it.id + "' is not file-name safe");
-    if (!ids.insert(it.id).second) bad_manifest(where, "id '" + it.id + "' appears twice");
-    it.scenario = field(e, "scenario", json::value_t::string, where).get<std::string>();
-    for (const json& kv : field(e, "sets", json::value_t::array, where)) {
-      if (!kv.is_array() || kv.size() != 2 || !kv[0].is_string() || !kv[1].is_string())
-        bad_manifest(where, "\"sets\" entries must be [\"key\", \"value\"] pairs of strings");
-      it.sets.emplace_back(kv[0].get<std::string>(), kv[1].get<std::string>());
-    }
-    it.seed = field(e, "seed", json::value_t::number_unsigned, where).get<std::uint64_t>();
-    if (e.contains("tags")) it.tags = e["tags"];
+    SweepItem it = item_from_json(items[k], path + ": items[" + std::to_string(k) + "]");
+    if (!ids.insert(it.id).second)
+      bad_manifest(path + ": items[" + std::to_string(k) + "]", "id '" + it.id + "' appears twice");
     m.items.push_back(std::move(it));
   }
   return m;
@@ -196,6 +202,10 @@ json run_item(const SweepItem& item) {
     row["figures"] = json::object();
   }
   return row;
+}
+
+void run_items(const std::vector<SweepItem>& items, const RowCallback& on_row) {
+  for (std::size_t k = 0; k < items.size(); ++k) on_row(k, run_item(items[k]));
 }
 
 void write_row(const std::string& manifest_path, const json& row) {

@@ -40,6 +40,9 @@ struct Manifest {
 void write_manifest(const Manifest& manifest, const std::string& path);
 Manifest read_manifest(const std::string& path);
 Manifest manifest_from_text(const std::string& text, const std::string& source);
+// One item as the manifest writes it, and back (UsageError naming `where` and the field).
+nlohmann::json item_json(const SweepItem& item);
+SweepItem item_from_json(const nlohmann::json& j, const std::string& where);
 
 // Where a manifest's rows and merged table live (beside it): M.json -> M.
 std::string sweep_stem(const std::string& manifest_path);
@@ -57,6 +60,13 @@ void check_items(const Manifest& manifest);
 // Runs one item and returns its row; never throws: bad input is a row with
 // status "error", a solver failure one with status "failed", both with the message.
 nlohmann::json run_item(const SweepItem& item);
+
+// Runs a batch of items and hands each row (with the item's index) to a
+// callback as it is ready: serially here (run_items), or on MPI workers
+// (WorkerPool::run in sweep_mpi.hpp). The tuner evaluates each generation so.
+using RowCallback = std::function<void(std::size_t, const nlohmann::json&)>;
+using BatchRunner = std::function<void(const std::vector<SweepItem>&, const RowCallback&)>;
+void run_items(const std::vector<SweepItem>& items, const RowCallback& on_row);
 
 // Writes a row atomically (temporary file, then rename).
 void write_row(const std::string& manifest_path, const nlohmann::json& row);

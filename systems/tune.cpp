@@ -72,11 +72,10 @@ class Evaluator {
     std::string status, message, id;
   };
 
-  // log10 weights -> cost; `search` says whether it counts as an evaluation of the search.
-  Outcome evaluate(double log10_q_I, double log10_q_soc, bool search) {
+  // The run of one point: the id holds the exact weights (%a: every bit), so equal weights are one row.
+  SweepItem item_for(double log10_q_I, double log10_q_soc) const {
     const double q_I = std::pow(10.0, log10_q_I), q_soc = std::pow(10.0, log10_q_soc);
     SweepItem item;
-    // The id holds the exact weights (%a: every bit), so equal weights are one row.
     item.id = stable_id(o_.scenario + (context_.empty() ? "" : " " + context_) + " qI=" +
                         printf_double("%a", q_I) + " qsoc=" + printf_double("%a", q_soc));
     item.scenario = o_.scenario;
@@ -85,16 +84,52 @@ class Evaluator {
     item.sets.emplace_back(kQSocKey, exact(q_soc));
     item.sets.emplace_back(kRKey, exact(kTuneR));
     item.tags = {{"study", "tune"}, {"log10_q_I", log10_q_I}, {"log10_q_soc", log10_q_soc}};
+    return item;
+  }
+
+  // A generation's points, evaluated as one batch through the runner (in
+  // parallel under MPI) before the algorithm asks for them one by one.
+  void prefetch(const std::vector<pagmo::vector_double>& points, const BatchRunner& batch) {
+    std::vector<SweepItem> todo;
+    std::set<std::string> seen;
+    for (const auto& x : points) {
+      SweepItem item = item_for(x[0], x[1]);
+      if (!seen.insert(item.id).second) continue;
+      const json row = read_row(manifest_, item.id);
+      if (row.is_null() || !row_matches(row, item)) todo.push_back(std::move(item));
+    }
+    batch(todo, [&](std::size_t k, const json& row) {
+      write_row(manifest_, row);
+      fresh_.insert(todo[k].id);
+    });
+  }
+
+  // While recording, evaluate() only notes the points the algorithm asks for.
+  bool recording = false;
+  std::vector<pagmo::vector_double> requested;
+
+  // log10 weights -> cost; `search` says whether it counts as an evaluation of the search.
+  Outcome evaluate(double log10_q_I, double log10_q_soc, bool search) {
+    if (recording) {
+      requested.push_back({log10_q_I, log10_q_soc});
+      return {o_.penalty, false, "recorded", "", ""};
+    }
+    const double q_I = std::pow(10.0, log10_q_I), q_soc = std::pow(10.0, log10_q_soc);
+    const SweepItem item = item_for(log10_q_I, log10_q_soc);
 
     json row = read_row(manifest_, item.id);
-    const bool reuse = !row.is_null() && row_matches(row, item);
-    if (!reuse) {
+    bool simulated = fresh_.erase(item.id) > 0;  // run by prefetch for this very request
+    if (row.is_null() || !row_matches(row, item)) {  // not prefetched: run it now
       row = run_item(item);
       write_row(manifest_, row);
+      simulated = true;
+      if (search && generation > 0) ++prefetch_misses;
+    }
+    if (simulated) {
       ++simulations;
       if (search) ++search_simulations;
     }
-    Outcome out{o_.penalty, !reuse, row.value("status", "error"), row.value("message", ""), item.id};
+    Outcome out{o_.penalty, simulated, row.value("status", "error"), row.value("message", ""), item.id};
     if (search && row.contains("stats") && timed_.insert(item.id).second)  // a repeated point ran once
       evaluation_time_s += row["stats"].value("wall_time_s", 0.0);
     const json figures = row.value("figures", json::object());
@@ -136,6 +171,7 @@ class Evaluator {
   TunePoint best{0, 0, std::numeric_limits<double>::infinity()};
   int generation = 0;
   long evaluations = 0, simulations = 0, search_simulations = 0, penalised = 0;
+  long prefetch_misses = 0;  // points of a generation the batch did not foresee (0 unless pagmo changes)
   double evaluation_time_s = 0;  // the simulations' own wall time, stored rows included
 
  private:
@@ -144,6 +180,7 @@ class Evaluator {
   std::string manifest_, context_;
   std::function<void()> on_evaluation_;
   std::set<std::string> timed_;
+  std::set<std::string> fresh_;  // ids prefetch simulated, not yet asked for
 };
 
 // The pagmo problem: minimise the cost over the log10 weights. pagmo copies
@@ -276,6 +313,7 @@ void write_best(const std::string& path, const TuneOptions& o, const TuneResult&
       {"evaluations", r.evaluations},
       {"simulations", r.simulations},
       {"penalised", r.penalised},
+      {"prefetch_misses", r.prefetch_misses},
       {"penalty", o.penalty},
       {"wall_time_s", r.wall_time_s},
       {"evaluation_time_s", r.evaluation_time_s}};
@@ -320,15 +358,6 @@ TuneResult tune(const TuneOptions& o, std::ostream& log) {
 
   TuneResult r;
   r.paper_cost = std::nan("");
-  if (o.compare_paper) {
-    const auto paper = evaluator->evaluate(std::log10(kPaperQI), std::log10(kPaperQSoc), false);
-    if (paper.status == "error") throw UsageError("the paper's weights cannot run: " + paper.message);
-    r.paper_cost = paper.status == "ok" ? paper.cost : std::nan("");
-    log << "  paper Q = diag(10, 0.143), R = 1e6: cost " << short_number(paper.cost)
-        << (paper.status == "ok" ? "" : " (penalised: " + paper.status + ")")
-        << (paper.simulated ? "" : " (stored row)") << "\n";
-  }
-
   pagmo::problem problem{WeightProblem{evaluator,
                                        {o.log10_q_I_min, o.log10_q_soc_min},
                                        {o.log10_q_I_max, o.log10_q_soc_max}}};
@@ -339,13 +368,45 @@ TuneResult tune(const TuneOptions& o, std::ostream& log) {
     r.history.push_back(row);
     progress.generation_done(*evaluator, row);
   };
-  pagmo::population pop{problem, static_cast<pagmo::population::size_type>(o.population), o.seed};
+  const BatchRunner batch = o.batch ? o.batch : BatchRunner(run_items);
+  // The initial population: its random points drawn first, then run as one
+  // batch with the paper's weights.
+  pagmo::population pop{problem, 0u, o.seed};
+  std::vector<pagmo::vector_double> initial;
+  for (int k = 0; k < o.population; ++k) initial.push_back(pop.random_decision_vector());
+  {
+    auto first = initial;
+    if (o.compare_paper) first.push_back({std::log10(kPaperQI), std::log10(kPaperQSoc)});
+    evaluator->prefetch(first, batch);
+  }
+  if (o.compare_paper) {
+    const auto paper = evaluator->evaluate(std::log10(kPaperQI), std::log10(kPaperQSoc), false);
+    if (paper.status == "error") throw UsageError("the paper's weights cannot run: " + paper.message);
+    r.paper_cost = paper.status == "ok" ? paper.cost : std::nan("");
+    log << "  paper Q = diag(10, 0.143), R = 1e6: cost " << short_number(paper.cost)
+        << (paper.status == "ok" ? "" : " (penalised: " + paper.status + ")")
+        << (paper.simulated ? "" : " (stored row)") << "\n";
+  }
+
+  for (const auto& x : initial) pop.push_back(x);
   record(pop, 0);
   pagmo::algorithm algorithm = make_algorithm(o);
   for (int g = 1; g <= o.generations; ++g) {
     evaluator->generation = g;
     progress.set_generation(g);
     const long before = evaluator->evaluations;
+    // Each generation through the runner as one batch: a copy of the algorithm
+    // (the same random state, so the same offspring) first only records the
+    // points it would evaluate; they are run together, then the real step
+    // reads their rows. Offspring depend on the parents' costs only.
+    {
+      pagmo::algorithm probe = algorithm;
+      evaluator->recording = true;
+      probe.evolve(pop);
+      evaluator->recording = false;
+      evaluator->prefetch(evaluator->requested, batch);
+      evaluator->requested.clear();
+    }
     pop = algorithm.evolve(pop);
     if (evaluator->evaluations == before) {  // CMA-ES stops sampling once its ftol/xtol is met
       evaluator->notice("converged after generation " + std::to_string(g - 1) + ": no new samples");
@@ -359,6 +420,7 @@ TuneResult tune(const TuneOptions& o, std::ostream& log) {
   r.evaluations = evaluator->evaluations;
   r.simulations = evaluator->simulations;
   r.penalised = evaluator->penalised;
+  r.prefetch_misses = evaluator->prefetch_misses;
   r.evaluation_time_s = evaluator->evaluation_time_s;
   r.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
@@ -406,6 +468,8 @@ const char* tune_usage() {
   --log10-q-soc MIN:MAX   search range of log10 q_soc (default -4:2)
   --penalty C             cost of a failed run (default 1000)
   --no-plot               skip DIR/history.png
+  --mpi                   under mpirun: each generation's runs go to the other ranks
+                          (mpirun -np N fchps tune --mpi ...; rank 0 runs the algorithm)
   --out DIR               output directory (default results/tune)
 
   Writes DIR/history.csv, DIR/evaluations.csv, DIR/best.json, DIR/history.png;
@@ -469,7 +533,7 @@ TuneOptions parse_tune(const std::vector<std::string>& args) {
 
 }  // namespace
 
-int tune_command(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
+int tune_command(const std::vector<std::string>& args, std::ostream& out, std::ostream& err, const BatchRunner& batch) {
   for (const auto& a : args)
     if (a == "--help" || a == "-h") {
       out << tune_usage();
@@ -477,6 +541,7 @@ int tune_command(const std::vector<std::string>& args, std::ostream& out, std::o
     }
   try {
     TuneOptions o = parse_tune(args);
+    o.batch = batch;
     o.progress_bar = &out == &std::cout && isatty(STDOUT_FILENO);
     tune(o, out);
     return 0;

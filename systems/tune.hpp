@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "systems/run.hpp"
+#include "systems/sweep.hpp"
 
 namespace fchps {
 
@@ -32,6 +33,7 @@ struct TuneOptions {
   bool compare_paper = true;      // also evaluate Q = diag(10, 0.143), R = 1e6
   bool progress_bar = false;      // one line rewritten with \r (a terminal) instead of log lines
   bool plot = true;               // DIR/history.png through scripts/plot_tune.py
+  BatchRunner batch;              // runs each generation's batch; empty: serially here (MPI: WorkerPool::run)
 };
 
 // R is fixed; these are the paper's weights.
@@ -57,6 +59,7 @@ struct TuneResult {
   long evaluations = 0;   // fitness evaluations of the search
   long simulations = 0;   // of them and the paper's, the ones actually simulated (not read back)
   long penalised = 0;
+  long prefetch_misses = 0;  // points evaluated outside their generation's batch (expected 0)
   double wall_time_s = 0;        // of this call
   double evaluation_time_s = 0;  // the search's simulations, as stored in their rows (restart-proof)
 };
@@ -67,7 +70,9 @@ TuneResult tune(const TuneOptions& options, std::ostream& log);
 
 // `fchps tune [options]` (args: the words after `tune`). Returns the exit status:
 // 0 done, 2 bad command line.
-int tune_command(const std::vector<std::string>& args, std::ostream& out, std::ostream& err);
+// `batch` runs each generation (empty: serially; `fchps tune --mpi` passes the MPI pool's).
+int tune_command(const std::vector<std::string>& args, std::ostream& out, std::ostream& err,
+                 const BatchRunner& batch = {});
 
 // The usage text of `fchps tune`.
 const char* tune_usage();

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <tuple>
 
 #include <nlohmann/json.hpp>
 
@@ -71,6 +72,7 @@ TEST(Tune, SmokeRunRestartsFromRowsAndReproducesBySeed) {
   EXPECT_TRUE(std::isfinite(first.paper_cost));
   EXPECT_GT(first.paper_cost, 0.0);
   EXPECT_GT(first.simulations, 0);
+  EXPECT_EQ(first.prefetch_misses, 0) << "every generation should run as one batch";
 
   // The files: a history row per generation, best.json with both weight sets.
   std::ifstream history(dir / "history.csv");
@@ -139,6 +141,38 @@ TEST(Tune, BadInputIsRefusedWithStatus2) {
   EXPECT_EQ(command({"--scenario", "no-such-scenario", "--out", scratch("bad").string()}, &err), 2);
   EXPECT_EQ(command({"--set", "run.t_end_z=3", "--out", scratch("bad").string()}, &err), 2);
   EXPECT_EQ(command({"--help"}), 0);
+}
+
+// Each generation as one batch on MPI workers: the same history as the
+// serial tuning, bit for bit, and the rows say which rank ran them.
+TEST(Tune, MpiGenerationsEqualTheSerialRun) {
+  const fs::path serial = scratch("serial"), parallel = scratch("mpi");
+  const std::string args = " tune --generations 2 --population 4 --seed 7 --set run.t_end_s=12 --no-plot --out ";
+  auto run = [](const std::string& cmd) {
+    FILE* pipe = popen((cmd + " 2>&1").c_str(), "r");
+    std::string out;
+    char buffer[4096];
+    while (std::fgets(buffer, sizeof buffer, pipe)) out += buffer;
+    return std::make_pair(WEXITSTATUS(pclose(pipe)), out);
+  };
+  auto [status, out] = run(std::string(FCHPS_CLI) + args + serial.string());
+  ASSERT_EQ(status, 0) << out;
+  std::tie(status, out) = run("OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 " + std::string(FCHPS_MPIEXEC) +
+                              " --oversubscribe -np 2 " + FCHPS_CLI + args + parallel.string() + " --mpi");
+  ASSERT_EQ(status, 0) << out;
+  auto text = [](const fs::path& p) {
+    std::ifstream in(p);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  EXPECT_EQ(text(serial / "history.csv"), text(parallel / "history.csv"));
+  EXPECT_EQ(nlohmann::json::parse(text(parallel / "best.json"))["prefetch_misses"], 0);
+  int rows = 0, on_worker = 0;
+  for (const auto& e : fs::directory_iterator(parallel / "evaluations.rows")) {
+    ++rows;
+    on_worker += nlohmann::json::parse(text(e.path())).value("rank", 0) == 1;
+  }
+  EXPECT_GE(rows, 5);  // the paper's point and at least the initial population
+  EXPECT_EQ(on_worker, rows) << "every run, the paper's included, ran on rank 1";
 }
 
 }  // namespace
