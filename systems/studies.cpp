@@ -2,6 +2,7 @@
 
 #include "framework/text.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -59,6 +60,10 @@ SweepItem robustness_item(const std::string& scenario, const KeyValues& base, co
 }  // namespace
 
 Manifest plan_robustness(const std::string& scenario, const KeyValues& base) {
+  const auto& settings = find_scenario(scenario).settings;
+  if (std::none_of(settings.begin(), settings.end(), [](const ScenarioSetting& k) { return k.name == "ekf.nominal_shadow"; }))
+    throw UsageError("robustness: scenario '" + scenario +
+                     "' has no SOC filter to perturb (no ekf.nominal_shadow key); use an FCHPS scenario such as sim1 or sim2");
   // The study sets these itself; a base value would perturb the nominal filter too.
   for (const auto& [key, value] : base)
     if (key.rfind("model_error.", 0) == 0 || key == "ekf.nominal_shadow")

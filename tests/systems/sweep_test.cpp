@@ -241,6 +241,9 @@ TEST(Sweep, BadInputNamesTheProblem) {
   r = fchps("robustness --set model_error.area=0.1 --out " + (dir / "rob").string());
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.output.find("model_error.area is the study's own knob"), std::string::npos) << r.output;
+  r = fchps("robustness --scenario rc --out " + (dir / "rob").string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("scenario 'rc' has no SOC filter"), std::string::npos) << r.output;
   r = fchps("sweep plan grid --scenario rc --vary rtol=-1,1e-6 -o " + (dir / "m.json").string());
   EXPECT_EQ(r.status, 2) << "solver options are checked when planning too";
   EXPECT_NE(r.output.find("tolerances"), std::string::npos) << r.output;
