@@ -76,10 +76,7 @@ Command parse(int argc, char** argv) {
       return args[++k];
     };
     if (a == "--set") {
-      const std::string kv = value("--set");
-      const auto eq = kv.find('=');
-      if (eq == std::string::npos || eq == 0) throw UsageError("--set expects name=value, got '" + kv + "'");
-      c.sets.emplace_back(kv.substr(0, eq), kv.substr(eq + 1));
+      c.sets.push_back(parse_set(value("--set")));
     } else if (a == "--out") {
       c.out = value("--out");
     } else if (a == "--record") {
@@ -183,10 +180,7 @@ StudyCommand parse_study(const std::vector<std::string>& args) {
     };
     if (!a.empty() && a[0] == '-') c.given.push_back(a == "-o" ? "--out" : a);
     if (a == "--set") {
-      const std::string kv = value();
-      const auto eq = kv.find('=');
-      if (eq == std::string::npos || eq == 0) throw UsageError("--set expects name=value, got '" + kv + "'");
-      c.sets.emplace_back(kv.substr(0, eq), kv.substr(eq + 1));
+      c.sets.push_back(parse_set(value()));
     } else if (a == "-o" || a == "--out") {
       c.out = value();
     } else if (a == "--scenario") {
@@ -233,7 +227,7 @@ int cmd_sweep(int argc, char** argv) {
     int status = 0;
     try {
       status = sweep_mpi(path, std::cout);
-    } catch (const UsageError&) {  // a bad manifest: every rank knows and stops cleanly
+    } catch (const UsageError&) {  // a bad manifest: rank 0 has let the workers go already
       MPI_Finalize();
       throw;
     } catch (const std::exception& e) {

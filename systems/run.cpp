@@ -8,6 +8,8 @@
 #include <memory>
 #include <sstream>
 
+#include <nlohmann/json.hpp>
+
 #include "framework/recorder.hpp"
 #include "framework/text.hpp"
 #include "systems/scenarios.hpp"
@@ -123,6 +125,21 @@ long parse_integer(const std::string& flag, const std::string& text) {
   return v;
 }
 
+std::pair<std::string, std::string> parse_set(const std::string& text) {
+  const auto eq = text.find('=');
+  if (eq == std::string::npos || eq == 0) throw UsageError("--set expects name=value, got '" + text + "'");
+  return {text.substr(0, eq), text.substr(eq + 1)};
+}
+
+std::string exact_text(double v) {
+  for (int digits = 1;; ++digits) {
+    std::ostringstream s;
+    s.precision(digits);
+    s << v;
+    if (digits >= 17 || std::stod(s.str()) == v) return s.str();
+  }
+}
+
 const std::vector<std::string>& solver_setting_keys() {
   static const std::vector<std::string> keys = {"t0",       "t_end", "rtol", "atol", "output_interval",
                                                 "max_step", "max_steps", "klu_ordering", "jacobian", "init",
@@ -198,27 +215,6 @@ RunOutcome run_scenario(const RunRequest& request) {
   return out;
 }
 
-std::string json_escape(const std::string& s) {
-  std::string out;
-  for (char ch : s) {
-    switch (ch) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '\t': out += "\\t"; break;
-      default:
-        if (static_cast<unsigned char>(ch) < 0x20) {
-          char buf[8];
-          std::snprintf(buf, sizeof buf, "\\u%04x", ch);
-          out += buf;
-        } else {
-          out += ch;
-        }
-    }
-  }
-  return out;
-}
-
 std::string json_number(double v) {
   if (!std::isfinite(v)) return "null";
   std::ostringstream s;
@@ -227,40 +223,43 @@ std::string json_number(double v) {
   return s.str();
 }
 
+nlohmann::ordered_json solver_stats_json(const SolverStats& st) {
+  return {{"wall_time_s", st.wall_time_s},
+          {"residual_time_s", st.residual_time_s},
+          {"jacobian_time_s", st.jacobian_time_s},
+          {"linear_setup_time_s", st.linear_setup_time_s},
+          {"steps", st.steps},
+          {"residual_evals", st.residual_evals},
+          {"jacobian_evals", st.jacobian_evals},
+          {"nonlinear_iterations", st.nonlinear_iterations},
+          {"error_test_failures", st.error_test_failures},
+          {"convergence_failures", st.convergence_failures},
+          {"klu_analyses", st.klu_analyses},
+          {"klu_factorizations", st.klu_factorizations},
+          {"klu_refactorizations", st.klu_refactorizations},
+          {"reinits", st.reinits},
+          {"events", st.events}};
+}
+
 std::string summary_json(const RunOutcome& o) {
-  const SolverStats& st = o.stats;
-  std::ostringstream js;
-  js << "{\n"
-     << "  \"scenario\": \"" << json_escape(o.scenario) << "\",\n"
-     << "  \"status\": \"" << o.status << "\",\n"
-     << "  \"message\": \"" << json_escape(o.message) << "\",\n"
-     << "  \"stop_reason\": \"" << json_escape(o.stop_reason) << "\",\n"
-     << "  \"version\": \"" << json_escape(code_version()) << "\",\n"
-     << "  \"t_end\": " << json_number(o.t_end) << ",\n"
-     << "  \"t_reached\": " << json_number(o.t_reached) << ",\n"
-     << "  \"wall_time_s\": " << json_number(st.wall_time_s) << ",\n"
-     << "  \"residual_time_s\": " << json_number(st.residual_time_s) << ",\n"
-     << "  \"jacobian_time_s\": " << json_number(st.jacobian_time_s) << ",\n"
-     << "  \"linear_setup_time_s\": " << json_number(st.linear_setup_time_s) << ",\n"
-     << "  \"steps\": " << st.steps << ",\n"
-     << "  \"residual_evals\": " << st.residual_evals << ",\n"
-     << "  \"jacobian_evals\": " << st.jacobian_evals << ",\n"
-     << "  \"nonlinear_iterations\": " << st.nonlinear_iterations << ",\n"
-     << "  \"error_test_failures\": " << st.error_test_failures << ",\n"
-     << "  \"convergence_failures\": " << st.convergence_failures << ",\n"
-     << "  \"klu_analyses\": " << st.klu_analyses << ",\n"
-     << "  \"klu_factorizations\": " << st.klu_factorizations << ",\n"
-     << "  \"klu_refactorizations\": " << st.klu_refactorizations << ",\n"
-     << "  \"reinits\": " << st.reinits << ",\n"
-     << "  \"events\": " << st.events << ",\n"
-     << "  \"unknowns\": " << o.unknowns << ",\n"
-     << "  \"differential\": " << o.differential << ",\n"
-     << "  \"jacobian_nonzeros\": " << o.jacobian_nonzeros << ",\n"
-     << "  \"components\": " << o.components << ",\n"
-     << "  \"recorded\": " << o.recorded;
-  for (const auto& [key, value] : o.figures) js << ",\n  \"" << json_escape(key) << "\": " << json_number(value);
-  js << "\n}\n";
-  return js.str();
+  auto number = [](double v) { return std::isfinite(v) ? nlohmann::ordered_json(v) : nlohmann::ordered_json(); };
+  nlohmann::ordered_json j = {
+      {"scenario", o.scenario},
+      {"status", o.status},
+      {"message", o.message},
+      {"stop_reason", o.stop_reason},
+      {"version", code_version()},
+      {"t_end", number(o.t_end)},
+      {"t_reached", number(o.t_reached)},
+      {"unknowns", o.unknowns},
+      {"differential", o.differential},
+      {"jacobian_nonzeros", o.jacobian_nonzeros},
+      {"components", o.components},
+      {"recorded", o.recorded}};
+  const nlohmann::ordered_json stats = solver_stats_json(o.stats);
+  for (const auto& [key, value] : stats.items()) j[key] = value;
+  for (const auto& [key, value] : o.figures) j[key] = number(value);
+  return j.dump(2, ' ', false, nlohmann::ordered_json::error_handler_t::replace) + "\n";
 }
 
 }  // namespace fchps

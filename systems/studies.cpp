@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
+#include <set>
 #include <sstream>
 
 namespace fs = std::filesystem;
@@ -40,15 +41,6 @@ std::string variation_id(const std::string& name, int v) {
   return name + (v < 0 ? "_m" : "_p") + std::to_string(std::abs(v));
 }
 
-// The shortest text that reads back as v exactly (-0.2, not -0.20000000000000001).
-std::string number_text(double v) {
-  for (int digits = 1;; ++digits) {
-    std::ostringstream s;
-    s << std::setprecision(digits) << v;
-    if (digits >= 17 || std::stod(s.str()) == v) return s.str();
-  }
-}
-
 SweepItem robustness_item(const std::string& scenario, const KeyValues& base, const std::string& id,
                           const json& tags, const KeyValues& errors) {
   SweepItem it{id, scenario, base, 0, tags};
@@ -77,13 +69,13 @@ Manifest plan_robustness(const std::string& scenario, const KeyValues& base) {
     for (int v : kVariations)
       m.items.push_back(robustness_item(scenario, base, variation_id(p.name, v),
                                         {{"parameter", p.name}, {"variation", percent(v)}},
-                                        {{p.key, number_text(v / 100.0)}}));
+                                        {{p.key, exact_text(v / 100.0)}}));
   for (int vp : {-20, 20})
     for (int vn : {-20, 20})
       m.items.push_back(robustness_item(
           scenario, base, variation_id("c_smax_p", vp) + variation_id("_c_smax_n", vn),
           {{"parameter", "c_smax_p+c_smax_n"}, {"variation", percent(vp) + " / " + percent(vn)}},
-          {{"model_error.c_smax_p", number_text(vp / 100.0)}, {"model_error.c_smax_n", number_text(vn / 100.0)}}));
+          {{"model_error.c_smax_p", exact_text(vp / 100.0)}, {"model_error.c_smax_n", exact_text(vn / 100.0)}}));
   return m;
 }
 
@@ -105,6 +97,7 @@ Manifest plan_grid(const std::string& scenario, const KeyValues& base, const std
   if (seeds < 1) throw UsageError("--seeds must be at least 1");
   Manifest m{"grid", code_version(), {{"scenario", scenario}}, {}};
   std::vector<std::size_t> index(vary.size(), 0);
+  std::set<std::string> ids;
   for (;;) {
     for (int seed = 1; seed <= seeds; ++seed) {
       SweepItem it{"", scenario, base, static_cast<std::uint64_t>(seeds > 1 ? seed : 0), json::object()};
@@ -120,8 +113,7 @@ Manifest plan_grid(const std::string& scenario, const KeyValues& base, const std
         id += "_seed" + std::to_string(seed);
       }
       it.id = stable_id(id);
-      for (const auto& other : m.items)
-        if (other.id == it.id) throw UsageError("sweep plan grid: two points share the id '" + it.id + "'");
+      if (!ids.insert(it.id).second) throw UsageError("sweep plan grid: two points share the id '" + it.id + "'");
       m.items.push_back(std::move(it));
     }
     std::size_t k = vary.size();

@@ -181,18 +181,7 @@ json run_item(const SweepItem& item) {
     row["message"] = r.message;
     row["stop_reason"] = r.stop_reason;
     row["t_reached"] = number(r.t_reached);
-    const SolverStats& st = r.stats;
-    row["stats"] = {{"wall_time_s", st.wall_time_s},
-                    {"steps", st.steps},
-                    {"residual_evals", st.residual_evals},
-                    {"jacobian_evals", st.jacobian_evals},
-                    {"nonlinear_iterations", st.nonlinear_iterations},
-                    {"error_test_failures", st.error_test_failures},
-                    {"convergence_failures", st.convergence_failures},
-                    {"klu_factorizations", st.klu_factorizations},
-                    {"klu_refactorizations", st.klu_refactorizations},
-                    {"reinits", st.reinits},
-                    {"events", st.events}};
+    row["stats"] = solver_stats_json(r.stats);
     json figures = json::object();
     for (const auto& [k, v] : r.figures) figures[k] = number(v);
     row["figures"] = figures;

@@ -45,8 +45,6 @@ std::string printf_double(const char* format, double v) {
   std::snprintf(buffer, sizeof buffer, format, v);
   return buffer;
 }
-// %.17g round-trips through strtod, so the run sees exactly the searched value.
-std::string exact(double v) { return printf_double("%.17g", v); }
 std::string short_number(double v) { return printf_double("%.4g", v); }
 
 // FNV-1a: a hash that is the same on every machine and every run (std::hash is not promised to be).
@@ -80,9 +78,9 @@ class Evaluator {
                         printf_double("%a", q_I) + " qsoc=" + printf_double("%a", q_soc));
     item.scenario = o_.scenario;
     item.sets = o_.sets;
-    item.sets.emplace_back(kQIKey, exact(q_I));
-    item.sets.emplace_back(kQSocKey, exact(q_soc));
-    item.sets.emplace_back(kRKey, exact(kTuneR));
+    item.sets.emplace_back(kQIKey, exact_text(q_I));
+    item.sets.emplace_back(kQSocKey, exact_text(q_soc));
+    item.sets.emplace_back(kRKey, exact_text(kTuneR));
     item.tags = {{"study", "tune"}, {"log10_q_I", log10_q_I}, {"log10_q_soc", log10_q_soc}};
     return item;
   }
@@ -510,10 +508,7 @@ TuneOptions parse_tune(const std::vector<std::string>& args) {
     } else if (a == "--scenario") {
       o.scenario = value();
     } else if (a == "--set") {
-      const std::string& kv = value();
-      const auto eq = kv.find('=');
-      if (eq == std::string::npos || eq == 0) throw UsageError("--set expects name=value, got '" + kv + "'");
-      o.sets.emplace_back(kv.substr(0, eq), kv.substr(eq + 1));
+      o.sets.push_back(parse_set(value()));
     } else if (a == "--log10-q-I") {
       std::tie(o.log10_q_I_min, o.log10_q_I_max) = parse_range(a, value());
     } else if (a == "--log10-q-soc") {
