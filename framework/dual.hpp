@@ -5,20 +5,30 @@
 // (Curtis-Powell-Reid), so a component with K colours costs ceil(K/N)
 // evaluations, whatever its number of local unknowns. Fixed size keeps the
 // hot path free of allocation.
+//
+// The value type T is double for Jacobians. Nested, Dual<N, Dual<M>> gives
+// mixed second derivatives: the EKF's Jacobian F = dphi/dx (N lanes) of a
+// model whose parameters carry M lanes, so that the filter's estimate can be
+// differentiated with respect to the parameters through its gain
+// (systems: the Table 2 sensitivities).
 #pragma once
 
 #include <array>
 #include <cmath>
+#include <type_traits>
 
 namespace fchps {
 
-template <int N>
+template <int N, class T = double>
 struct Dual {
-  double v = 0.0;
-  std::array<double, N> d{};
+  T v = T(0.0);
+  std::array<T, N> d{};
 
   Dual() = default;
   Dual(double value) : v(value) {}  // NOLINT: constants promote implicitly
+  // A value of the inner type promotes too (nested duals: a parameter times a state).
+  template <class V, std::enable_if_t<!std::is_same_v<T, double> && std::is_same_v<V, T>, int> = 0>
+  Dual(const V& value) : v(value) {}  // NOLINT
 
   Dual& operator+=(const Dual& b) {
     v += b.v;
@@ -49,7 +59,7 @@ struct Dual {
   }
   friend Dual operator/(const Dual& a, const Dual& b) {
     Dual r;
-    const double inv = 1.0 / b.v;
+    const T inv = T(1.0) / b.v;
     r.v = a.v * inv;
     for (int k = 0; k < N; ++k) r.d[k] = (a.d[k] - r.v * b.d[k]) * inv;
     return r;
@@ -61,47 +71,103 @@ struct Dual {
   friend bool operator<=(const Dual& a, const Dual& b) { return a.v <= b.v; }
   friend bool operator>=(const Dual& a, const Dual& b) { return a.v >= b.v; }
   friend bool operator==(const Dual& a, const Dual& b) { return a.v == b.v; }
+  friend bool operator!=(const Dual& a, const Dual& b) { return a.v != b.v; }
 };
 
 namespace detail {
 // Chain rule: f(a) with f'(a) = slope.
-template <int N>
-Dual<N> chain(const Dual<N>& a, double value, double slope) {
-  Dual<N> r;
+template <int N, class T>
+Dual<N, T> chain(const Dual<N, T>& a, const T& value, const T& slope) {
+  Dual<N, T> r;
   r.v = value;
   for (int k = 0; k < N; ++k) r.d[k] = slope * a.d[k];
   return r;
 }
 }  // namespace detail
 
-template <int N> Dual<N> exp(const Dual<N>& a) { const double e = std::exp(a.v); return detail::chain(a, e, e); }
-template <int N> Dual<N> log(const Dual<N>& a) { return detail::chain(a, std::log(a.v), 1.0 / a.v); }
-template <int N> Dual<N> log10(const Dual<N>& a) { return detail::chain(a, std::log10(a.v), 1.0 / (a.v * std::log(10.0))); }
-template <int N> Dual<N> sqrt(const Dual<N>& a) { const double s = std::sqrt(a.v); return detail::chain(a, s, 0.5 / s); }
-template <int N> Dual<N> sin(const Dual<N>& a) { return detail::chain(a, std::sin(a.v), std::cos(a.v)); }
-template <int N> Dual<N> cos(const Dual<N>& a) { return detail::chain(a, std::cos(a.v), -std::sin(a.v)); }
-template <int N> Dual<N> tan(const Dual<N>& a) { const double t = std::tan(a.v); return detail::chain(a, t, 1.0 + t * t); }
-template <int N> Dual<N> sinh(const Dual<N>& a) { return detail::chain(a, std::sinh(a.v), std::cosh(a.v)); }
-template <int N> Dual<N> cosh(const Dual<N>& a) { return detail::chain(a, std::cosh(a.v), std::sinh(a.v)); }
-template <int N> Dual<N> tanh(const Dual<N>& a) { const double t = std::tanh(a.v); return detail::chain(a, t, 1.0 - t * t); }
-template <int N> Dual<N> atan(const Dual<N>& a) { return detail::chain(a, std::atan(a.v), 1.0 / (1.0 + a.v * a.v)); }
-template <int N> Dual<N> asinh(const Dual<N>& a) { return detail::chain(a, std::asinh(a.v), 1.0 / std::sqrt(1.0 + a.v * a.v)); }
-template <int N> Dual<N> abs(const Dual<N>& a) { return detail::chain(a, std::abs(a.v), a.v < 0 ? -1.0 : 1.0); }
-template <int N> Dual<N> pow(const Dual<N>& a, double p) {
-  return detail::chain(a, std::pow(a.v, p), p == 0.0 ? 0.0 : p * std::pow(a.v, p - 1.0));
+// The elementary functions. `using std::f` lets the value's own overload be
+// found whether T is double or itself a Dual.
+template <int N, class T> Dual<N, T> exp(const Dual<N, T>& a) {
+  using std::exp;
+  const T e = exp(a.v);
+  return detail::chain(a, e, e);
 }
-template <int N> Dual<N> pow(const Dual<N>& a, const Dual<N>& b) { return exp(b * log(a)); }
-template <int N> Dual<N> pow(double a, const Dual<N>& b) { return exp(b * std::log(a)); }
-template <int N> Dual<N> atan2(const Dual<N>& y, const Dual<N>& x) {
-  Dual<N> r;
-  r.v = std::atan2(y.v, x.v);
-  const double s = 1.0 / (x.v * x.v + y.v * y.v);
+template <int N, class T> Dual<N, T> log(const Dual<N, T>& a) {
+  using std::log;
+  return detail::chain(a, T(log(a.v)), T(T(1.0) / a.v));
+}
+template <int N, class T> Dual<N, T> log10(const Dual<N, T>& a) {
+  using std::log10;
+  return detail::chain(a, T(log10(a.v)), T(T(1.0) / (a.v * std::log(10.0))));
+}
+template <int N, class T> Dual<N, T> sqrt(const Dual<N, T>& a) {
+  using std::sqrt;
+  const T s = sqrt(a.v);
+  return detail::chain(a, s, T(T(0.5) / s));
+}
+template <int N, class T> Dual<N, T> sin(const Dual<N, T>& a) {
+  using std::cos, std::sin;
+  return detail::chain(a, T(sin(a.v)), T(cos(a.v)));
+}
+template <int N, class T> Dual<N, T> cos(const Dual<N, T>& a) {
+  using std::cos, std::sin;
+  return detail::chain(a, T(cos(a.v)), T(-sin(a.v)));
+}
+template <int N, class T> Dual<N, T> tan(const Dual<N, T>& a) {
+  using std::tan;
+  const T t = tan(a.v);
+  return detail::chain(a, t, T(T(1.0) + t * t));
+}
+template <int N, class T> Dual<N, T> sinh(const Dual<N, T>& a) {
+  using std::cosh, std::sinh;
+  return detail::chain(a, T(sinh(a.v)), T(cosh(a.v)));
+}
+template <int N, class T> Dual<N, T> cosh(const Dual<N, T>& a) {
+  using std::cosh, std::sinh;
+  return detail::chain(a, T(cosh(a.v)), T(sinh(a.v)));
+}
+template <int N, class T> Dual<N, T> tanh(const Dual<N, T>& a) {
+  using std::tanh;
+  const T t = tanh(a.v);
+  return detail::chain(a, t, T(T(1.0) - t * t));
+}
+template <int N, class T> Dual<N, T> atan(const Dual<N, T>& a) {
+  using std::atan;
+  return detail::chain(a, T(atan(a.v)), T(T(1.0) / (T(1.0) + a.v * a.v)));
+}
+template <int N, class T> Dual<N, T> asinh(const Dual<N, T>& a) {
+  using std::asinh, std::sqrt;
+  return detail::chain(a, T(asinh(a.v)), T(T(1.0) / sqrt(T(1.0) + a.v * a.v)));
+}
+template <int N, class T> Dual<N, T> abs(const Dual<N, T>& a) {
+  using std::abs;
+  return detail::chain(a, T(abs(a.v)), T(a.v < T(0.0) ? -1.0 : 1.0));
+}
+template <int N, class T> Dual<N, T> pow(const Dual<N, T>& a, double p) {
+  using std::pow;
+  return detail::chain(a, T(pow(a.v, p)), p == 0.0 ? T(0.0) : T(p * pow(a.v, p - 1.0)));
+}
+template <int N, class T> Dual<N, T> pow(const Dual<N, T>& a, const Dual<N, T>& b) { return exp(b * log(a)); }
+template <int N, class T> Dual<N, T> pow(double a, const Dual<N, T>& b) { return exp(b * std::log(a)); }
+template <int N, class T> Dual<N, T> atan2(const Dual<N, T>& y, const Dual<N, T>& x) {
+  using std::atan2;
+  Dual<N, T> r;
+  r.v = atan2(y.v, x.v);
+  const T s = T(1.0) / (x.v * x.v + y.v * y.v);
   for (int k = 0; k < N; ++k) r.d[k] = (x.v * y.d[k] - y.v * x.d[k]) * s;
   return r;
 }
-template <int N> Dual<N> min(const Dual<N>& a, const Dual<N>& b) { return b.v < a.v ? b : a; }
-template <int N> Dual<N> max(const Dual<N>& a, const Dual<N>& b) { return a.v < b.v ? b : a; }
+template <int N, class T> Dual<N, T> min(const Dual<N, T>& a, const Dual<N, T>& b) { return b.v < a.v ? b : a; }
+template <int N, class T> Dual<N, T> max(const Dual<N, T>& a, const Dual<N, T>& b) { return a.v < b.v ? b : a; }
+template <int N, class T> bool isfinite(const Dual<N, T>& a) {
+  using std::isfinite;
+  if (!isfinite(a.v)) return false;
+  for (const T& x : a.d)
+    if (!isfinite(x)) return false;
+  return true;
+}
 
-template <int N> double value_of(const Dual<N>& a) { return a.v; }
+inline double value_of(double a) { return a; }
+template <int N, class T> double value_of(const Dual<N, T>& a) { return value_of(a.v); }
 
 }  // namespace fchps

@@ -34,7 +34,6 @@ using std::sqrt;
 using std::tan;
 using std::tanh;
 
-inline double value_of(double a) { return a; }
 
 // A branch whose both sides stay in the sparsity pattern: on Tracer the
 // result depends on both a and b, so the pattern is the union of all modes

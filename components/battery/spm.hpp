@@ -34,7 +34,9 @@
 // SOC (cathode-based, as P2DCell's soc): (theta0_p - theta_p,bulk) / (theta0_p - theta100_p).
 //
 // Every parameter of the paper's Table 2 robustness study is a named member
-// (c_smax_p, c_smax_n, D_s_n, a_s_p, a_s_n, A): perturb a copy of the model.
+// (c_smax_p, c_smax_n, D_s_n, a_s_p, a_s_n, A): perturb a copy of the model,
+// or carry derivative lanes in them (P = Dual<M>, with_parameters) to
+// differentiate a filter built on the model.
 #pragma once
 
 #include <array>
@@ -47,22 +49,42 @@
 
 namespace fchps::battery {
 
-template <int Nr = 4>
-struct SingleParticleModel {
+// The SPM's parameters outside Table 2 (always double).
+struct SpmFixedParameters {
+  double D_s_p = 0, R_s_p = 0, R_s_n = 0, L_p = 0, L_n = 0;  // m^2/s, m
+  double k_p = 0, k_n = 0, c_e0 = 0, temperature = 298.15;  // ..., mol/m^3, K
+  double R_f = 0, R_ohm = 0;  // Ohm m^2
+  double theta0_p = 0, theta100_p = 0, theta0_n = 0, theta100_n = 0;
+  double theta_n_anchor = 0, theta_p_anchor = 0;  // lithium-conservation anchor
+};
+
+// Table 2's parameters in the paper's order (the names of SingleParticleModel's members).
+inline constexpr int kTable2Count = 6;
+inline constexpr const char* kTable2Names[kTable2Count] = {"c_smax_p", "c_smax_n", "D_s_n", "a_s_p", "a_s_n", "A"};
+
+// P is the type of the Table 2 parameters: double, or Dual<M> to
+// differentiate the filter with respect to them (with_parameters below).
+template <int Nr = 4, class P = double>
+struct SingleParticleModel : SpmFixedParameters {
   static_assert(Nr >= 2, "SingleParticleModel needs at least two radial nodes (centre and surface)");
   static constexpr int nx = Nr, nu = 1, ny = 1;
 
   // ---- the paper's Table 2 parameters
-  double c_smax_p = 0, c_smax_n = 0;  // mol/m^3
-  double D_s_n = 0;                   // m^2/s
-  double a_s_p = 0, a_s_n = 0;        // 1/m
-  double A = 0;                       // m^2
-  // ---- the rest
-  double D_s_p = 0, R_s_p = 0, R_s_n = 0, L_p = 0, L_n = 0;
-  double k_p = 0, k_n = 0, c_e0 = 0, temperature = 298.15;  // K
-  double R_f = 0, R_ohm = 0;  // Ohm m^2
-  double theta0_p = 0, theta100_p = 0, theta0_n = 0, theta100_n = 0;
-  double theta_n_anchor = 0, theta_p_anchor = 0;  // lithium-conservation anchor
+  P c_smax_p = 0.0, c_smax_n = 0.0;  // mol/m^3
+  P D_s_n = 0.0;                     // m^2/s
+  P a_s_p = 0.0, a_s_n = 0.0;        // 1/m
+  P A = 0.0;                         // m^2
+
+  // Table 2's parameters by index, in kTable2Names' order.
+  P& table2(int k) { return *table2_members(*this)[k]; }
+  const P& table2(int k) const { return *table2_members(*this)[k]; }
+  // The same model with Table 2's parameters as Q (e.g. Dual<6>, to be seeded).
+  template <class Q> SingleParticleModel<Nr, Q> with_parameters() const {
+    SingleParticleModel<Nr, Q> m;
+    static_cast<SpmFixedParameters&>(m) = *this;
+    for (int k = 0; k < kTable2Count; ++k) m.table2(k) = Q(table2(k));
+    return m;
+  }
 
   static SingleParticleModel from(const CellParams& c, double soc_anchor = 1.0) {
     SingleParticleModel m;
@@ -120,15 +142,15 @@ struct SingleParticleModel {
   }
   template <class T> T soc(const T* x) const { return (theta0_p - theta_p_bulk(x)) / (theta0_p - theta100_p); }
   template <class T> T theta_n_bulk(const T* x) const {
-    const double eps_p = a_s_p * R_s_p / 3.0, eps_n = a_s_n * R_s_n / 3.0;
-    const double ratio = (eps_p * L_p * c_smax_p) / (eps_n * L_n * c_smax_n);
+    const P eps_p = a_s_p * R_s_p / 3.0, eps_n = a_s_n * R_s_n / 3.0;
+    const P ratio = (eps_p * L_p * c_smax_p) / (eps_n * L_n * c_smax_n);
     return theta_n_anchor - ratio * (theta_p_bulk(x) - theta_p_anchor);
   }
 
   // dtheta/dt of the cathode nodes at discharge current I (any scalars).
   template <class T, class U> void rhs(const T* x, const U& I, T* dxdt) const {
     const double R = R_s_p, dr = R / (Nr - 1);
-    const U j_p = -I / (kFaraday * a_s_p * L_p * A);
+    const auto j_p = -I / (kFaraday * a_s_p * L_p * A);  // U or P, whichever carries more
     for (int k = 0; k < Nr; ++k) dxdt[k] = T(0.0);
     for (int k = 1; k < Nr; ++k) {
       const double rf = (k - 0.5) * dr;
@@ -141,7 +163,7 @@ struct SingleParticleModel {
 
   // Terminal voltage at discharge current I (anode surface quasi-steady).
   template <class T, class U> T voltage(const T* x, const U& I) const {
-    const U j_n = I / (kFaraday * a_s_n * L_n * A);
+    const auto j_n = I / (kFaraday * a_s_n * L_n * A);
     return voltage_at(x, I, T(theta_n_bulk(x) - j_n * R_s_n / (5.0 * D_s_n * c_smax_n)));
   }
   // Terminal voltage with the anode surface stoichiometry xn given.
@@ -152,7 +174,7 @@ struct SingleParticleModel {
     const T th_n = smooth_positive(xn, 1e-6), vac_n = smooth_positive(1.0 - xn, 1e-6);
     const T i0_p = k_p * sqrt(c_e0 * (vac_p * c_smax_p) * (th_p * c_smax_p));
     const T i0_n = k_n * sqrt(c_e0 * (vac_n * c_smax_n) * (th_n * c_smax_n));
-    const U i_p = -I / (a_s_p * L_p * A), i_n = I / (a_s_n * L_n * A);
+    const auto i_p = -I / (a_s_p * L_p * A), i_n = I / (a_s_n * L_n * A);
     const T eta_p = 2.0 / f * asinh(i_p / (2.0 * i0_p)), eta_n = 2.0 / f * asinh(i_n / (2.0 * i0_n));
     return U_p(th_p) + eta_p - U_n(th_n) - eta_n - (R_f + R_ohm) / A * I;
   }
@@ -162,12 +184,15 @@ struct SingleParticleModel {
   template <class T> void h(const T* x, const double* u, T* y) const { y[0] = voltage(x, u[0]); }
 
   // Cathode window capacity [Ah] the model's dynamics imply (eps = a_s R / 3).
-  double capacity_Ah() const {
+  P capacity_Ah() const {
     return (a_s_p * R_s_p / 3.0) * L_p * A * kFaraday * c_smax_p * (theta0_p - theta100_p) / 3600.0;
   }
 
  private:
   double volume(int k) const { return weight(k) * R_s_p * R_s_p * R_s_p / 3.0; }
+  template <class Self> static auto table2_members(Self& m) {
+    return std::array{&m.c_smax_p, &m.c_smax_n, &m.D_s_n, &m.a_s_p, &m.a_s_n, &m.A};
+  }
 };
 
 // The SPM with the anode surface lag, for the EKF: nx = Nr + 1. The
@@ -182,21 +207,24 @@ struct SingleParticleModel {
 // which tends to the parabolic profile at steady state and starts at 0 from
 // rest. Without it the filter's voltage is biased by several mV for minutes
 // after each current change at 1C, and its SOC by about 1 %.
-template <int Nr = 4>
+template <int Nr = 4, class P = double>
 struct SpmWithAnodeLag {
   static constexpr int nx = Nr + 1, nu = 1, ny = 1;
-  SingleParticleModel<Nr> spm;
+  SingleParticleModel<Nr, P> spm;
 
-  template <class U> U anode_flux(const U& I) const {  // j_n / c_max [m/s]
+  template <class Q> SpmWithAnodeLag<Nr, Q> with_parameters() const { return {spm.template with_parameters<Q>()}; }
+  template <class U> auto anode_flux(const U& I) const {  // j_n / c_max [m/s]
     return I / (kFaraday * spm.a_s_n * spm.L_n * spm.A) / spm.c_smax_n;
   }
   template <class T> void f(const T* x, const double* u, T* dxdt) const {
     spm.rhs(x, u[0], dxdt);
-    const double R = spm.R_s_n, D = spm.D_s_n;
+    const double R = spm.R_s_n;
+    const P D = spm.D_s_n;
     dxdt[Nr] = -30.0 * D / (R * R) * x[Nr] - 45.0 / (2.0 * R * R) * anode_flux(u[0]);
   }
   template <class T> void h(const T* x, const double* u, T* y) const {
-    const double R = spm.R_s_n, D = spm.D_s_n;
+    const double R = spm.R_s_n;
+    const P D = spm.D_s_n;
     const T xn = spm.theta_n_bulk(x) + (8.0 * R / 35.0) * x[Nr] - R / (35.0 * D) * anode_flux(u[0]);
     y[0] = spm.voltage_at(x, u[0], xn);
   }

@@ -14,6 +14,11 @@
 // identity. The mean is propagated by `substeps` RK4 steps done in Dual
 // arithmetic, so F is the exact derivative of the discrete map the filter
 // actually uses, not an approximation of the ODE's sensitivity.
+//
+// The filter's own scalar S is double. With S = Dual<M> (and a model whose
+// parameters are Dual<M>) the whole recursion (gain, Joseph update, Van Loan
+// noise) carries M derivative lanes: the estimate's exact sensitivity to the
+// model parameters at fixed measurements. Inputs and measurements stay double.
 #pragma once
 
 #include <Eigen/Core>
@@ -29,22 +34,25 @@
 #include <utility>
 
 #include "framework/dual.hpp"
+#include "framework/dual_eigen.hpp"
 #include "framework/scalar.hpp"
 
 namespace fchps::control {
 
-template <class Model>
+template <class Model, class S = double>
 class ExtendedKalmanFilter {
  public:
   static constexpr int nx = Model::nx, nu = Model::nu, ny = Model::ny;
   static_assert(nx >= 1 && ny >= 1 && nu >= 0, "model sizes: nx >= 1, ny >= 1, nu >= 0");
 
-  using Vx = Eigen::Matrix<double, nx, 1>;
-  using Mx = Eigen::Matrix<double, nx, nx>;
-  using Vy = Eigen::Matrix<double, ny, 1>;
-  using My = Eigen::Matrix<double, ny, ny>;
-  using Vu = Eigen::Matrix<double, nu, 1>;
-  using Myx = Eigen::Matrix<double, ny, nx>;
+  using Scalar = S;
+  using Vx = Eigen::Matrix<S, nx, 1>;
+  using Mx = Eigen::Matrix<S, nx, nx>;
+  using Vy = Eigen::Matrix<S, ny, 1>;
+  using My = Eigen::Matrix<S, ny, ny>;
+  using Myx = Eigen::Matrix<S, ny, nx>;
+  using Vu = Eigen::Matrix<double, nu, 1>;           // inputs: data
+  using Measurement = Eigen::Matrix<double, ny, 1>;  // y: data
 
   enum class NoiseDiscretization {
     FirstOrder,  // Qd = Qc Ts: cheap, good when Ts is small against the dynamics
@@ -61,7 +69,7 @@ class ExtendedKalmanFilter {
     require(std::isfinite(options_.sample_time) && options_.sample_time > 0,
             "options.sample_time must be positive and finite");
     require(options_.substeps >= 1, "options.substeps must be at least 1");
-    require(x_.allFinite(), "x0 must be finite");
+    require(values_of(x_).allFinite(), "x0 must be finite");
     require(is_covariance(P_, false), "P0 must be finite, symmetric and positive semi-definite");
     require(is_covariance(Qc_, false), "Qc must be finite, symmetric and positive semi-definite");
     require(is_covariance(R_, true), "Rd must be finite, symmetric and positive definite");
@@ -81,18 +89,18 @@ class ExtendedKalmanFilter {
   }
 
   // Measurement update with y = h(x, u) + v. Returns the innovation y - h(x_prior, u).
-  Vy update(const Vu& u, const Vy& y) {
+  Vy update(const Vu& u, const Measurement& y) {
     require(u.allFinite(), "u must be finite");
     require(y.allFinite(), "y must be finite");
     Myx H;
-    const Vy innovation = y - measurement(x_, u, &H);
-    const My S = H * P_ * H.transpose() + R_;
-    // K = P H^T S^-1. S and P are symmetric, so K^T solves S K^T = H P:
-    // a Cholesky solve, better conditioned than forming S^-1.
-    const Eigen::LLT<My> S_factor(S);
-    if (S_factor.info() != Eigen::Success)
+    const Vy innovation = y.template cast<S>() - measurement(x_, u, &H);
+    const My Sy = H * P_ * H.transpose() + R_;
+    // K = P H^T Sy^-1. Sy and P are symmetric, so K^T solves Sy K^T = H P:
+    // a Cholesky solve, better conditioned than forming Sy^-1.
+    const Eigen::LLT<My> Sy_factor(Sy);
+    if (Sy_factor.info() != Eigen::Success)
       throw std::runtime_error("ExtendedKalmanFilter::update: innovation covariance is not positive definite");
-    const Eigen::Matrix<double, nx, ny> K = S_factor.solve(H * P_).transpose();
+    const Eigen::Matrix<S, nx, ny> K = Sy_factor.solve(H * P_).transpose();
     // Joseph form: a sum of two PSD terms, so P stays PSD under round-off in K,
     // where the short form (I - K H) P can lose definiteness.
     const Mx I_KH = Mx::Identity() - K * H;
@@ -106,7 +114,7 @@ class ExtendedKalmanFilter {
   // Restores an estimate kept elsewhere (a signal block keeps x and P as
   // discrete states of the simulation, so that a run is restartable).
   void set_estimate(const Vx& x, const Mx& P) {
-    require(x.allFinite(), "x must be finite");
+    require(values_of(x).allFinite(), "x must be finite");
     require(is_covariance(P, false), "P must be finite, symmetric and positive semi-definite");
     x_ = x;
     P_ = symmetrised(P);
@@ -151,7 +159,7 @@ class ExtendedKalmanFilter {
   // public so that a simulation can draw its process noise from the very Qd
   // the filter assumes.
   Mx process_noise(const Vx& x, const Vu& u) const {
-    const double Ts = options_.sample_time;
+    const S Ts(options_.sample_time);
     if (options_.noise == NoiseDiscretization::FirstOrder) return Qc_ * Ts;
     // Van Loan (1978): with M = [[-A, Qc], [0, A^T]] Ts,
     //   expm(M) = [[e^(-A Ts), Phi^-1 Qd], [0, Phi^T]],  Phi = e^(A Ts),
@@ -163,15 +171,16 @@ class ExtendedKalmanFilter {
     Mx A;
     Vx unused;
     unpack(dXdt, unused, A);
-    Eigen::Matrix<double, 2 * nx, 2 * nx> M;
+    Eigen::Matrix<S, 2 * nx, 2 * nx> M;
     M << -A, Qc_, Mx::Zero(), A.transpose();
-    const Eigen::Matrix<double, 2 * nx, 2 * nx> E = (M * Ts).exp();
+    const Eigen::Matrix<S, 2 * nx, 2 * nx> MTs = M * Ts;
+    const Eigen::Matrix<S, 2 * nx, 2 * nx> E = matrix_exp(MTs);
     const Mx Phi = E.template bottomRightCorner<nx, nx>().transpose();
     return symmetrised(Phi * E.template topRightCorner<nx, nx>());
   }
 
  private:
-  using D = Dual<nx>;
+  using D = Dual<nx, S>;
   using State = std::array<D, nx>;
 
   // x with dx_i/dx_j = delta_ij in the derivative lanes.
@@ -191,13 +200,15 @@ class ExtendedKalmanFilter {
   }
   template <class Derived>
   static typename Derived::PlainObject symmetrised(const Eigen::MatrixBase<Derived>& M) {
-    const typename Derived::PlainObject S = M;  // evaluate once: M may be a product expression
-    return 0.5 * (S + S.transpose());
+    const typename Derived::PlainObject Sym = M;  // evaluate once: M may be a product expression
+    return (Sym + Sym.transpose()) * typename Derived::Scalar(0.5);
   }
   // Finite, symmetric to round-off (relative to the largest entry), and
-  // eigenvalues >= 0 (or > 0 when strict) up to n eps |M|.
-  template <class Matrix>
-  static bool is_covariance(const Matrix& M, bool strict) {
+  // eigenvalues >= 0 (or > 0 when strict) up to n eps |M|; judged on the values.
+  template <class Derived>
+  static bool is_covariance(const Eigen::MatrixBase<Derived>& dual_or_double, bool strict) {
+    using Matrix = Eigen::Matrix<double, Derived::RowsAtCompileTime, Derived::ColsAtCompileTime>;
+    const Matrix M = values_of(dual_or_double);
     if (!M.allFinite()) return false;
     const double scale = M.cwiseAbs().maxCoeff();
     if ((M - M.transpose()).cwiseAbs().maxCoeff() > 1e-10 * scale) return false;

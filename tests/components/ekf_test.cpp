@@ -356,3 +356,74 @@ TEST(ExtendedKalmanFilter, RejectsInvalidInputs) {
 
 }  // namespace
 }  // namespace fchps::control
+
+namespace fchps::control {
+namespace {
+
+// The oscillator with its parameters as a scalar type P: with P = Dual<2>,
+// the filter carries d/dw and d/dzeta through the gain, the Joseph update
+// and the Van Loan noise (whose A depends on both).
+template <class P>
+struct ParametricOscillator {
+  static constexpr int nx = 2, nu = 1, ny = 1;
+  P w, zeta;
+  template <class T> void f(const T* x, const double* u, T* dxdt) const {
+    dxdt[0] = x[1];
+    dxdt[1] = -w * w * x[0] - 2.0 * zeta * w * x[1] + u[0];
+  }
+  template <class T> void h(const T* x, const double*, T* y) const { y[0] = x[0] + 0.1 * x[0] * x[0]; }
+};
+
+// Runs the filter over fixed measurements; returns the final estimate.
+template <class P>
+Eigen::Matrix<P, 2, 1> filter_run(const ParametricOscillator<P>& model, const std::vector<double>& u,
+                                  const std::vector<double>& y) {
+  using F = ExtendedKalmanFilter<ParametricOscillator<P>, P>;
+  const typename F::Mx P0 = F::Mx::Identity() * P(0.5), Qc = F::Mx::Identity() * P(0.01);
+  const typename F::My R = F::My::Constant(P(0.04));
+  F ekf(model, {.sample_time = 0.2, .substeps = 4}, F::Vx::Constant(P(0.3)), P0, Qc, R);
+  for (std::size_t k = 0; k < u.size(); ++k) {
+    if (k > 0) ekf.predict(typename F::Vu(u[k - 1]));
+    ekf.update(typename F::Vu(u[k]), typename F::Measurement(y[k]));
+  }
+  return ekf.state();
+}
+
+TEST(ExtendedKalmanFilter, ParameterSensitivityMatchesCentralDifferences) {
+  // Measurements of a "true" oscillator the filter's parameters do not match.
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> noise(0.0, 0.2);
+  std::vector<double> u, y;
+  double x0 = 1.0, x1 = 0.0;
+  for (int k = 0; k < 60; ++k) {
+    u.push_back(std::sin(0.3 * k));
+    y.push_back(x0 + 0.1 * x0 * x0 + noise(rng));
+    for (int s = 0; s < 20; ++s) {  // explicit Euler at 0.01 s: a truth, not the filter's map
+      const double a = x1, b = -2.2 * 2.2 * x0 - 2 * 0.15 * 2.2 * x1 + u.back();
+      x0 += 0.01 * a;
+      x1 += 0.01 * b;
+    }
+  }
+  const double w = 2.0, zeta = 0.1;
+  using D = Dual<2>;
+  ParametricOscillator<D> seeded{D(w), D(zeta)};
+  seeded.w.d[0] = 1.0;
+  seeded.zeta.d[1] = 1.0;
+  const auto dual = filter_run(seeded, u, y);
+  const auto nominal = filter_run(ParametricOscillator<double>{w, zeta}, u, y);
+  for (int lane = 0; lane < 2; ++lane) {
+    const double h = 1e-6;
+    const auto plus = filter_run(ParametricOscillator<double>{w + (lane == 0 ? h : 0), zeta + (lane == 1 ? h : 0)}, u, y);
+    const auto minus = filter_run(ParametricOscillator<double>{w - (lane == 0 ? h : 0), zeta - (lane == 1 ? h : 0)}, u, y);
+    for (int i = 0; i < 2; ++i) {
+      const double fd = (plus[i] - minus[i]) / (2 * h);
+      EXPECT_NEAR(dual[i].d[lane], fd, 1e-6 * std::max(1.0, std::abs(fd))) << "lane " << lane << ", x" << i;
+      EXPECT_GT(std::abs(fd), 1e-3) << "lane " << lane << ", x" << i;  // not a vacuous comparison
+    }
+  }
+  // The values are the double filter's, to round-off (Eigen's kernels sum in another order).
+  for (int i = 0; i < 2; ++i) EXPECT_NEAR(dual[i].v, nominal[i], 1e-13);
+}
+
+}  // namespace
+}  // namespace fchps::control

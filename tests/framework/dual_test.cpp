@@ -3,6 +3,7 @@
 
 #include <cmath>
 
+#include "framework/dual_eigen.hpp"
 #include "framework/scalar.hpp"
 
 namespace fchps {
@@ -52,6 +53,55 @@ TEST(Tracer, UnionOfDependenciesAndSelect) {
   const Tracer g = select(f.v > 0, a, c);  // both branches stay in the pattern
   EXPECT_EQ(g.deps, (std::vector<int32_t>{0, 5}));
   EXPECT_DOUBLE_EQ(g.v, 1.0);
+}
+
+}  // namespace
+}  // namespace fchps
+
+namespace fchps {
+namespace {
+
+TEST(Dual, NestedGivesMixedSecondDerivatives) {
+  // f(x, p) = p exp(p x): df/dx = p^2 exp(p x), d2f/dx dp = (2 p + p^2 x) exp(p x).
+  using Inner = Dual<1>;
+  using Outer = Dual<1, Inner>;
+  const double xv = 0.4, pv = 1.3;
+  Inner p(pv);
+  p.d[0] = 1.0;  // the parameter lane
+  Outer x(xv);
+  x.d[0] = Inner(1.0);  // the state lane
+  const Outer f = p * exp(p * x);
+  const double e = std::exp(pv * xv);
+  EXPECT_NEAR(f.v.v, pv * e, 1e-15);
+  EXPECT_NEAR(f.v.d[0], (1 + pv * xv) * e, 1e-14);        // df/dp
+  EXPECT_NEAR(f.d[0].v, pv * pv * e, 1e-14);              // df/dx
+  EXPECT_NEAR(f.d[0].d[0], (2 * pv + pv * pv * xv) * e, 1e-14);  // d2f/dx dp
+  EXPECT_EQ(value_of(f), f.v.v);
+}
+
+TEST(Dual, MatrixExponentialLanesAreFrechetDerivatives) {
+  // M(s) = X + s E1 in lane 0, lane 1 left at zero: lane 0 must equal
+  // d/ds exp(M(s)) (central differences), lane 1 exactly zero.
+  Eigen::Matrix3d X, E;
+  X << -0.7, 0.4, 0.1, 0.2, -1.1, 0.5, 0.0, 0.3, -0.2;
+  E << 0.1, -0.3, 0.2, 0.5, 0.0, 0.1, -0.2, 0.4, 0.3;
+  Eigen::Matrix<Dual<2>, 3, 3> M;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) {
+      M(i, j) = Dual<2>(X(i, j));
+      M(i, j).d[0] = E(i, j);
+    }
+  const Eigen::Matrix<Dual<2>, 3, 3> expM = matrix_exp(M);
+  const double h = 1e-6;
+  const Eigen::Matrix3d fd = (Eigen::Matrix3d(X + h * E).exp() - Eigen::Matrix3d(X - h * E).exp()) / (2 * h);
+  const Eigen::Matrix3d expX = X.exp();
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) {
+      EXPECT_EQ(expM(i, j).v, expX(i, j));
+      EXPECT_NEAR(expM(i, j).d[0], fd(i, j), 1e-9);
+      EXPECT_EQ(expM(i, j).d[1], 0.0);
+    }
+  EXPECT_GT(fd.norm(), 0.1);
 }
 
 }  // namespace
