@@ -6,6 +6,7 @@
 #include "components/battery/spm.hpp"
 #include "components/control/continuous.hpp"
 #include "components/control/ekf_block.hpp"
+#include "components/control/ekf_sensitivity_block.hpp"
 #include "components/control/lqr_block.hpp"
 #include "components/control/math.hpp"
 #include "components/control/nonlinear.hpp"
@@ -50,6 +51,17 @@ struct CatalogDecay {
   template <class T> void h(const T* x, const double*, T* y) const { y[0] = x[0]; }
 };
 using CatalogEKF = control::EKFBlock<CatalogDecay>;
+// The same model with a rate parameter, for the sensitivity block.
+struct CatalogRateDecay {
+  static constexpr int nx = 1, nu = 1, ny = 1;
+  Dual<1> rate;
+  template <class T> void f(const T* x, const double* u, T* dxdt) const { dxdt[0] = u[0] - rate * x[0]; }
+  template <class T> void h(const T* x, const double*, T* y) const { y[0] = x[0]; }
+};
+struct CatalogFirstState {
+  template <class T> T operator()(const T* x) const { return x[0]; }
+};
+using CatalogEKFSensitivity = control::EKFSensitivityBlock<CatalogRateDecay, 1, CatalogFirstState>;
 
 // A scheduled scalar plant for the LQR block's catalog instance.
 struct CatalogScalarPlant {
@@ -117,6 +129,9 @@ const std::vector<CatalogEntry>& component_catalog() {
                         std::vector<double>{-2.0}, std::vector<double>{2.0}, 0.01, std::vector<double>{0.5}),
       entry<CatalogEKF>(CatalogDecay{}, CatalogEKF::Filter::Options{0.1}, CatalogEKF::Vx(1.0), CatalogEKF::Mx(1.0),
                         CatalogEKF::Mx(0.01), CatalogEKF::My(0.1), CatalogEKF::OutputHold::Ramp),
+      entry<CatalogEKFSensitivity>(CatalogRateDecay{Dual<1>(1.0)}, control::EkfOptions{0.1}, Eigen::Matrix<double, 1, 1>(1.0),
+                                   Eigen::Matrix<double, 1, 1>(1.0), Eigen::Matrix<double, 1, 1>(0.01),
+                                   Eigen::Matrix<double, 1, 1>(0.1), CatalogFirstState{}),
       entry<fuelcell::AirFlowController>(),
       entry<electrical::Cycler>(-6.0, 4.0, electrical::CyclerAfterLimit::ConstantVoltage, 0.3),
       entry<gas::Ambient>(),

@@ -26,6 +26,9 @@ def main(table, out):
     fig, ax = plt.subplots(figsize=(11, 4.5))
     ax.bar([k - 0.2 for k in x], ours, width=0.4, label="fchps")
     ax.bar([k + 0.2 for k in x], paper, width=0.4, label="paper (Table 2)")
+    if "first_order_pct2" in rows[0]:
+        ax.plot([k - 0.2 for k in x], values("first_order_pct2"), "k_", markersize=12, mew=2,
+                label="fchps, first order (AD sensitivities)")
     ax.set_yscale("log")
     ax.set_xticks(list(x))
     ax.set_xticklabels(labels, rotation=75, fontsize=7)

@@ -39,6 +39,7 @@ const std::vector<Key>& scalar_keys() {
       {"ekf.sigma_v_V", nullptr, &FchpsConfig::ekf_sigma_v_V},
       {"ekf.q_theta_per_s", nullptr, &FchpsConfig::ekf_q_theta},
       {"ekf.nominal_shadow", nullptr, &FchpsConfig::nominal_shadow_filter},
+      {"ekf.sensitivity", nullptr, &FchpsConfig::soc_sensitivity},
       {"noise.current_A", nullptr, &FchpsConfig::noise_current_A},
       {"noise.voltage_V", nullptr, &FchpsConfig::noise_voltage_V},
       {"noise.flow_kg_s", nullptr, &FchpsConfig::noise_flow_kg_s},
@@ -122,6 +123,8 @@ void validate(const FileRun& out, const ScenarioFile& f) {
     fail("power_ctrl.D_max", "needs 0 <= D_min < D_max <= 1");
   if (r.config.nominal_shadow_filter != 0.0 && r.config.nominal_shadow_filter != 1.0)
     fail("ekf.nominal_shadow", "must be 0 (off) or 1 (a nominal filter beside the loop's, Table 2)");
+  if (r.config.soc_sensitivity != 0.0 && r.config.soc_sensitivity != 1.0)
+    fail("ekf.sensitivity", "must be 0 (off) or 1 (d soc_hat / d ln p of the six Table 2 parameters)");
   if (!(out.supercap.capacitance_F > 0)) fail("supercap.capacitance_F", "must be positive");
   for (const Key& k : scalar_keys())
     if (std::string(k.name).rfind("model_error.", 0) == 0 && !(member(out, k) > -1.0))

@@ -7,6 +7,7 @@
 #include "components/battery/p2d_observables.hpp"
 #include "components/battery/pack.hpp"
 #include "components/battery/soc_observer.hpp"
+#include "components/battery/soc_sensitivity.hpp"
 #include "components/control/continuous.hpp"
 #include "components/control/lqr_block.hpp"
 #include "components/control/math.hpp"
@@ -64,23 +65,52 @@ void add_air_flow_control(Composite& sys, fuelcell::FuelCellSystem& fc, const Fc
   sys.connect(air_ctrl.v_cm, fc.v_cm());
 }
 
+// The EKF's design (§1.2): sampling, initial estimate and covariances.
+struct FilterDesign {
+  control::EkfOptions options;
+  Ekf::Filter::Vx x0;
+  Ekf::Filter::Mx P0, Qc;
+  Ekf::Filter::My Rd;
+};
+FilterDesign filter_design(const FilterModel& model, const FchpsConfig& c) {
+  FilterDesign f{{c.ekf_sample_time_s, 10, control::EkfNoiseDiscretization::VanLoan}, {}, {}, {}, {}};
+  f.x0 = Ekf::Filter::Vx(model.uniform_state(c.ekf_soc0).data());
+  const double theta_sd = c.ekf_sigma_soc0 * (model.spm.theta0_p - model.spm.theta100_p);
+  // A SOC error moves all cathode nodes together: a fully correlated prior, plus a little
+  // independent spread; the anode lag state starts known (at rest).
+  f.P0 = Ekf::Filter::Mx::Identity() * 1e-8;
+  f.P0.topLeftCorner<11, 11>().array() += theta_sd * theta_sd;
+  f.Qc = Ekf::Filter::Mx::Identity() * c.ekf_q_theta;
+  f.Rd = Ekf::Filter::My::Constant(c.ekf_sigma_v_V * c.ekf_sigma_v_V);
+  return f;
+}
+
 // The EKF of §1.2 on the filter model `spm`, fed the pack current and voltage.
 Ekf& add_soc_observer(Composite& sys, const std::string& name, const Spm& spm, const battery::PackParams& pack,
                       const FchpsConfig& c, Port& current, Port& voltage) {
   const FilterModel model{spm};
-  Ekf::Filter::Filter::Options options{c.ekf_sample_time_s, 10, Ekf::Filter::Filter::NoiseDiscretization::VanLoan};
-  const auto x0 = model.uniform_state(c.ekf_soc0);
-  const double theta_sd = c.ekf_sigma_soc0 * (spm.theta0_p - spm.theta100_p);
-  // A SOC error moves all cathode nodes together: a fully correlated prior, plus a little
-  // independent spread; the anode lag state starts known (at rest).
-  Ekf::Filter::Mx P0 = Ekf::Filter::Mx::Identity() * 1e-8, Qc = Ekf::Filter::Mx::Identity() * c.ekf_q_theta;
-  P0.topLeftCorner<11, 11>().array() += theta_sd * theta_sd;
-  const Ekf::Filter::My Rd = Ekf::Filter::My::Constant(c.ekf_sigma_v_V * c.ekf_sigma_v_V);
-  auto& ekf = sys.add<Ekf>(name, model, options, Ekf::Filter::Vx(x0.data()), P0, Qc, Rd, pack.n_series,
-                           pack.n_parallel, Ekf::Filter::OutputHold::Ramp);
+  const FilterDesign f = filter_design(model, c);
+  auto& ekf = sys.add<Ekf>(name, model, f.options, f.x0, f.P0, f.Qc, f.Rd, pack.n_series, pack.n_parallel,
+                           Ekf::Filter::OutputHold::Ramp);
   sys.connect(current, *ekf.i);
   sys.connect(voltage, *ekf.v);
   return ekf;
+}
+
+// A quadrature y = int u^2 dt of a signal, named `name` (its output is name.y).
+void add_square_integral(Composite& sys, const std::string& name, Port& signal) {
+  auto square = [](auto x) { return x * x; };
+  auto& sq = sys.add<control::StaticFunction<decltype(square)>>(name + "_sq", square);
+  auto& integral = sys.add<control::Integrator>(name);
+  sys.connect(signal, sq.u);
+  sys.connect(sq.y, integral.u);
+}
+
+// The filter model without any model error (the robustness study's reference).
+FchpsConfig without_model_error(FchpsConfig c) {
+  c.model_error = c.error_c_smax_p = c.error_c_smax_n = c.error_D_s_n = 0.0;
+  c.error_D_s_p = c.error_a_s_p = c.error_a_s_n = c.error_area = 0.0;
+  return c;
 }
 
 // J = int (lambda_O2 - 2)^2 dt, the figure of merit of the Q/R tuning, as a state.
@@ -135,18 +165,30 @@ std::unique_ptr<Component> build_fchps(const FchpsConfig& c) {
   if (c.nominal_shadow_filter != 0.0) {
     // The robustness study (Table 2): a nominal filter on the same measurements
     // beside the one in the loop, and eq. (27), int (soc_nom - soc_par)^2 dt, as a state.
-    FchpsConfig nominal = c;
-    nominal.model_error = nominal.error_c_smax_p = nominal.error_c_smax_n = nominal.error_D_s_n = 0.0;
-    nominal.error_D_s_p = nominal.error_a_s_p = nominal.error_a_s_n = nominal.error_area = 0.0;
-    auto& shadow = add_soc_observer(*sys, "ekf_nominal", filter_model(pack, nominal), pack, c, i_measured, v_measured);
+    auto& shadow = add_soc_observer(*sys, "ekf_nominal", filter_model(pack, without_model_error(c)), pack, c,
+                                    i_measured, v_measured);
     auto& soc_error = sys->add<control::Sum>("soc_error", std::vector<double>{1.0, -1.0});
-    auto square = [](auto x) { return x * x; };
-    auto& soc_error_sq = sys->add<control::StaticFunction<decltype(square)>>("soc_error_sq", square);
-    auto& soc_error_cost = sys->add<control::Integrator>("soc_error_cost");
     sys->connect(*shadow.soc, soc_error.u(0));
     sys->connect(*ekf.soc, soc_error.u(1));
-    sys->connect(soc_error.y, soc_error_sq.u);
-    sys->connect(soc_error_sq.y, soc_error_cost.u);
+    add_square_integral(*sys, "soc_error_cost", soc_error.y);
+  }
+  if (c.soc_sensitivity != 0.0) {
+    // Table 2 to first order: the nominal filter on Dual<6> beside the loop's,
+    // d soc_hat / d ln p_k for its six parameters, and int (d soc_hat / d ln p_k)^2 dt.
+    const FilterModel nominal{filter_model(pack, without_model_error(c))};
+    const FilterDesign f = filter_design(nominal, c);
+    auto& sens = sys->add<battery::SocSensitivity<11>>("ekf_sensitivity", nominal, f.options, f.x0, f.P0, f.Qc, f.Rd,
+                                                       pack.n_series, pack.n_parallel);
+    sys->connect(i_measured, *sens.i);
+    sys->connect(v_measured, *sens.v);
+    for (int k = 0; k < battery::kTable2Count; ++k)
+      add_square_integral(*sys, std::string("soc_sensitivity_cost_") + battery::kTable2Names[k], *sens.d[k]);
+    // Table 2's last row perturbs c_smax,p and c_smax,n together: the cross term too.
+    auto& cross = sys->add<control::Product>("soc_sensitivity_cross");
+    auto& cross_cost = sys->add<control::Integrator>("soc_sensitivity_cost_c_smax_p_c_smax_n");
+    sys->connect(*sens.d[0], cross.u1);
+    sys->connect(*sens.d[1], cross.u2);
+    sys->connect(cross.y, cross_cost.u);
   }
 
   // ---- LQ power split (§2.2)
@@ -291,7 +333,14 @@ std::vector<Recorder::Derived> fchps_columns(const Assembly& a) {
   };
   for (auto& d : battery::p2d_observables(a, "battery.cell")) columns.push_back(std::move(d));
   // The robustness study's shadow filter and eq. (27), when present.
-  for (const char* name : {"ekf_nominal.soc", "soc_error_cost.y"})
+  std::vector<std::string> optional = {"ekf_nominal.soc", "soc_error_cost.y", "ekf_sensitivity.soc"};
+  // The first-order study's sensitivities and their quadratures, when present.
+  for (const char* p : battery::kTable2Names) {
+    optional.push_back(std::string("ekf_sensitivity.dsoc_dln_") + p);
+    optional.push_back(std::string("soc_sensitivity_cost_") + p + ".y");
+  }
+  optional.push_back("soc_sensitivity_cost_c_smax_p_c_smax_n.y");
+  for (const std::string& name : optional)
     if (const int k = a.find(name); k >= 0) columns.push_back({name, "1", [k](const double* y) { return y[k]; }});
   return columns;
 }
@@ -408,6 +457,23 @@ std::vector<std::pair<std::string, double>> fchps_summary(const Recorder& r, con
     double max_difference = 0;
     for (std::size_t k = 0; k < t.size(); ++k) max_difference = std::max(max_difference, std::abs(nominal[k] - soc_hat[k]));
     out.push_back({"soc_estimate_max_difference", max_difference});
+  }
+  if (std::find(r.names().begin(), r.names().end(), "ekf_sensitivity.soc") != r.names().end()) {
+    // Table 2 to first order: a relative error delta on p moves the estimate by
+    // delta * d soc_hat / d ln p, so e% ~ delta^2 (1/T) int (100 d soc_hat / d ln p)^2 dt.
+    const double duration = t.back() - t.front();
+    for (const char* p : battery::kTable2Names) {
+      const double integral = r.column(std::string("soc_sensitivity_cost_") + p + ".y").back();
+      out.push_back({std::string("soc_sensitivity_msq_") + p, duration > 0 ? 1e4 * integral / duration : std::nan("")});
+    }
+    const double cross = r.column("soc_sensitivity_cost_c_smax_p_c_smax_n.y").back();
+    out.push_back({"soc_sensitivity_cross_c_smax_p_c_smax_n", duration > 0 ? 1e4 * cross / duration : std::nan("")});
+    // The dual filter's own estimate against the nominal filter's: the same samples, the same recursion.
+    const bool shadow = std::find(r.names().begin(), r.names().end(), "ekf_nominal.soc") != r.names().end();
+    const auto nominal = r.column(shadow ? "ekf_nominal.soc" : "ekf.soc"), dual = r.column("ekf_sensitivity.soc");
+    double worst = 0;
+    for (std::size_t k = 0; k < t.size(); ++k) worst = std::max(worst, std::abs(nominal[k] - dual[k]));
+    out.push_back({"soc_sensitivity_value_difference", worst});
   }
   out.push_back({"riccati_solves", discrete_of(sim, "power_ctrl", [](const AtomicComponent& a) {
                    return dynamic_cast<const PowerCtrl&>(a).solves();

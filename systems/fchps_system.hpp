@@ -57,6 +57,10 @@ struct FchpsConfig {
   // measurements beside the (perturbed) one in the loop, and eq. (27) as the
   // state soc_error_cost.y = int (soc_nominal - soc_loop)^2 dt.
   double nominal_shadow_filter = 0.0;  // 1 = on
+  // Table 2 to first order: the nominal filter again on Dual<6>, giving
+  // d soc_hat / d ln p for its six parameters (ekf_sensitivity.dsoc_dln_<p>)
+  // and soc_sensitivity_cost_<p>.y = int (d soc_hat / d ln p)^2 dt.
+  double soc_sensitivity = 0.0;  // 1 = on
 };
 
 std::unique_ptr<Component> build_fchps(const FchpsConfig& config);

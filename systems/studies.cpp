@@ -58,13 +58,15 @@ Manifest plan_robustness(const std::string& scenario, const KeyValues& base) {
                      "' has no SOC filter to perturb (no ekf.nominal_shadow key); use an FCHPS scenario such as sim1 or sim2");
   // The study sets these itself; a base value would perturb the nominal filter too.
   for (const auto& [key, value] : base)
-    if (key.rfind("model_error.", 0) == 0 || key == "ekf.nominal_shadow")
+    if (key.rfind("model_error.", 0) == 0 || key == "ekf.nominal_shadow" || key == "ekf.sensitivity")
       throw UsageError("robustness: --set " + key + " is the study's own knob (each row sets it); leave it out");
   Manifest m{"robustness", code_version(), json::object(), {}};
   m.meta = {{"scenario", scenario},
             {"metric", "soc_estimate_mse_pct2: (100/T) * 100 * int (soc_nominal - soc_perturbed)^2 dt, in (SOC %)^2"},
             {"protocol", "the perturbed filter in the loop, a nominal filter on the same measurements (eq. 27)"}};
-  m.items.push_back(robustness_item(scenario, base, "nominal", {{"parameter", "nominal"}, {"variation", "0%"}}, {}));
+  // The nominal run also carries the filter's AD sensitivities: Table 2 to first order.
+  m.items.push_back(robustness_item(scenario, base, "nominal", {{"parameter", "nominal"}, {"variation", "0%"}},
+                                    {{"ekf.sensitivity", "1"}}));
   for (const auto& p : kParameters)
     for (int v : kVariations)
       m.items.push_back(robustness_item(scenario, base, variation_id(p.name, v),
@@ -136,7 +138,8 @@ Manifest plan_study(const std::string& study, const std::string& scenario, const
   throw UsageError("unknown study '" + study + "' (known: robustness, grid)");
 }
 
-std::vector<RobustnessRow> robustness_table(const Manifest& m, const MergeReport& merged) {
+std::vector<RobustnessRow> robustness_table(const Manifest& m, const MergeReport& merged,
+                                            std::vector<RobustnessRow>* combinations) {
   auto figure = [](const json& row, const char* key) {
     const json f = row.value("figures", json::object());
     return f.contains(key) && f[key].is_number() ? f[key].get<double>() : std::nan("");
@@ -156,12 +159,19 @@ std::vector<RobustnessRow> robustness_table(const Manifest& m, const MergeReport
     }
     return r;
   };
+  // First order from the nominal row's sensitivities (NaN where they are missing).
+  const json* nominal = row_of("nominal");
+  auto msq = [&](const std::string& p) {
+    return nominal ? figure(*nominal, ("soc_sensitivity_msq_" + p).c_str()) : std::nan("");
+  };
+  const double cross = nominal ? figure(*nominal, "soc_sensitivity_cross_c_smax_p_c_smax_n") : std::nan("");
   std::vector<RobustnessRow> table;
   for (std::size_t p = 0; p < std::size(kParameters); ++p)
     for (std::size_t k = 0; k < std::size(kVariations); ++k) {
       const int v = kVariations[k];
       table.push_back(make(kParameters[p].name, percent(v), kPaperTable2[p * 4 + k],
                            row_of(variation_id(kParameters[p].name, v))));
+      table.back().first_order_pct2 = (v / 100.0) * (v / 100.0) * msq(kParameters[p].name);
     }
   // The last row: c_smax,p and c_smax,n wrong together, the worst of the four +-20 % combinations.
   RobustnessRow worst = make("c_smax_p+c_smax_n", "", kPaperTable2[24], nullptr);
@@ -169,6 +179,9 @@ std::vector<RobustnessRow> robustness_table(const Manifest& m, const MergeReport
     for (int vn : {-20, 20}) {
       RobustnessRow r = make("c_smax_p+c_smax_n", percent(vp) + " / " + percent(vn), kPaperTable2[24],
                              row_of(variation_id("c_smax_p", vp) + variation_id("_c_smax_n", vn)));
+      const double dp = vp / 100.0, dn = vn / 100.0;
+      r.first_order_pct2 = dp * dp * msq("c_smax_p") + 2 * dp * dn * cross + dn * dn * msq("c_smax_n");
+      if (combinations) combinations->push_back(r);
       if (worst.variation.empty() || r.status != "ok" || (worst.status == "ok" && r.e_pct2 > worst.e_pct2)) worst = r;
     }
   table.push_back(worst);
@@ -187,35 +200,36 @@ std::string sci(double v) {
 
 void write_robustness_report(const std::string& manifest_path, const Manifest& m, const MergeReport& merged,
                              std::ostream& log) {
-  const auto table = robustness_table(m, merged);
+  std::vector<RobustnessRow> combinations;
+  const auto table = robustness_table(m, merged, &combinations);
   const std::string stem = sweep_stem(manifest_path);
   {
     std::ofstream csv(stem + "-table.csv");
-    csv << "parameter,variation,e_pct2,paper_e_pct2,ratio_to_paper,integral_s,max_difference,status\n";
+    csv << "parameter,variation,e_pct2,paper_e_pct2,ratio_to_paper,integral_s,max_difference,first_order_pct2,status\n";
     for (const auto& r : table)
       csv << r.parameter << "," << r.variation << "," << json_number(r.e_pct2) << "," << json_number(r.paper_e_pct2)
           << "," << json_number(r.e_pct2 / r.paper_e_pct2) << "," << json_number(r.integral_s) << ","
-          << json_number(r.max_difference) << "," << r.status << "\n";
+          << json_number(r.max_difference) << "," << json_number(r.first_order_pct2) << "," << r.status << "\n";
   }
   std::ofstream md(stem + "-table.md");
   md << "# Robustness of the SOC filter (Table 2)\n\n"
      << "Scenario `" << m.meta.value("scenario", "?") << "`, code " << m.version << ". "
      << "The perturbed filter runs in the loop; a nominal filter runs beside it on the same measurements. "
-     << "ē% = (1/T) ∫ (100 (SÔC_nom − SÔC_par))² dt, in (SOC %)², eq. (27) as a mean over the run.\n\n"
-     << "| parameter | variation | ē% ours | ē% paper | ours / paper | max \\|ΔSOC\\| | status |\n"
-     << "|---|---|---|---|---|---|---|\n";
+     << "ē% = (1/T) ∫ (100 (SÔC_nom − SÔC_par))² dt, in (SOC %)², eq. (27) as a mean over the run. "
+     << "First order (AD): δ² (1/T) ∫ (100 ∂SÔC/∂ln p)² dt from the nominal run's sensitivities, exact "
+     << "derivatives of the filter's recursion at fixed measurements (the loop's feedback cancels to first order "
+     << "in a difference of two filters on the same measurements).\n\n"
+     << "| parameter | variation | ē% ours | first order (AD) | ē% paper | ours / paper | max \\|ΔSOC\\| | status |\n"
+     << "|---|---|---|---|---|---|---|---|\n";
   for (const auto& r : table)
-    md << "| " << r.parameter << " | " << r.variation << " | " << sci(r.e_pct2) << " | " << sci(r.paper_e_pct2)
-       << " | " << (std::isfinite(r.e_pct2 / r.paper_e_pct2) ? sci(r.e_pct2 / r.paper_e_pct2) : "") << " | "
+    md << "| " << r.parameter << " | " << r.variation << " | " << sci(r.e_pct2) << " | " << sci(r.first_order_pct2)
+       << " | " << sci(r.paper_e_pct2) << " | "
+       << (std::isfinite(r.e_pct2 / r.paper_e_pct2) ? sci(r.e_pct2 / r.paper_e_pct2) : "") << " | "
        << sci(r.max_difference) << " | " << r.status << " |\n";
-  md << "\nAll four ±20 % combinations of c_smax,p and c_smax,n (the table keeps the worst):\n\n| c_smax,p / c_smax,n | ē% ours |\n|---|---|\n";
-  for (std::size_t k = 0; k < m.items.size(); ++k)
-    if (m.items[k].tags.value("parameter", "") == "c_smax_p+c_smax_n") {
-      const json f = merged.rows[k].value("figures", json::object());
-      const json e = f.value("soc_estimate_mse_pct2", json());
-      md << "| " << m.items[k].tags.value("variation", "") << " | " << (e.is_number() ? sci(e.get<double>()) : "")
-         << " |\n";
-    }
+  md << "\nAll four ±20 % combinations of c_smax,p and c_smax,n (the table keeps the worst):\n\n"
+     << "| c_smax,p / c_smax,n | ē% ours | first order (AD) |\n|---|---|---|\n";
+  for (const auto& r : combinations)
+    md << "| " << r.variation << " | " << sci(r.e_pct2) << " | " << sci(r.first_order_pct2) << " |\n";
   md.close();
   log << "wrote " << stem << "-table.csv and " << stem << "-table.md\n";
   // The plot: Debian's python3 with matplotlib (the python3 on PATH may lack it).

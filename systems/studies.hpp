@@ -6,6 +6,7 @@
 #pragma once
 
 #include <ostream>
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -53,7 +54,13 @@ struct RobustnessRow {
   double integral_s;      // eq. (27) as printed: int (soc_nom - soc_par)^2 dt
   double max_difference;  // max |soc_nom - soc_par|
   std::string status;
+  // The same metric to first order, from the nominal run's AD sensitivities
+  // (ekf.sensitivity = 1): delta^2 (1/T) int (100 d soc_hat / d ln p)^2 dt,
+  // with the cross term for the combined row.
+  double first_order_pct2 = std::nan("");
 };
-std::vector<RobustnessRow> robustness_table(const Manifest& manifest, const MergeReport& merged);
+// Table 2's 25 rows and the nominal one; the four c_smax combinations into `combinations` if given.
+std::vector<RobustnessRow> robustness_table(const Manifest& manifest, const MergeReport& merged,
+                                            std::vector<RobustnessRow>* combinations = nullptr);
 
 }  // namespace fchps

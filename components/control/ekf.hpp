@@ -39,6 +39,16 @@
 
 namespace fchps::control {
 
+enum class EkfNoiseDiscretization {
+  FirstOrder,  // Qd = Qc Ts: cheap, good when Ts is small against the dynamics
+  VanLoan,     // Qd = int_0^Ts e^(A s) Qc e^(A^T s) ds, exact for the linearisation A
+};
+struct EkfOptions {
+  double sample_time;
+  int substeps = 10;  // RK4 steps per sample
+  EkfNoiseDiscretization noise = EkfNoiseDiscretization::VanLoan;
+};
+
 template <class Model, class S = double>
 class ExtendedKalmanFilter {
  public:
@@ -54,15 +64,8 @@ class ExtendedKalmanFilter {
   using Vu = Eigen::Matrix<double, nu, 1>;           // inputs: data
   using Measurement = Eigen::Matrix<double, ny, 1>;  // y: data
 
-  enum class NoiseDiscretization {
-    FirstOrder,  // Qd = Qc Ts: cheap, good when Ts is small against the dynamics
-    VanLoan,     // Qd = int_0^Ts e^(A s) Qc e^(A^T s) ds, exact for the linearisation A
-  };
-  struct Options {
-    double sample_time;
-    int substeps = 10;  // RK4 steps per sample
-    NoiseDiscretization noise = NoiseDiscretization::VanLoan;
-  };
+  using NoiseDiscretization = EkfNoiseDiscretization;
+  using Options = EkfOptions;
 
   ExtendedKalmanFilter(Model model, Options options, Vx x0, Mx P0, Mx Qc, My Rd)
       : model_(std::move(model)), options_(options), x_(x0), P_(P0), Qc_(Qc), R_(Rd) {

@@ -10,6 +10,7 @@
 
 #include "components/battery/ocv_table.hpp"
 #include "components/battery/smith_cell.hpp"
+#include "components/battery/soc_sensitivity.hpp"
 #include "components/battery/spm.hpp"
 #include "components/control/ekf.hpp"
 #include "battery_support.hpp"
@@ -228,6 +229,55 @@ TEST(SpmEkfModel, RunsInTheExtendedKalmanFilterAndRecoversSoc) {
   EXPECT_NEAR(truth.soc(xa.data()), truth.soc(x_true.data()), 1e-3);
   std::cout << "EKF on the 4-state SPM: true SOC " << truth.soc(x_true.data()) << ", estimate " << truth.soc(xa.data())
             << " (started 10 % off)\n";
+}
+
+// The filter of the FCHPS (11 nodes plus the anode lag, Van Loan noise) on
+// Dual<6> seeded by SocSensitivity: each lane equals the central difference
+// of the double filter's SOC estimate in ln p, on the same measurements.
+TEST(SpmEkfModel, SocSensitivityLanesMatchCentralDifferencesInLogParameters) {
+  using Lag = battery::SpmWithAnodeLag<11>;
+  using Sens = battery::SocSensitivity<11>;
+  const auto cell = battery::smith_cell();
+  const Lag nominal{SingleParticleModel<11>::from(cell, 0.6)};
+  // Measurements from a "plant" the filter does not match (SOC 0.6 against a 0.5 start), 1C/C2 pulses.
+  std::vector<double> u, y;
+  auto x_true = nominal.spm.uniform_state(0.6);
+  for (int k = 0; k < 240; ++k) {
+    u.push_back((k / 40) % 2 ? 6.0 : -3.0);
+    y.push_back(voltage(nominal.spm, x_true, u.back()));
+    integrate(nominal.spm, x_true, u.back(), 1.0, 0.25);
+  }
+  const control::EkfOptions options{1.0, 10, control::EkfNoiseDiscretization::VanLoan};
+  const auto start = nominal.uniform_state(0.5);
+  Eigen::Matrix<double, 12, 1> x0(start.data());
+  Eigen::Matrix<double, 12, 12> P0 = Eigen::Matrix<double, 12, 12>::Identity() * 1e-8;
+  P0.topLeftCorner<11, 11>().array() += 0.01 * 0.01;
+  const Eigen::Matrix<double, 12, 12> Qc = Eigen::Matrix<double, 12, 12>::Identity() * 1e-10;
+  const Eigen::Matrix<double, 1, 1> Rd = Eigen::Matrix<double, 1, 1>::Constant(25e-6);
+  auto run = [&](const auto& model) {
+    using M = std::decay_t<decltype(model)>;
+    using S = std::decay_t<decltype(model.spm.A)>;
+    control::ExtendedKalmanFilter<M, S> ekf(model, options, x0.cast<S>(), P0.cast<S>(), Qc.cast<S>(), Rd.cast<S>());
+    for (std::size_t k = 0; k < u.size(); ++k) {
+      if (k > 0) ekf.predict(Eigen::Matrix<double, 1, 1>(u[k - 1]));
+      ekf.update(Eigen::Matrix<double, 1, 1>(u[k]), Eigen::Matrix<double, 1, 1>(y[k]));
+    }
+    return nominal.spm.soc(ekf.state().data());
+  };
+  const auto dual = run(Sens::seeded(nominal));
+  EXPECT_NEAR(dual.v, run(nominal), 1e-13);
+  for (int k = 0; k < battery::kTable2Count; ++k) {
+    const double h = 1e-5;
+    Lag plus = nominal, minus = nominal;
+    plus.spm.table2(k) *= std::exp(h);
+    minus.spm.table2(k) *= std::exp(-h);
+    const double fd = (run(plus) - run(minus)) / (2 * h);
+    EXPECT_NEAR(dual.d[k], fd, 1e-6 * std::abs(fd) + 1e-9) << battery::kTable2Names[k];
+    EXPECT_GT(std::abs(fd), 1e-4) << battery::kTable2Names[k];  // every parameter moves the estimate
+  }
+  // a_s and c_smax enter only through their product (eps_s = a_s R_s / 3): equal lanes.
+  EXPECT_NEAR(dual.d[0], dual.d[3], 1e-12);
+  EXPECT_NEAR(dual.d[1], dual.d[4], 1e-12);
 }
 
 TEST(SpmEkfModel, TableTwoParametersAreLiveMembers) {

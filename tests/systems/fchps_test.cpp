@@ -123,6 +123,38 @@ TEST(Sim1, MeetsThePapersClaims) {
 }
 
 // ---------------------------------------------------------------- LQ gains
+// The AD sensitivity against the closed loop's finite difference, in time.
+// sim1 to 60 s (the 20 -> 25 kW step at 50 s) with the loop's filter 0.1 %
+// off in its plate area A (the largest sensitivity): the perturbed filter
+// drives the power split, the nominal shadow reads the same measurements,
+// and their difference divided by ln(1.001) must follow d soc_hat / d ln A
+// of the nominal run to O(delta), although the loop itself moved.
+TEST(Sim1, SocSensitivityEqualsTheClosedLoopFiniteDifference) {
+  const double delta = 1e-3;
+  const auto nominal = run_scenario("sim1", {{"run.t_end_s", 60}, {"ekf.sensitivity", 1}});
+  const auto perturbed =
+      run_scenario("sim1", {{"run.t_end_s", 60}, {"ekf.nominal_shadow", 1}, {"model_error.area", delta}});
+  const auto t = nominal->recorder->times(), tp = perturbed->recorder->times();
+  const auto ad = nominal->column("ekf_sensitivity.dsoc_dln_A"), dual_soc = nominal->column("ekf_sensitivity.soc");
+  const auto loop = perturbed->column("ekf.soc"), shadow = perturbed->column("ekf_nominal.soc");
+  const auto loop_nominal = nominal->column("ekf.soc");
+  ASSERT_EQ(t.size(), tp.size());
+  double worst = 0, scale = 0, loop_moved = 0;
+  for (std::size_t k = 0; k < t.size(); ++k) {
+    ASSERT_NEAR(t[k], tp[k], 1e-9);
+    const double fd = (loop[k] - shadow[k]) / std::log1p(delta);
+    worst = std::max(worst, std::abs(fd - ad[k]));
+    scale = std::max(scale, std::abs(ad[k]));
+    loop_moved = std::max(loop_moved, std::abs(shadow[k] - loop_nominal[k]));
+    EXPECT_NEAR(dual_soc[k], loop_nominal[k], 1e-10);  // the dual filter is the nominal filter
+  }
+  EXPECT_GT(scale, 1e-3);  // the sensitivity is not trivially zero
+  EXPECT_LT(worst, 5e-3 * scale) << "max |FD - AD| " << worst << " of max |AD| " << scale;
+  EXPECT_GT(loop_moved, 0.0);  // the perturbed filter did drive a different loop
+  std::cout << "d soc_hat / d ln A: max " << scale << ", max |closed-loop FD - AD| " << worst
+            << ", nominal filter moved by the loop " << loop_moved << "\n";
+}
+
 TEST(PowerSplit, LqGainsEqualAnIndependentCareSolution) {
   // tests/data/lq_reference.py (SciPy's solve_continuous_are on eq. 22 written out by hand).
   const double reference[2][2] = {{3.166789688406862e-03, 1.336464351791781e-01},

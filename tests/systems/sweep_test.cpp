@@ -298,6 +298,21 @@ TEST(Robustness, TableHasThePapersRowsAndANominalZero) {
   EXPECT_EQ(rows[24][0], "c_smax_p+c_smax_n");
   EXPECT_EQ(rows[25][0], "nominal");
   EXPECT_EQ(std::stod(rows[25][2]), 0.0);  // the same filter twice: exactly zero
+  // First order from the AD sensitivities (column 7): e(delta) = delta^2 S + delta^3 T + O(delta^4),
+  // so the mean of the -10 % and +10 % rows is delta^2 S to O(delta^4), and S lies between them.
+  for (std::size_t p = 0; p < 6; ++p) {
+    const double minus = std::stod(rows[4 * p + 1][2]), plus = std::stod(rows[4 * p + 2][2]);
+    const double first = std::stod(rows[4 * p + 1][7]);
+    EXPECT_DOUBLE_EQ(std::stod(rows[4 * p + 2][7]), first) << rows[4 * p][0];
+    EXPECT_NEAR(0.5 * (minus + plus), first, 0.1 * first) << rows[4 * p][0];
+    EXPECT_GT(first, std::min(minus, plus)) << rows[4 * p][0];
+    EXPECT_LT(first, std::max(minus, plus)) << rows[4 * p][0];
+    EXPECT_NEAR(std::stod(rows[4 * p + 3][7]), 4 * first, 1e-12 * first) << "delta^2 scaling, " << rows[4 * p][0];
+  }
+  // The dual filter's estimate is the nominal filter's (the same samples, the same recursion).
+  std::ifstream nominal_row(dir / "robustness.rows" / "nominal.json");
+  const auto nominal = nlohmann::json::parse(nominal_row)["figures"];
+  EXPECT_LT(nominal["soc_sensitivity_value_difference"].get<double>(), 1e-10);
   EXPECT_TRUE(fs::exists(dir / "robustness-table.md"));
   // Run again: every row is reused.
   const auto again = fchps("robustness --set run.t_end_s=60 --out " + dir.string());
