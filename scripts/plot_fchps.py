@@ -10,7 +10,8 @@ Reads RESULTS_DIR/results.csv (header of column names, optionally with units
 as "name [unit]", first column `time`; lines starting with '#' are skipped)
 and, if present, RESULTS_DIR/summary.json (its "scenario" goes into the
 titles). Writes power_request.png, lambda_soc.png, power_split.png,
-stack_current_air_flow.png, converter.png and figures.md into RESULTS_DIR and
+stack_current_air_flow.png, converter.png and figures.md into RESULTS_DIR
+(and soc_sensitivity.png for a run with ekf.sensitivity = 1), and
 prints each written path. A figure or curve whose column is missing is left
 out with a line "skipped <figure>: missing column <name>".
 
@@ -43,7 +44,10 @@ CAPTIONS = {
                                   "(paper Figs. 11/14).",
     "converter.png": "DC/DC converter duty cycle and current; battery voltage and current "
                      "(no paper counterpart; converter and battery diagnostics).",
+    "soc_sensitivity.png": "Sensitivity of the SOC estimate to the filter model's Table 2 parameters, "
+                           "d SOC_hat / d ln p by AD (beyond the paper; ekf.sensitivity = 1).",
 }
+TABLE2 = ["c_smax_p", "c_smax_n", "D_s_n", "a_s_p", "a_s_n", "A"]
 
 
 def load_csv(path):
@@ -213,6 +217,18 @@ class Plotter:
              lambda ax: ax.axhline(0, color="k", lw=0.8)),
         ], ncols=2)
 
+    def soc_sensitivity(self):
+        """Only for runs with ekf.sensitivity = 1 (no skip lines otherwise)."""
+        cols = [f"ekf_sensitivity.dsoc_dln_{p}" for p in TABLE2]
+        if not all(c in self.d for c in cols):
+            return
+        fig, ax = plt.subplots(figsize=(9, 4))
+        for p, col, ls in zip(TABLE2, cols, ["-", "-", "-", ":", ":", "-"]):
+            ax.plot(self.t, 100 * self.d[col], ls=ls, label=p, **self.style)
+        ax.axhline(0, color="k", lw=0.8)
+        ax.set_ylabel("100 dSOC$_{est}$/d ln p [SOC %]")
+        self.finish(fig, [ax], "soc_sensitivity.png")
+
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
@@ -253,6 +269,7 @@ def main():
     p.power_split()
     p.stack_current_air_flow()
     p.converter()
+    p.soc_sensitivity()
 
     md = os.path.join(a.results_dir, "figures.md")
     with open(md, "w") as f:
