@@ -61,6 +61,16 @@ Eigen::Matrix<double, Derived::RowsAtCompileTime, Derived::ColsAtCompileTime> va
   return M.unaryExpr([](const typename Derived::Scalar& s) { return value_of(s); });
 }
 
+// Every value and every derivative lane finite.
+template <class Derived>
+bool all_finite(const Eigen::MatrixBase<Derived>& M) {
+  using std::isfinite;
+  for (Eigen::Index i = 0; i < M.rows(); ++i)
+    for (Eigen::Index j = 0; j < M.cols(); ++j)
+      if (!isfinite(M(i, j))) return false;
+  return true;
+}
+
 template <int R>
 Eigen::Matrix<double, R, R> matrix_exp(const Eigen::Matrix<double, R, R>& M) {
   return M.exp();

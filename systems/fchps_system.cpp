@@ -106,6 +106,13 @@ void add_square_integral(Composite& sys, const std::string& name, Port& signal) 
   sys.connect(sq.y, integral.u);
 }
 
+bool has_model_error(const FchpsConfig& c) {
+  for (double e : {c.model_error, c.error_c_smax_p, c.error_c_smax_n, c.error_D_s_n, c.error_D_s_p, c.error_a_s_p,
+                   c.error_a_s_n, c.error_area})
+    if (e != 0.0) return true;
+  return false;
+}
+
 // The filter model without any model error (the robustness study's reference).
 FchpsConfig without_model_error(FchpsConfig c) {
   c.model_error = c.error_c_smax_p = c.error_c_smax_n = c.error_D_s_n = 0.0;
@@ -459,8 +466,8 @@ std::vector<std::pair<std::string, double>> fchps_summary(const Recorder& r, con
     out.push_back({"soc_estimate_max_difference", max_difference});
   }
   if (std::find(r.names().begin(), r.names().end(), "ekf_sensitivity.soc") != r.names().end()) {
-    // Table 2 to first order: a relative error delta on p moves the estimate by
-    // delta * d soc_hat / d ln p, so e% ~ delta^2 (1/T) int (100 d soc_hat / d ln p)^2 dt.
+    // Table 2 to first order: p (1 + delta) moves the estimate by eps d soc_hat / d ln p,
+    // eps = ln(1 + delta), so e% ~ eps^2 (1/T) int (100 d soc_hat / d ln p)^2 dt.
     const double duration = t.back() - t.front();
     for (const char* p : battery::kTable2Names) {
       const double integral = r.column(std::string("soc_sensitivity_cost_") + p + ".y").back();
@@ -468,12 +475,15 @@ std::vector<std::pair<std::string, double>> fchps_summary(const Recorder& r, con
     }
     const double cross = r.column("soc_sensitivity_cost_c_smax_p_c_smax_n.y").back();
     out.push_back({"soc_sensitivity_cross_c_smax_p_c_smax_n", duration > 0 ? 1e4 * cross / duration : std::nan("")});
-    // The dual filter's own estimate against the nominal filter's: the same samples, the same recursion.
+    // The dual filter's own estimate against a nominal filter's (the shadow, or the loop's
+    // when it has no model error): the same samples, the same recursion.
     const bool shadow = std::find(r.names().begin(), r.names().end(), "ekf_nominal.soc") != r.names().end();
-    const auto nominal = r.column(shadow ? "ekf_nominal.soc" : "ekf.soc"), dual = r.column("ekf_sensitivity.soc");
-    double worst = 0;
-    for (std::size_t k = 0; k < t.size(); ++k) worst = std::max(worst, std::abs(nominal[k] - dual[k]));
-    out.push_back({"soc_sensitivity_value_difference", worst});
+    if (shadow || !has_model_error(c)) {
+      const auto nominal = r.column(shadow ? "ekf_nominal.soc" : "ekf.soc"), dual = r.column("ekf_sensitivity.soc");
+      double worst = 0;
+      for (std::size_t k = 0; k < t.size(); ++k) worst = std::max(worst, std::abs(nominal[k] - dual[k]));
+      out.push_back({"soc_sensitivity_value_difference", worst});
+    }
   }
   out.push_back({"riccati_solves", discrete_of(sim, "power_ctrl", [](const AtomicComponent& a) {
                    return dynamic_cast<const PowerCtrl&>(a).solves();

@@ -171,7 +171,9 @@ std::vector<RobustnessRow> robustness_table(const Manifest& m, const MergeReport
       const int v = kVariations[k];
       table.push_back(make(kParameters[p].name, percent(v), kPaperTable2[p * 4 + k],
                            row_of(variation_id(kParameters[p].name, v))));
-      table.back().first_order_pct2 = (v / 100.0) * (v / 100.0) * msq(kParameters[p].name);
+      // The lanes are d/d ln p and the row sets p (1 + delta): the step in ln p is ln(1 + delta).
+      const double step = std::log1p(v / 100.0);
+      table.back().first_order_pct2 = step * step * msq(kParameters[p].name);
     }
   // The last row: c_smax,p and c_smax,n wrong together, the worst of the four +-20 % combinations.
   RobustnessRow worst = make("c_smax_p+c_smax_n", "", kPaperTable2[24], nullptr);
@@ -179,7 +181,7 @@ std::vector<RobustnessRow> robustness_table(const Manifest& m, const MergeReport
     for (int vn : {-20, 20}) {
       RobustnessRow r = make("c_smax_p+c_smax_n", percent(vp) + " / " + percent(vn), kPaperTable2[24],
                              row_of(variation_id("c_smax_p", vp) + variation_id("_c_smax_n", vn)));
-      const double dp = vp / 100.0, dn = vn / 100.0;
+      const double dp = std::log1p(vp / 100.0), dn = std::log1p(vn / 100.0);
       r.first_order_pct2 = dp * dp * msq("c_smax_p") + 2 * dp * dn * cross + dn * dn * msq("c_smax_n");
       if (combinations) combinations->push_back(r);
       if (worst.variation.empty() || r.status != "ok" || (worst.status == "ok" && r.e_pct2 > worst.e_pct2)) worst = r;
@@ -216,7 +218,7 @@ void write_robustness_report(const std::string& manifest_path, const Manifest& m
      << "Scenario `" << m.meta.value("scenario", "?") << "`, code " << m.version << ". "
      << "The perturbed filter runs in the loop; a nominal filter runs beside it on the same measurements. "
      << "ē% = (1/T) ∫ (100 (SÔC_nom − SÔC_par))² dt, in (SOC %)², eq. (27) as a mean over the run. "
-     << "First order (AD): δ² (1/T) ∫ (100 ∂SÔC/∂ln p)² dt from the nominal run's sensitivities, exact "
+     << "First order (AD): ln²(1 + δ) (1/T) ∫ (100 ∂SÔC/∂ln p)² dt from the nominal run's sensitivities, exact "
      << "derivatives of the filter's recursion at fixed measurements (the loop's feedback cancels to first order "
      << "in a difference of two filters on the same measurements).\n\n"
      << "| parameter | variation | ē% ours | first order (AD) | ē% paper | ours / paper | max \\|ΔSOC\\| | status |\n"

@@ -55,8 +55,8 @@ struct RobustnessRow {
   double max_difference;  // max |soc_nom - soc_par|
   std::string status;
   // The same metric to first order, from the nominal run's AD sensitivities
-  // (ekf.sensitivity = 1): delta^2 (1/T) int (100 d soc_hat / d ln p)^2 dt,
-  // with the cross term for the combined row.
+  // (ekf.sensitivity = 1): eps^2 (1/T) int (100 d soc_hat / d ln p)^2 dt with
+  // eps = ln(1 + delta), the row's step in ln p; the cross term for the combined rows.
   double first_order_pct2 = std::nan("");
 };
 // Table 2's 25 rows and the nominal one; the four c_smax combinations into `combinations` if given.

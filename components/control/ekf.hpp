@@ -72,7 +72,7 @@ class ExtendedKalmanFilter {
     require(std::isfinite(options_.sample_time) && options_.sample_time > 0,
             "options.sample_time must be positive and finite");
     require(options_.substeps >= 1, "options.substeps must be at least 1");
-    require(values_of(x_).allFinite(), "x0 must be finite");
+    require(all_finite(x_), "x0 must be finite");
     require(is_covariance(P_, false), "P0 must be finite, symmetric and positive semi-definite");
     require(is_covariance(Qc_, false), "Qc must be finite, symmetric and positive semi-definite");
     require(is_covariance(R_, true), "Rd must be finite, symmetric and positive definite");
@@ -117,7 +117,7 @@ class ExtendedKalmanFilter {
   // Restores an estimate kept elsewhere (a signal block keeps x and P as
   // discrete states of the simulation, so that a run is restartable).
   void set_estimate(const Vx& x, const Mx& P) {
-    require(values_of(x).allFinite(), "x must be finite");
+    require(all_finite(x), "x must be finite");
     require(is_covariance(P, false), "P must be finite, symmetric and positive semi-definite");
     x_ = x;
     P_ = symmetrised(P);
@@ -211,8 +211,8 @@ class ExtendedKalmanFilter {
   template <class Derived>
   static bool is_covariance(const Eigen::MatrixBase<Derived>& dual_or_double, bool strict) {
     using Matrix = Eigen::Matrix<double, Derived::RowsAtCompileTime, Derived::ColsAtCompileTime>;
+    if (!all_finite(dual_or_double)) return false;  // values and derivative lanes
     const Matrix M = values_of(dual_or_double);
-    if (!M.allFinite()) return false;
     const double scale = M.cwiseAbs().maxCoeff();
     if ((M - M.transpose()).cwiseAbs().maxCoeff() > 1e-10 * scale) return false;
     const Eigen::SelfAdjointEigenSolver<Matrix> eig(symmetrised(M), Eigen::EigenvaluesOnly);

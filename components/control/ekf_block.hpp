@@ -51,7 +51,7 @@ class EKFBlock : public Atomic<EKFBlock<Model>> {
     output_hold_ = output_hold;
     for (int i = 0; i < nx; ++i)
       for (int j = 0; j < nx; ++j)
-        P_.push_back(this->discrete("P" + std::to_string(i) + std::to_string(j), P0(i, j)));
+        P_.push_back(this->discrete("P" + std::to_string(i) + "_" + std::to_string(j), P0(i, j)));  // "_": P1_11 is not P11_1
     for (int k = 0; k < nu; ++k) last_u_.push_back(this->discrete("u_prev" + std::to_string(k), 0.0));
     started_ = this->discrete("started", 0.0);
     updates_ = this->discrete("updates", 0.0);

@@ -6,7 +6,8 @@
 // the Joseph update and the Van Loan noise.
 //
 // Outputs, as ramps (EKFBlock's OutputHold::Ramp: a first-order hold one
-// sample late, continuous, so that their integrals match the filter's own):
+// sample late, continuous, so that their integrals match the filter's own;
+// it shadows a filter with that hold):
 //   value = g(x_hat), the filtered quantity itself (it must equal the double
 //           filter's, a check that the two runs saw the same samples);
 //   d(j)  = d g(x_hat) / d theta_j, j < Np.
@@ -15,6 +16,7 @@
 #pragma once
 
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -96,6 +98,9 @@ class EKFSensitivityBlock : public Atomic<EKFSensitivityBlock<Model, Np, Output>
     }
     filter_.update(u, y);
     const D out = g_(filter_.state().data());
+    if (!isfinite(out))
+      throw std::runtime_error("EKF sensitivity '" + this->path() + "': the output or its derivatives are not finite at t = " +
+                               std::to_string(ctx.t) + " s");
     for (int j = 0; j < lanes; ++j) {
       const double target = j == 0 ? out.v : out.d[j - 1];
       // As EKFBlock: the ramp starts where the output is now and reaches the new value after Ts.

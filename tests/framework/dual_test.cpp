@@ -80,28 +80,39 @@ TEST(Dual, NestedGivesMixedSecondDerivatives) {
 }
 
 TEST(Dual, MatrixExponentialLanesAreFrechetDerivatives) {
-  // M(s) = X + s E1 in lane 0, lane 1 left at zero: lane 0 must equal
-  // d/ds exp(M(s)) (central differences), lane 1 exactly zero.
-  Eigen::Matrix3d X, E;
+  // M = X + s1 E1 + s2 E2 in lanes 0 and 1, lane 2 left at zero: lane k must
+  // equal d/ds_k exp(M) (central differences), lane 2 exactly zero.
+  Eigen::Matrix3d X, E[2];
   X << -0.7, 0.4, 0.1, 0.2, -1.1, 0.5, 0.0, 0.3, -0.2;
-  E << 0.1, -0.3, 0.2, 0.5, 0.0, 0.1, -0.2, 0.4, 0.3;
-  Eigen::Matrix<Dual<2>, 3, 3> M;
+  E[0] << 0.1, -0.3, 0.2, 0.5, 0.0, 0.1, -0.2, 0.4, 0.3;
+  E[1] << 0.0, 0.2, 0.0, -0.4, 0.3, 0.0, 0.1, 0.0, -0.5;
+  Eigen::Matrix<Dual<3>, 3, 3> M;
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j) {
-      M(i, j) = Dual<2>(X(i, j));
-      M(i, j).d[0] = E(i, j);
+      M(i, j) = Dual<3>(X(i, j));
+      M(i, j).d[0] = E[0](i, j);
+      M(i, j).d[1] = E[1](i, j);
     }
-  const Eigen::Matrix<Dual<2>, 3, 3> expM = matrix_exp(M);
+  const Eigen::Matrix<Dual<3>, 3, 3> expM = matrix_exp(M);
+  // The value against a Taylor series (not the same call): sum of X^k / k! to k = 30.
+  Eigen::Matrix3d taylor = Eigen::Matrix3d::Identity(), term = Eigen::Matrix3d::Identity();
+  for (int k = 1; k <= 30; ++k) {
+    term = term * X / k;
+    taylor += term;
+  }
   const double h = 1e-6;
-  const Eigen::Matrix3d fd = (Eigen::Matrix3d(X + h * E).exp() - Eigen::Matrix3d(X - h * E).exp()) / (2 * h);
-  const Eigen::Matrix3d expX = X.exp();
+  for (int lane = 0; lane < 2; ++lane) {
+    const Eigen::Matrix3d fd =
+        (Eigen::Matrix3d(X + h * E[lane]).exp() - Eigen::Matrix3d(X - h * E[lane]).exp()) / (2 * h);
+    EXPECT_GT(fd.norm(), 0.1);
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) EXPECT_NEAR(expM(i, j).d[lane], fd(i, j), 1e-9) << "lane " << lane;
+  }
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j) {
-      EXPECT_EQ(expM(i, j).v, expX(i, j));
-      EXPECT_NEAR(expM(i, j).d[0], fd(i, j), 1e-9);
-      EXPECT_EQ(expM(i, j).d[1], 0.0);
+      EXPECT_NEAR(expM(i, j).v, taylor(i, j), 1e-14);
+      EXPECT_EQ(expM(i, j).d[2], 0.0);
     }
-  EXPECT_GT(fd.norm(), 0.1);
 }
 
 }  // namespace

@@ -298,20 +298,31 @@ TEST(Robustness, TableHasThePapersRowsAndANominalZero) {
   EXPECT_EQ(rows[24][0], "c_smax_p+c_smax_n");
   EXPECT_EQ(rows[25][0], "nominal");
   EXPECT_EQ(std::stod(rows[25][2]), 0.0);  // the same filter twice: exactly zero
-  // First order from the AD sensitivities (column 7): e(delta) = delta^2 S + delta^3 T + O(delta^4),
-  // so the mean of the -10 % and +10 % rows is delta^2 S to O(delta^4), and S lies between them.
+  // First order from the AD sensitivities (column 7): e = eps^2 S + O(eps^3) with eps = ln(1 + delta).
+  // Each +-10 % row within 25 %; their mean, where the odd eps^3 term nearly cancels, within 10 %.
   for (std::size_t p = 0; p < 6; ++p) {
     const double minus = std::stod(rows[4 * p + 1][2]), plus = std::stod(rows[4 * p + 2][2]);
-    const double first = std::stod(rows[4 * p + 1][7]);
-    EXPECT_DOUBLE_EQ(std::stod(rows[4 * p + 2][7]), first) << rows[4 * p][0];
-    EXPECT_NEAR(0.5 * (minus + plus), first, 0.1 * first) << rows[4 * p][0];
-    EXPECT_GT(first, std::min(minus, plus)) << rows[4 * p][0];
-    EXPECT_LT(first, std::max(minus, plus)) << rows[4 * p][0];
-    EXPECT_NEAR(std::stod(rows[4 * p + 3][7]), 4 * first, 1e-12 * first) << "delta^2 scaling, " << rows[4 * p][0];
+    const double first_minus = std::stod(rows[4 * p + 1][7]), first_plus = std::stod(rows[4 * p + 2][7]);
+    EXPECT_NEAR(minus, first_minus, 0.25 * first_minus) << rows[4 * p][0] << " -10%";
+    EXPECT_NEAR(plus, first_plus, 0.25 * first_plus) << rows[4 * p][0] << " +10%";
+    EXPECT_NEAR(0.5 * (minus + plus), 0.5 * (first_minus + first_plus), 0.1 * 0.5 * (first_minus + first_plus))
+        << rows[4 * p][0];
   }
+  // The cross term alone: in e(+,+) + e(-,-) - e(+,-) - e(-,+) of the four c_smax combinations the
+  // squares cancel, leaving 2 C (eps+ - eps-)^2 with C = (1/T) int (100)^2 dsoc/dln c_smax_p dsoc/dln c_smax_n dt.
+  auto figures = [&](const std::string& id) {
+    std::ifstream row(dir / "robustness.rows" / (id + ".json"));
+    return nlohmann::json::parse(row)["figures"];
+  };
+  const auto nominal = figures("nominal");
+  auto e = [&](const char* id) { return figures(id)["soc_estimate_mse_pct2"].get<double>(); };
+  const double double_difference = e("c_smax_p_p20_c_smax_n_p20") + e("c_smax_p_m20_c_smax_n_m20") -
+                                   e("c_smax_p_p20_c_smax_n_m20") - e("c_smax_p_m20_c_smax_n_p20");
+  const double gap = std::log(1.2) - std::log(0.8);
+  const double cross = 2 * nominal["soc_sensitivity_cross_c_smax_p_c_smax_n"].get<double>() * gap * gap;
+  EXPECT_GT(std::abs(cross), 1e-3);
+  EXPECT_NEAR(double_difference, cross, 0.25 * std::abs(cross));
   // The dual filter's estimate is the nominal filter's (the same samples, the same recursion).
-  std::ifstream nominal_row(dir / "robustness.rows" / "nominal.json");
-  const auto nominal = nlohmann::json::parse(nominal_row)["figures"];
   EXPECT_LT(nominal["soc_sensitivity_value_difference"].get<double>(), 1e-10);
   EXPECT_TRUE(fs::exists(dir / "robustness-table.md"));
   // Run again: every row is reused.
