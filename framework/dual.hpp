@@ -64,6 +64,62 @@ struct Dual {
     for (int k = 0; k < N; ++k) r.d[k] = (a.d[k] - r.v * b.d[k]) * inv;
     return r;
   }
+  // A plain operand (double, or the value type of a nested dual) scales or
+  // shifts the value and the lanes directly instead of being promoted to a
+  // dual with zero lanes: the same results, half the multiplies.
+  template <class V>
+  static constexpr bool plain = std::is_same_v<V, double> || std::is_same_v<V, T>;
+  template <class V, std::enable_if_t<plain<V>, int> = 0>
+  friend Dual operator*(const Dual& a, const V& b) {
+    Dual r;
+    r.v = a.v * b;
+    for (int k = 0; k < N; ++k) r.d[k] = a.d[k] * b;
+    return r;
+  }
+  template <class V, std::enable_if_t<plain<V>, int> = 0>
+  friend Dual operator*(const V& b, const Dual& a) {
+    Dual r;
+    r.v = b * a.v;
+    for (int k = 0; k < N; ++k) r.d[k] = b * a.d[k];
+    return r;
+  }
+  template <class V, std::enable_if_t<plain<V>, int> = 0>
+  friend Dual operator/(const Dual& a, const V& b) {
+    Dual r;
+    const V inv = V(1.0) / b;
+    r.v = a.v * inv;
+    for (int k = 0; k < N; ++k) r.d[k] = a.d[k] * inv;
+    return r;
+  }
+  template <class V, std::enable_if_t<plain<V>, int> = 0>
+  friend Dual operator/(const V& a, const Dual& b) {
+    Dual r;
+    const T inv = T(1.0) / b.v;
+    r.v = a * inv;
+    for (int k = 0; k < N; ++k) r.d[k] = -(r.v * b.d[k]) * inv;
+    return r;
+  }
+  template <class V, std::enable_if_t<plain<V>, int> = 0>
+  friend Dual operator+(Dual a, const V& b) {
+    a.v += b;
+    return a;
+  }
+  template <class V, std::enable_if_t<plain<V>, int> = 0>
+  friend Dual operator+(const V& b, Dual a) {
+    a.v = b + a.v;
+    return a;
+  }
+  template <class V, std::enable_if_t<plain<V>, int> = 0>
+  friend Dual operator-(Dual a, const V& b) {
+    a.v -= b;
+    return a;
+  }
+  template <class V, std::enable_if_t<plain<V>, int> = 0>
+  friend Dual operator-(const V& b, Dual a) {
+    a.v = b - a.v;
+    for (int k = 0; k < N; ++k) a.d[k] = -a.d[k];
+    return a;
+  }
   // Comparisons look at the value only: branches are allowed, but a branch
   // changes the sparsity pattern, so write it with fchps::select (scalar.hpp).
   friend bool operator<(const Dual& a, const Dual& b) { return a.v < b.v; }
