@@ -3,6 +3,8 @@
 // the comments name the P2DCell block each one copies.
 #include "bench/flat_p2d.hpp"
 
+#include "framework/serial_vector_ops.hpp"
+
 #include <ida/ida.h>
 #include <nvector/nvector_serial.h>
 #include <sunlinsol/sunlinsol_klu.h>
@@ -452,6 +454,10 @@ FlatRunResult run_flat_discharge(const FlatP2D& m, const FlatRunOptions& o) {
   if (SUNContext_Create(nullptr, &ctx) != 0) throw std::runtime_error("SUNContext_Create failed");
   N_Vector y = N_VNew_Serial(n, ctx), yp = N_VNew_Serial(n, ctx), atol = N_VNew_Serial(n, ctx),
            id = N_VNew_Serial(n, ctx);
+  // The same compiled vector kernels as the framework's solver, so that the
+  // comparison measures the model code, not Debian's unoptimised SUNDIALS loops.
+  install_fast_serial_ops(y);
+  install_fast_serial_ops(yp);
   m.start(N_VGetArrayPointer(y), N_VGetArrayPointer(yp));
   if (o.y0) std::copy(o.y0, o.y0 + n, N_VGetArrayPointer(y));
   if (o.yp0) std::copy(o.yp0, o.yp0 + n, N_VGetArrayPointer(yp));

@@ -2,6 +2,7 @@ add_library(fchps_framework
   model.cpp
   assembly.cpp
   structure.cpp
+  serial_vector_ops.cpp
   solver.cpp
   recorder.cpp
   text.cpp

@@ -1,4 +1,5 @@
 #include "framework/solver.hpp"
+#include "framework/serial_vector_ops.hpp"
 
 #include <ida/ida.h>
 #include <klu.h>
@@ -357,6 +358,9 @@ void Simulation::setup_ida() {
   // The N_Vectors wrap y_ and yp_, so results never need copying.
   im.y = N_VMake_Serial(n, y_.data(), im.ctx);
   im.yp = N_VMake_Serial(n, yp_.data(), im.ctx);
+  // Before IDAInit: IDA's internal vectors are clones of y and inherit the compiled kernels.
+  install_fast_serial_ops(im.y);
+  install_fast_serial_ops(im.yp);
   im.atol = N_VNew_Serial(n, im.ctx);
   im.id = N_VNew_Serial(n, im.ctx);
   const auto& u = assembly_.unknowns();

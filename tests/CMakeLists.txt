@@ -3,6 +3,7 @@ include(GoogleTest)
 add_executable(fchps_tests
   support.cpp
   framework/dual_test.cpp
+  framework/serial_vector_ops_test.cpp
   framework/model_test.cpp
   framework/structure_test.cpp
   framework/jacobian_test.cpp

@@ -1,0 +1,167 @@
+#include "framework/serial_vector_ops.hpp"
+
+#include <cmath>
+
+namespace fchps {
+
+namespace {
+
+struct View {
+  sunindextype n;
+  double* d;
+};
+View view(N_Vector v) { return {NV_LENGTH_S(v), NV_DATA_S(v)}; }
+
+// z = a x + b y. The special cases are SUNDIALS' own (they differ in
+// rounding: c (x + y) is not c x + c y), and so is their order of tests.
+void linear_sum(double a, N_Vector x, double b, N_Vector y, N_Vector z) {
+  const sunindextype n = NV_LENGTH_S(x);
+  double* zd = NV_DATA_S(z);  // may alias x or y: no restrict
+  const double* xd = NV_DATA_S(x);
+  const double* yd = NV_DATA_S(y);
+  auto axpy = [n](double c, const double* u, double* w) {  // w += c u
+    if (c == 1.0)
+      for (sunindextype i = 0; i < n; ++i) w[i] += u[i];
+    else if (c == -1.0)
+      for (sunindextype i = 0; i < n; ++i) w[i] -= u[i];
+    else
+      for (sunindextype i = 0; i < n; ++i) w[i] += c * u[i];
+  };
+  if (b == 1.0 && z == y) return axpy(a, xd, NV_DATA_S(y));
+  if (a == 1.0 && z == x) return axpy(b, yd, NV_DATA_S(x));
+  if (a == 1.0 && b == 1.0) {
+    for (sunindextype i = 0; i < n; ++i) zd[i] = xd[i] + yd[i];
+    return;
+  }
+  if ((a == 1.0 && b == -1.0) || (a == -1.0 && b == 1.0)) {
+    const double* plus = a == 1.0 ? xd : yd;
+    const double* minus = a == 1.0 ? yd : xd;
+    for (sunindextype i = 0; i < n; ++i) zd[i] = plus[i] - minus[i];
+    return;
+  }
+  if (a == 1.0 || b == 1.0) {  // c u + w
+    const double c = a == 1.0 ? b : a;
+    const double* u = a == 1.0 ? yd : xd;
+    const double* w = a == 1.0 ? xd : yd;
+    for (sunindextype i = 0; i < n; ++i) zd[i] = (c * u[i]) + w[i];
+    return;
+  }
+  if (a == -1.0 || b == -1.0) {  // c u - w
+    const double c = a == -1.0 ? b : a;
+    const double* u = a == -1.0 ? yd : xd;
+    const double* w = a == -1.0 ? xd : yd;
+    for (sunindextype i = 0; i < n; ++i) zd[i] = (c * u[i]) - w[i];
+    return;
+  }
+  if (a == b) {
+    for (sunindextype i = 0; i < n; ++i) zd[i] = a * (xd[i] + yd[i]);
+    return;
+  }
+  if (a == -b) {
+    for (sunindextype i = 0; i < n; ++i) zd[i] = a * (xd[i] - yd[i]);
+    return;
+  }
+  for (sunindextype i = 0; i < n; ++i) zd[i] = (a * xd[i]) + (b * yd[i]);
+}
+
+// z = c x.
+void scale(double c, N_Vector x, N_Vector z) {
+  const auto [n, xd] = view(x);
+  double* zd = NV_DATA_S(z);
+  if (z == x) {
+    for (sunindextype i = 0; i < n; ++i) xd[i] *= c;
+  } else if (c == 1.0) {
+    for (sunindextype i = 0; i < n; ++i) zd[i] = xd[i];
+  } else if (c == -1.0) {
+    for (sunindextype i = 0; i < n; ++i) zd[i] = -xd[i];
+  } else {
+    for (sunindextype i = 0; i < n; ++i) zd[i] = c * xd[i];
+  }
+}
+
+// sum (x_i w_i)^2, in index order (a sequential sum: the compiler may not
+// reassociate it, so it is the same sum SUNDIALS forms).
+double weighted_square_sum(N_Vector x, N_Vector w) {
+  const auto [n, xd] = view(x);
+  const double* wd = NV_DATA_S(w);
+  double sum = 0.0;
+  for (sunindextype i = 0; i < n; ++i) {
+    const double p = xd[i] * wd[i];
+    sum += p * p;
+  }
+  return sum;
+}
+double weighted_square_sum_masked(N_Vector x, N_Vector w, N_Vector id) {
+  const auto [n, xd] = view(x);
+  const double* wd = NV_DATA_S(w);
+  const double* idd = NV_DATA_S(id);
+  double sum = 0.0;
+  for (sunindextype i = 0; i < n; ++i)
+    if (idd[i] > 0.0) {
+      const double p = xd[i] * wd[i];
+      sum += p * p;
+    }
+  return sum;
+}
+double root_of_mean(double sum, sunindextype n) {
+  const double mean = sum / n;
+  return mean <= 0.0 ? 0.0 : std::sqrt(mean);
+}
+double wrms_norm(N_Vector x, N_Vector w) { return root_of_mean(weighted_square_sum(x, w), NV_LENGTH_S(x)); }
+double wrms_norm_masked(N_Vector x, N_Vector w, N_Vector id) {
+  return root_of_mean(weighted_square_sum_masked(x, w, id), NV_LENGTH_S(x));
+}
+
+// The element-wise rest of IDA's per-step work (the error weights, the predictor's reset).
+void constant(double c, N_Vector z) {
+  const auto [n, zd] = view(z);
+  for (sunindextype i = 0; i < n; ++i) zd[i] = c;
+}
+void absolute(N_Vector x, N_Vector z) {
+  const auto [n, xd] = view(x);
+  double* zd = NV_DATA_S(z);
+  for (sunindextype i = 0; i < n; ++i) zd[i] = std::fabs(xd[i]);
+}
+void inverse(N_Vector x, N_Vector z) {
+  const auto [n, xd] = view(x);
+  double* zd = NV_DATA_S(z);
+  for (sunindextype i = 0; i < n; ++i) zd[i] = 1.0 / xd[i];
+}
+void product(N_Vector x, N_Vector y, N_Vector z) {
+  const auto [n, xd] = view(x);
+  const double* yd = NV_DATA_S(y);
+  double* zd = NV_DATA_S(z);
+  for (sunindextype i = 0; i < n; ++i) zd[i] = xd[i] * yd[i];
+}
+void quotient(N_Vector x, N_Vector y, N_Vector z) {
+  const auto [n, xd] = view(x);
+  const double* yd = NV_DATA_S(y);
+  double* zd = NV_DATA_S(z);
+  for (sunindextype i = 0; i < n; ++i) zd[i] = xd[i] / yd[i];
+}
+double minimum(N_Vector x) {
+  const auto [n, xd] = view(x);
+  double m = xd[0];
+  for (sunindextype i = 1; i < n; ++i)
+    if (xd[i] < m) m = xd[i];
+  return m;
+}
+
+}  // namespace
+
+void install_fast_serial_ops(N_Vector v) {
+  v->ops->nvconst = constant;
+  v->ops->nvabs = absolute;
+  v->ops->nvinv = inverse;
+  v->ops->nvprod = product;
+  v->ops->nvdiv = quotient;
+  v->ops->nvmin = minimum;
+  v->ops->nvlinearsum = linear_sum;
+  v->ops->nvscale = scale;
+  v->ops->nvwrmsnorm = wrms_norm;
+  v->ops->nvwrmsnormmask = wrms_norm_masked;
+  v->ops->nvwsqrsumlocal = weighted_square_sum;
+  v->ops->nvwsqrsummasklocal = weighted_square_sum_masked;
+}
+
+}  // namespace fchps

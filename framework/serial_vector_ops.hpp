@@ -1,0 +1,19 @@
+// Compiled serial N_Vector kernels for IDA's hot vector operations.
+//
+// Debian 12 builds SUNDIALS 6.4.1 without optimisation: its serial vector
+// loops run at about 20 instructions per element, and they were half of the
+// instructions of an FCHPS run (callgrind: linear sums 28 %, weighted RMS
+// norms 12 %, scalings 12 %). install_fast_serial_ops replaces those entries
+// of a serial vector's operation table with loops compiled here; IDA's own
+// vectors are clones and inherit the table. Every case does the arithmetic
+// that SUNDIALS' serial kernels document (the same products and sums, in the
+// same order, no reassociation), so results are bit-identical.
+#pragma once
+
+#include <nvector/nvector_serial.h>
+
+namespace fchps {
+
+void install_fast_serial_ops(N_Vector v);
+
+}  // namespace fchps

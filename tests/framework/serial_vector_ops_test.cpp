@@ -1,0 +1,116 @@
+// The compiled serial vector kernels (framework/serial_vector_ops.cpp)
+// against SUNDIALS' own serial kernels, bit for bit: every special case of
+// the linear sum (coefficients 1, -1, equal, opposite, general) with every
+// aliasing of the output, the scalings, the weighted RMS norms (plain and
+// masked) and the element-wise operations.
+#include <gtest/gtest.h>
+
+#include <sundials/sundials_context.h>
+
+#include <cmath>
+#include <cstring>
+#include <random>
+#include <vector>
+
+#include "framework/serial_vector_ops.hpp"
+
+namespace fchps {
+namespace {
+
+class SerialVectorOps : public ::testing::Test {
+ protected:
+  static constexpr sunindextype n = 37;  // odd: the vectorised loops' remainders run too
+  void SetUp() override {
+    ASSERT_EQ(SUNContext_Create(nullptr, &ctx), 0);
+    std::mt19937_64 rng(11);
+    std::uniform_real_distribution<double> u(-2.0, 2.0);
+    for (auto& v : data)
+      for (sunindextype i = 0; i < n; ++i) v.push_back(u(rng) * std::pow(10.0, (i % 7) - 3));
+    for (sunindextype i = 0; i < n; ++i) mask.push_back(i % 3 == 0 ? 0.0 : 1.0);
+  }
+  void TearDown() override { SUNContext_Free(&ctx); }
+  // Fresh copies of the three operands, with the fast kernels or with SUNDIALS' own.
+  std::vector<N_Vector> operands(bool fast) {
+    std::vector<N_Vector> v;
+    for (const auto& d : data) {
+      N_Vector x = N_VNew_Serial(n, ctx);
+      std::memcpy(NV_DATA_S(x), d.data(), n * sizeof(double));
+      if (fast) install_fast_serial_ops(x);
+      v.push_back(x);
+    }
+    return v;
+  }
+  static void free(std::vector<N_Vector>& v) {
+    for (N_Vector x : v) N_VDestroy(x);
+  }
+  static bool same_bits(N_Vector a, N_Vector b) {
+    return std::memcmp(NV_DATA_S(a), NV_DATA_S(b), n * sizeof(double)) == 0;
+  }
+  SUNContext ctx = nullptr;
+  std::vector<double> data[3], mask;
+};
+
+TEST_F(SerialVectorOps, LinearSumEqualsSundialsInEveryCaseAndAliasing) {
+  const double values[] = {1.0, -1.0, 0.5, -0.5, 2.0, 0.0, 1e-3};
+  int checked = 0;
+  for (double a : values)
+    for (double b : values)
+      for (int out = 0; out < 3; ++out) {  // z distinct, z = x, z = y
+        auto fast = operands(true), ref = operands(false);
+        N_VLinearSum(a, fast[0], b, fast[1], fast[out == 0 ? 2 : out - 1]);
+        N_VLinearSum_Serial(a, ref[0], b, ref[1], ref[out == 0 ? 2 : out - 1]);
+        for (int k = 0; k < 3; ++k) EXPECT_TRUE(same_bits(fast[k], ref[k])) << a << " " << b << " out " << out;
+        free(fast);
+        free(ref);
+        ++checked;
+      }
+  EXPECT_EQ(checked, 147);
+}
+
+TEST_F(SerialVectorOps, ScaleNormsAndElementwiseEqualSundials) {
+  auto fast = operands(true), ref = operands(false);
+  for (double c : {1.0, -1.0, 0.3}) {
+    N_VScale(c, fast[0], fast[2]);
+    N_VScale_Serial(c, ref[0], ref[2]);
+    EXPECT_TRUE(same_bits(fast[2], ref[2])) << c;
+    N_VScale(c, fast[1], fast[1]);  // in place
+    N_VScale_Serial(c, ref[1], ref[1]);
+    EXPECT_TRUE(same_bits(fast[1], ref[1])) << c;
+  }
+  // Weights positive, as IDA's error weights.
+  N_VAbs(fast[1], fast[2]);
+  N_VAbs_Serial(ref[1], ref[2]);
+  EXPECT_TRUE(same_bits(fast[2], ref[2]));
+  EXPECT_EQ(N_VWrmsNorm(fast[0], fast[2]), N_VWrmsNorm_Serial(ref[0], ref[2]));
+  EXPECT_EQ(N_VWSqrSumLocal(fast[0], fast[2]), N_VWSqrSumLocal_Serial(ref[0], ref[2]));
+  EXPECT_GT(N_VWrmsNorm(fast[0], fast[2]), 0.0);
+  N_Vector id = N_VNew_Serial(n, ctx);
+  std::memcpy(NV_DATA_S(id), mask.data(), n * sizeof(double));
+  EXPECT_EQ(N_VWrmsNormMask(fast[0], fast[2], id), N_VWrmsNormMask_Serial(ref[0], ref[2], id));
+  EXPECT_EQ(N_VWSqrSumMaskLocal(fast[0], fast[2], id), N_VWSqrSumMaskLocal_Serial(ref[0], ref[2], id));
+  EXPECT_LT(N_VWrmsNormMask(fast[0], fast[2], id), N_VWrmsNorm(fast[0], fast[2]));  // the mask drops terms
+  N_VDestroy(id);
+  EXPECT_EQ(N_VMin(fast[0]), N_VMin_Serial(ref[0]));
+  N_VInv(fast[2], fast[1]);
+  N_VInv_Serial(ref[2], ref[1]);
+  EXPECT_TRUE(same_bits(fast[1], ref[1]));
+  N_VProd(fast[0], fast[1], fast[2]);
+  N_VProd_Serial(ref[0], ref[1], ref[2]);
+  EXPECT_TRUE(same_bits(fast[2], ref[2]));
+  N_VDiv(fast[0], fast[1], fast[2]);
+  N_VDiv_Serial(ref[0], ref[1], ref[2]);
+  EXPECT_TRUE(same_bits(fast[2], ref[2]));
+  N_VConst(0.25, fast[2]);
+  N_VConst_Serial(0.25, ref[2]);
+  EXPECT_TRUE(same_bits(fast[2], ref[2]));
+  // Clones (how IDA makes its own vectors) keep the compiled kernels.
+  N_Vector clone = N_VClone(fast[0]);
+  EXPECT_EQ(clone->ops->nvlinearsum, fast[0]->ops->nvlinearsum);
+  EXPECT_NE(clone->ops->nvlinearsum, ref[0]->ops->nvlinearsum);
+  N_VDestroy(clone);
+  free(fast);
+  free(ref);
+}
+
+}  // namespace
+}  // namespace fchps
