@@ -113,32 +113,27 @@ double wrms_norm_masked(N_Vector x, N_Vector w, N_Vector id) {
 }
 
 // The element-wise rest of IDA's per-step work (the error weights, the predictor's reset).
+template <class Op>
+void map(N_Vector x, N_Vector z, Op op) {  // z_i = op(x_i)
+  const auto [n, xd] = view(x);
+  double* zd = NV_DATA_S(z);
+  for (sunindextype i = 0; i < n; ++i) zd[i] = op(xd[i]);
+}
+template <class Op>
+void map(N_Vector x, N_Vector y, N_Vector z, Op op) {  // z_i = op(x_i, y_i)
+  const auto [n, xd] = view(x);
+  const double* yd = NV_DATA_S(y);
+  double* zd = NV_DATA_S(z);
+  for (sunindextype i = 0; i < n; ++i) zd[i] = op(xd[i], yd[i]);
+}
 void constant(double c, N_Vector z) {
   const auto [n, zd] = view(z);
   for (sunindextype i = 0; i < n; ++i) zd[i] = c;
 }
-void absolute(N_Vector x, N_Vector z) {
-  const auto [n, xd] = view(x);
-  double* zd = NV_DATA_S(z);
-  for (sunindextype i = 0; i < n; ++i) zd[i] = std::fabs(xd[i]);
-}
-void inverse(N_Vector x, N_Vector z) {
-  const auto [n, xd] = view(x);
-  double* zd = NV_DATA_S(z);
-  for (sunindextype i = 0; i < n; ++i) zd[i] = 1.0 / xd[i];
-}
-void product(N_Vector x, N_Vector y, N_Vector z) {
-  const auto [n, xd] = view(x);
-  const double* yd = NV_DATA_S(y);
-  double* zd = NV_DATA_S(z);
-  for (sunindextype i = 0; i < n; ++i) zd[i] = xd[i] * yd[i];
-}
-void quotient(N_Vector x, N_Vector y, N_Vector z) {
-  const auto [n, xd] = view(x);
-  const double* yd = NV_DATA_S(y);
-  double* zd = NV_DATA_S(z);
-  for (sunindextype i = 0; i < n; ++i) zd[i] = xd[i] / yd[i];
-}
+void absolute(N_Vector x, N_Vector z) { map(x, z, [](double v) { return std::fabs(v); }); }
+void inverse(N_Vector x, N_Vector z) { map(x, z, [](double v) { return 1.0 / v; }); }
+void product(N_Vector x, N_Vector y, N_Vector z) { map(x, y, z, [](double a, double b) { return a * b; }); }
+void quotient(N_Vector x, N_Vector y, N_Vector z) { map(x, y, z, [](double a, double b) { return a / b; }); }
 double minimum(N_Vector x) {
   const auto [n, xd] = view(x);
   double m = xd[0];

@@ -106,17 +106,21 @@ void add_square_integral(Composite& sys, const std::string& name, Port& signal) 
   sys.connect(sq.y, integral.u);
 }
 
+// Every model-error knob of the filter's model (Fig. 6 and Table 2).
+constexpr double FchpsConfig::*kModelErrors[] = {
+    &FchpsConfig::model_error, &FchpsConfig::error_c_smax_p, &FchpsConfig::error_c_smax_n,
+    &FchpsConfig::error_D_s_n, &FchpsConfig::error_D_s_p,    &FchpsConfig::error_a_s_p,
+    &FchpsConfig::error_a_s_n, &FchpsConfig::error_area};
+
 bool has_model_error(const FchpsConfig& c) {
-  for (double e : {c.model_error, c.error_c_smax_p, c.error_c_smax_n, c.error_D_s_n, c.error_D_s_p, c.error_a_s_p,
-                   c.error_a_s_n, c.error_area})
-    if (e != 0.0) return true;
+  for (auto e : kModelErrors)
+    if (c.*e != 0.0) return true;
   return false;
 }
 
 // The filter model without any model error (the robustness study's reference).
 FchpsConfig without_model_error(FchpsConfig c) {
-  c.model_error = c.error_c_smax_p = c.error_c_smax_n = c.error_D_s_n = 0.0;
-  c.error_D_s_p = c.error_a_s_p = c.error_a_s_n = c.error_area = 0.0;
+  for (auto e : kModelErrors) c.*e = 0.0;
   return c;
 }
 

@@ -3,17 +3,13 @@
 #include <sys/stat.h>
 
 #include <algorithm>
-#include <cctype>
 #include <cerrno>
-#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <map>
-#include <sstream>
 
-#include "framework/recorder.hpp"
 #include "framework/text.hpp"
 #include "systems/run.hpp"
 #include "systems/scenarios.hpp"

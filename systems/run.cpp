@@ -18,12 +18,6 @@ namespace fs = std::filesystem;
 
 namespace fchps {
 
-double RunOutcome::figure(const std::string& name) const {
-  for (const auto& [key, value] : figures)
-    if (key == name) return value;
-  return std::nan("");
-}
-
 namespace {
 
 bool apply_solver_setting(SolverOptions& o, const std::string& key, const std::string& value) {
@@ -99,30 +93,30 @@ Settings chosen_settings(const KeyValues& sets, const Scenario& sc) {
   return chosen;
 }
 
-}  // namespace
-
-double parse_number(const std::string& flag, const std::string& text) {
+// The whole text must convert (std::stod/stol accept a prefix and throw on none).
+template <class T, class Convert>
+T parse_all(const std::string& flag, const std::string& text, Convert convert, const char* what) {
   std::size_t used = 0;
-  double v = 0;
+  T v = 0;
   try {
-    v = std::stod(text, &used);
+    v = convert(text, &used);
   } catch (...) {
     used = 0;
   }
-  if (used != text.size() || text.empty()) throw UsageError(flag + ": '" + text + "' is not a number");
+  if (used != text.size() || text.empty()) throw UsageError(flag + ": '" + text + "' is not " + what);
   return v;
 }
 
+}  // namespace
+
+double parse_number(const std::string& flag, const std::string& text) {
+  return parse_all<double>(flag, text, [](const std::string& s, std::size_t* n) { return std::stod(s, n); },
+                           "a number");
+}
+
 long parse_integer(const std::string& flag, const std::string& text) {
-  std::size_t used = 0;
-  long v = 0;
-  try {
-    v = std::stol(text, &used);
-  } catch (...) {
-    used = 0;
-  }
-  if (used != text.size() || text.empty()) throw UsageError(flag + ": '" + text + "' is not a whole number");
-  return v;
+  return parse_all<long>(flag, text, [](const std::string& s, std::size_t* n) { return std::stol(s, n); },
+                         "a whole number");
 }
 
 std::pair<std::string, std::string> parse_set(const std::string& text) {

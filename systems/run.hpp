@@ -37,7 +37,6 @@ struct RunOutcome {
   SolverStats stats;
   long unknowns = 0, differential = 0, jacobian_nonzeros = 0, components = 0, recorded = 0;
   std::vector<std::pair<std::string, double>> figures;  // the scenario's summary figures
-  double figure(const std::string& name) const;         // NaN when absent
 };
 
 // The scenario's model and options with the request's `--set` applied (for `fchps info`).

@@ -1,5 +1,6 @@
 #include "systems/studies.hpp"
 
+#include "components/battery/spm.hpp"
 #include "framework/text.hpp"
 
 #include <algorithm>
@@ -18,15 +19,12 @@ namespace fchps {
 
 namespace {
 
-// Table 2's parameters in the paper's order, with their scenario keys.
-struct FilterParameter {
-  const char* name;  // as in the table
-  const char* key;   // model_error.<...>
-};
-const FilterParameter kParameters[] = {
-    {"c_smax_p", "model_error.c_smax_p"}, {"c_smax_n", "model_error.c_smax_n"}, {"D_s_n", "model_error.D_s_n"},
-    {"a_s_p", "model_error.a_s_p"},       {"a_s_n", "model_error.a_s_n"},       {"A", "model_error.area"},
-};
+// Table 2's parameters in the paper's order are the filter model's (battery::kTable2Names,
+// also the suffixes of the sensitivity figures); their scenario keys, in that order:
+const char* const kErrorKeys[battery::kTable2Count] = {"model_error.c_smax_p", "model_error.c_smax_n",
+                                                       "model_error.D_s_n",    "model_error.a_s_p",
+                                                       "model_error.a_s_n",    "model_error.area"};
+using battery::kTable2Names;
 const int kVariations[] = {-20, -10, 10, 20};  // percent
 
 // The paper's Table 2, "% on SOC mean square error", in its row order
@@ -67,11 +65,11 @@ Manifest plan_robustness(const std::string& scenario, const KeyValues& base) {
   // The nominal run also carries the filter's AD sensitivities: Table 2 to first order.
   m.items.push_back(robustness_item(scenario, base, "nominal", {{"parameter", "nominal"}, {"variation", "0%"}},
                                     {{"ekf.sensitivity", "1"}}));
-  for (const auto& p : kParameters)
+  for (int p = 0; p < battery::kTable2Count; ++p)
     for (int v : kVariations)
-      m.items.push_back(robustness_item(scenario, base, variation_id(p.name, v),
-                                        {{"parameter", p.name}, {"variation", percent(v)}},
-                                        {{p.key, exact_text(v / 100.0)}}));
+      m.items.push_back(robustness_item(scenario, base, variation_id(kTable2Names[p], v),
+                                        {{"parameter", kTable2Names[p]}, {"variation", percent(v)}},
+                                        {{kErrorKeys[p], exact_text(v / 100.0)}}));
   for (int vp : {-20, 20})
     for (int vn : {-20, 20})
       m.items.push_back(robustness_item(
@@ -166,14 +164,14 @@ std::vector<RobustnessRow> robustness_table(const Manifest& m, const MergeReport
   };
   const double cross = nominal ? figure(*nominal, "soc_sensitivity_cross_c_smax_p_c_smax_n") : std::nan("");
   std::vector<RobustnessRow> table;
-  for (std::size_t p = 0; p < std::size(kParameters); ++p)
+  for (int p = 0; p < battery::kTable2Count; ++p)
     for (std::size_t k = 0; k < std::size(kVariations); ++k) {
       const int v = kVariations[k];
-      table.push_back(make(kParameters[p].name, percent(v), kPaperTable2[p * 4 + k],
-                           row_of(variation_id(kParameters[p].name, v))));
+      table.push_back(make(kTable2Names[p], percent(v), kPaperTable2[p * 4 + k],
+                           row_of(variation_id(kTable2Names[p], v))));
       // The lanes are d/d ln p and the row sets p (1 + delta): the step in ln p is ln(1 + delta).
       const double step = std::log1p(v / 100.0);
-      table.back().first_order_pct2 = step * step * msq(kParameters[p].name);
+      table.back().first_order_pct2 = step * step * msq(kTable2Names[p]);
     }
   // The last row: c_smax,p and c_smax,n wrong together, the worst of the four +-20 % combinations.
   RobustnessRow worst = make("c_smax_p+c_smax_n", "", kPaperTable2[24], nullptr);

@@ -9,8 +9,6 @@
 #include <set>
 #include <sstream>
 
-#include "framework/model.hpp"
-
 namespace fs = std::filesystem;
 using nlohmann::json;
 
@@ -170,20 +168,21 @@ void check_items(const Manifest& m) {
   }
 }
 
+json number_or_null(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+
 json run_item(const SweepItem& item) {
   json row = {{"id", item.id},           {"scenario", item.scenario}, {"seed", item.seed},
               {"tags", item.tags},       {"version", code_version()}, {"sets", sets_object(item.sets)},
               {"host", host_name()}};
-  auto number = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
   try {
     const RunOutcome r = run_scenario({item.scenario, item.sets, {}, ""});
     row["status"] = r.status;
     row["message"] = r.message;
     row["stop_reason"] = r.stop_reason;
-    row["t_reached"] = number(r.t_reached);
+    row["t_reached"] = number_or_null(r.t_reached);
     row["stats"] = solver_stats_json(r.stats);
     json figures = json::object();
-    for (const auto& [k, v] : r.figures) figures[k] = number(v);
+    for (const auto& [k, v] : r.figures) figures[k] = number_or_null(v);
     row["figures"] = figures;
   } catch (const std::exception& e) {
     row["status"] = "error";  // the request itself was bad: a key, a value, a scenario

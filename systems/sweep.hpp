@@ -78,6 +78,8 @@ nlohmann::json read_row(const std::string& manifest_path, const std::string& id)
 bool row_matches(const nlohmann::json& row, const SweepItem& item);
 // An item's `--set` overrides as a JSON object (how rows record them).
 nlohmann::json sets_object(const KeyValues& sets);
+// A finite number, or null (JSON has no NaN or infinity).
+nlohmann::json number_or_null(double v);
 
 // The items of shard i of n (0 <= i < n): every n-th item from the i-th, so
 // the shards' union is the plan and no item is in two shards.

@@ -67,7 +67,7 @@ class Evaluator {
   struct Outcome {
     double cost;
     bool simulated;
-    std::string status, message, id;
+    std::string status, message;
   };
 
   // The run of one point: the id holds the exact weights (%a: every bit), so equal weights are one row.
@@ -110,7 +110,7 @@ class Evaluator {
   Outcome evaluate(double log10_q_I, double log10_q_soc, bool search) {
     if (recording) {
       requested.push_back({log10_q_I, log10_q_soc});
-      return {o_.penalty, false, "recorded", "", ""};
+      return {o_.penalty, false, "recorded", ""};
     }
     const double q_I = std::pow(10.0, log10_q_I), q_soc = std::pow(10.0, log10_q_soc);
     const SweepItem item = item_for(log10_q_I, log10_q_soc);
@@ -127,7 +127,7 @@ class Evaluator {
       ++simulations;
       if (search) ++search_simulations;
     }
-    Outcome out{o_.penalty, simulated, row.value("status", "error"), row.value("message", ""), item.id};
+    Outcome out{o_.penalty, simulated, row.value("status", "error"), row.value("message", "")};
     if (search && row.contains("stats") && timed_.insert(item.id).second)  // a repeated point ran once
       evaluation_time_s += row["stats"].value("wall_time_s", 0.0);
     const json figures = row.value("figures", json::object());
@@ -283,8 +283,6 @@ void write_trace(const std::string& path, const std::vector<Evaluator::Trace>& t
         << t.q_soc << "," << t.cost << "," << t.status << "," << (t.simulated ? 1 : 0) << "," << t.id << "\n";
   }
 }
-
-json number_or_null(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
 
 void write_best(const std::string& path, const TuneOptions& o, const TuneResult& r) {
   const json sets = sets_object(o.sets);

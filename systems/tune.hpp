@@ -9,7 +9,6 @@
 // finished evaluations back instead of simulating them again.
 #pragma once
 
-#include <cstdint>
 #include <ostream>
 #include <string>
 #include <vector>
