@@ -24,6 +24,7 @@ find_package(tomlplusplus 3.3 REQUIRED CONFIG)  # scenario files
 find_package(nlohmann_json 3.11 REQUIRED CONFIG)  # sweep manifests and result rows
 find_package(Pagmo 2.18 REQUIRED CONFIG)  # genetic algorithm / CMA-ES of `fchps tune`
 find_package(MPI REQUIRED COMPONENTS C)  # `fchps sweep mpi` (OpenMPI, already pulled in by SUNDIALS)
+find_package(CLI11 2.1 REQUIRED CONFIG)  # the command line
 # Debian installs klu.h under suitesparse/; sunlinsol_klu.h includes <klu.h>.
 find_path(KLU_INCLUDE_DIR klu.h PATH_SUFFIXES suitesparse REQUIRED)
 find_library(KLU_LIBRARY klu REQUIRED)
@@ -31,6 +32,7 @@ find_library(KLU_LIBRARY klu REQUIRED)
 add_subdirectory(framework)
 add_subdirectory(components)
 add_subdirectory(systems)
+add_subdirectory(app)
 
 if(FCHPS_BUILD_TESTS)
   enable_testing()

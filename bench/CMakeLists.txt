@@ -6,12 +6,12 @@ target_include_directories(fchps_flat_p2d PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(fchps_flat_p2d PUBLIC fchps_framework)  # for smith_cell.hpp's scalar.hpp and SUNDIALS/KLU
 
 add_executable(fchps_bench framework_bench.cpp flat_p2d_bench.cpp)
-target_link_libraries(fchps_bench PRIVATE fchps_systems fchps_flat_p2d benchmark::benchmark)
+target_link_libraries(fchps_bench PRIVATE fchps_app fchps_flat_p2d benchmark::benchmark)
 
 # The flat baseline equals the assembled cell (residual and Jacobian by name):
 # a correctness check, run by ctest when the tests are built.
 add_executable(fchps_flat_p2d_check flat_p2d_check.cpp)
-target_link_libraries(fchps_flat_p2d_check PRIVATE fchps_systems fchps_flat_p2d)
+target_link_libraries(fchps_flat_p2d_check PRIVATE fchps_app fchps_flat_p2d)
 if(FCHPS_BUILD_TESTS)
   add_test(NAME flat_p2d_check COMMAND fchps_flat_p2d_check)
 endif()

@@ -9,10 +9,10 @@
 
 #include <chrono>
 
+#include "app/run.hpp"
 #include "bench/flat_p2d.hpp"
 #include "framework/solver.hpp"
 #include "systems/battery_systems.hpp"
-#include "systems/scenarios.hpp"
 
 namespace fchps {
 namespace {
@@ -60,7 +60,7 @@ void BM_AbstractionCostDischarge(benchmark::State& state) {
   const auto t0 = std::chrono::steady_clock::now();
   Assembly a(*model);
   const double build_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-  const SolverOptions o = find_scenario("cell-discharge").options_for();
+  const SolverOptions o = prepare_run({"cell-discharge", {}, {}, ""}).build.options;
   const flat::FlatP2D f(battery::smith_cell(), flat::Mesh{}, 1.0, 6.0);
   flat::FlatRunOptions fo;
   fo.rtol = o.rtol, fo.atol = o.atol, fo.t_end = o.t_end, fo.output_interval = o.output_interval;

@@ -15,17 +15,17 @@
 #include <string>
 #include <vector>
 
+#include "app/run.hpp"
 #include "bench/flat_p2d.hpp"
 #include "framework/solver.hpp"
 #include "systems/battery_systems.hpp"
-#include "systems/scenarios.hpp"
 
 using namespace fchps;
 
 int main() {
   auto model = build_cell_discharge(1.0, 1.0);
   Assembly a(*model);
-  SolverOptions o = find_scenario("cell-discharge").options_for();
+  SolverOptions o = prepare_run({"cell-discharge", {}, {}, ""}).build.options;
   Simulation sim(a, o);
   sim.advance_to(1800.0);
   std::vector<double> ya = sim.y(), ypa = sim.yp();

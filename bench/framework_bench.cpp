@@ -14,9 +14,9 @@
 
 #include "components/reference/heat2d.hpp"
 #include "framework/recorder.hpp"
-#include "systems/battery_pack_systems.hpp"
+#include "app/run.hpp"
 #include "systems/battery_systems.hpp"
-#include "systems/scenarios.hpp"
+#include "systems/circuits.hpp"
 
 namespace fchps {
 namespace {
@@ -98,7 +98,7 @@ void BM_LinearSolver(benchmark::State& state) {
   for (auto _ : state) {
     reference::Heat2D heat("heat", m);
     Assembly a(heat);
-    SolverOptions o = find_scenario("heat2d").options;
+    SolverOptions o = prepare_run({"heat2d", {}, {}, ""}).build.options;
     o.linear_solver = which <= 1 ? LinearSolver::KLU : (which == 2 ? LinearSolver::Dense : LinearSolver::Band);
     o.klu_ordering = which == 1 ? 1 : 0;
     Simulation sim(a, o);
@@ -173,7 +173,7 @@ void BM_Run(benchmark::State& state) {
   for (auto _ : state) {
     auto model = model_for(which);
     Assembly a(*model);
-    SolverOptions o = which == 0 ? find_scenario("rlc").options : find_scenario("heat2d").options;
+    SolverOptions o = prepare_run({which == 0 ? "rlc" : "heat2d", {}, {}, ""}).build.options;
     Simulation sim(a, o);
     sim.run();
     last = sim.stats();
@@ -197,7 +197,7 @@ void BM_CellDischarge1C(benchmark::State& state) {
   for (auto _ : state) {
     auto model = build_cell_discharge(1.0, 1.0, mesh);
     Assembly a(*model);
-    SolverOptions o = find_scenario("cell-discharge").options_for();
+    SolverOptions o = prepare_run({"cell-discharge", {}, {}, ""}).build.options;
     Simulation sim(a, o);
     sim.run();
     last = sim.stats();
@@ -219,14 +219,15 @@ BENCHMARK(BM_CellDischarge1C)->DenseRange(0, 4)->Unit(benchmark::kMillisecond);
 // wall time, real-time factor, steps, evaluations, KLU work and time shares.
 // arg: KLU ordering (0 AMD, 1 COLAMD = the scenario's default).
 void BM_Sim1(benchmark::State& state) {
-  const Scenario& sc = find_scenario("sim1");
+
   SolverStats last;
   int unknowns = 0, nonzeros = 0;
   double t_end = 0;
   for (auto _ : state) {
-    auto model = sc.build();
+    PreparedRun sim1 = prepare_run({"sim1", {}, {}, ""});
+    auto model = std::move(sim1.build.model);
     Assembly a(*model);
-    SolverOptions o = sc.options_for();
+    SolverOptions o = sim1.build.options;
     o.klu_ordering = static_cast<int>(state.range(0));
     Simulation sim(a, o);
     sim.run();

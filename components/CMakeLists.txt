@@ -1,6 +1,17 @@
-# Component libraries: header-only atomic components, one folder per
-# domain, plus the catalog that lists them all for generic tests.
-add_library(fchps_components catalog.cpp control/care.cpp)
+# Component libraries: header-only components, one folder per domain, each
+# registering its types in its own library.cpp (components/library.hpp).
+add_library(fchps_components
+  library.cpp
+  electrical/library.cpp
+  rotational/library.cpp
+  control/library.cpp
+  control/care.cpp
+  battery/library.cpp
+  hybrid/library.cpp
+  gas/library.cpp
+  fuelcell/library.cpp
+  reference/library.cpp
+)
 # LAPACK for the CARE: Schur form (dgees), Sylvester (dtrsyl), balancing (dgebal), dsyev, dgesvd.
 find_library(LAPACKE_LIBRARY lapacke REQUIRED)
 find_library(LAPACK_LIBRARY lapack REQUIRED)

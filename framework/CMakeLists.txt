@@ -6,7 +6,11 @@ add_library(fchps_framework
   solver.cpp
   recorder.cpp
   text.cpp
-  scenario_file.cpp
+  units.cpp
+  settings.cpp
+  solver_settings.cpp
+  registry.cpp
+  connectivity.cpp
 )
 target_include_directories(fchps_framework PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(fchps_framework SYSTEM PUBLIC ${KLU_INCLUDE_DIR})
@@ -15,5 +19,4 @@ target_link_libraries(fchps_framework PUBLIC
   SUNDIALS::sunlinsolklu_shared SUNDIALS::sunmatrixsparse_shared
   ${KLU_LIBRARY}
   Eigen3::Eigen)
-# toml++ stays out of the headers: private.
-target_link_libraries(fchps_framework PRIVATE tomlplusplus::tomlplusplus)
+

@@ -5,6 +5,7 @@
 #include <limits>
 #include <numeric>
 
+#include "framework/connectivity.hpp"
 #include "framework/structure.hpp"
 #include "framework/text.hpp"
 
@@ -41,7 +42,9 @@ struct UnionFind {
 
 // ---------------------------------------------------------------- flattening
 Assembly::Assembly(const Component& root) {
+  check_connections(root);
   flatten(root);
+  collect_observables(root);
   trace_and_build();
   check_structure();
   color_columns();
@@ -270,6 +273,61 @@ void Assembly::flatten(const Component& root) {
     by_name_[unknowns_[k].name] = k;
     for (const auto& alias : unknowns_[k].aliases) by_name_[alias] = k;
   }
+}
+
+// ---------------------------------------------------------------- observables
+void Assembly::collect_observables(const Component& root) {
+  for (std::size_t li = 0; li < leaves_.size(); ++li)
+    for (const Observable& o : leaves_[li].component->observables())
+      observables_.push_back({prefixed(*leaves_[li].component, o.name), &o, static_cast<int32_t>(li)});
+  // Composite aliases, outermost last so that an alias may name an inner alias.
+  std::vector<const Composite*> composites;
+  root.visit([&](const Component& c) {
+    if (const auto* k = dynamic_cast<const Composite*>(&c)) composites.push_back(k);
+  });
+  for (auto it = composites.rbegin(); it != composites.rend(); ++it) {
+    const std::string base = (*it)->path();
+    auto full = [&](const std::string& local) { return base.empty() ? local : base + "." + local; };
+    for (const auto& [name, inner] : (*it)->aliases()) {
+      const std::string alias = full(name), target = full(inner);
+      if (find(alias) >= 0 || find_observable(alias) >= 0)
+        throw ModelError("alias '" + alias + "' repeats the name of a variable or observable");
+      if (const int k = find(target); k >= 0) {
+        unknowns_[k].aliases.push_back(alias);
+        by_name_[alias] = k;
+      } else if (const int o = find_observable(target); o >= 0) {
+        observables_.push_back({alias, observables_[o].observable, observables_[o].leaf});
+      } else {
+        throw ModelError("alias '" + alias + "' of '" + (*it)->path() + "' names no variable or observable '" +
+                         target + "'");
+      }
+    }
+  }
+}
+
+int Assembly::find_observable(const std::string& name) const {
+  for (std::size_t k = 0; k < observables_.size(); ++k)
+    if (observables_[k].name == name) return static_cast<int>(k);
+  return -1;
+}
+
+double Assembly::observable_value(int k, const double* y) const {
+  const ObservableRef& o = observables_[k];
+  const Leaf& L = leaves_[o.leaf];
+  return o.observable->value(Reading(y, L.global.data(), discrete_.data() + L.discrete0));
+}
+
+int Assembly::find_discrete(const std::string& path) const {
+  const auto dot = path.rfind('.');
+  const std::string owner = dot == std::string::npos ? "" : path.substr(0, dot);
+  const std::string name = dot == std::string::npos ? path : path.substr(dot + 1);
+  for (const Leaf& L : leaves_) {
+    if (L.component->path() != owner) continue;
+    const auto& states = L.component->discrete_states();
+    for (std::size_t k = 0; k < states.size(); ++k)
+      if (states[k].first == name) return L.discrete0 + static_cast<int>(k);
+  }
+  return -1;
 }
 
 // ---------------------------------------------------------------- pattern

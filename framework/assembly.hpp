@@ -64,6 +64,18 @@ class Assembly {
   int find(const std::string& name) const;
   std::vector<std::string> all_names() const;
 
+  // The components' observables by full path (and composite aliases of them).
+  struct ObservableRef {
+    std::string name;
+    const Observable* observable = nullptr;
+    int32_t leaf = 0;
+  };
+  const std::vector<ObservableRef>& observables() const { return observables_; }
+  int find_observable(const std::string& name) const;  // -1 if none
+  double observable_value(int k, const double* y) const;
+  // A discrete state by its path ("power_ctrl.solves"), -1 if none.
+  int find_discrete(const std::string& path) const;
+
   // Initial values and guesses from the components (after parameters are set).
   void start_values(double* y, double* yp) const;
   std::vector<double>& discrete() { return discrete_; }
@@ -109,6 +121,7 @@ class Assembly {
  private:
   Assembly() = default;
   void flatten(const Component& root);
+  void collect_observables(const Component& root);
   void trace_and_build();
   void color_columns();
   void gather(const Leaf& L, const double* y, const double* yp) const;
@@ -129,6 +142,7 @@ class Assembly {
   int root_count_ = 0;
   bool use_hand_jacobians_ = true;
   std::unordered_map<std::string, int> by_name_;
+  std::vector<ObservableRef> observables_;
   // Global distance-2 colouring for the finite-difference Jacobian.
   std::vector<int32_t> fd_color_;
   int32_t fd_colors_ = 0;

@@ -28,6 +28,11 @@ std::string Parameter::path() const {
   return base.empty() ? name_ : base + "." + name_;
 }
 
+std::string Parameter::key_path() const {
+  const std::string base = owner_.path();
+  return base.empty() ? key() : base + "." + key();
+}
+
 void Parameter::set(double value) {
   std::ostringstream why;
   if (!std::isfinite(value)) {
@@ -131,6 +136,36 @@ std::vector<std::string> Component::parameter_paths() const {
   return out;
 }
 
+std::vector<std::string> Component::parameter_keys() const {
+  std::vector<std::string> out;
+  const std::string base = path();
+  visit([&](const Component& c) {
+    for (const Parameter* p : c.parameters()) out.push_back(base.empty() ? p->key_path() : p->key_path().substr(base.size() + 1));
+  });
+  return out;
+}
+
+Parameter* Component::parameter_by_key(const std::string& rel) const {
+  // Keys have no dots: the owner's path is everything before the last one.
+  const auto dot = rel.rfind('.');
+  const Component* c = this;
+  if (dot != std::string::npos) {
+    const std::string owner = rel.substr(0, dot);
+    for (std::size_t start = 0; c;) {
+      const auto next = owner.find('.', start);
+      const auto* comp = dynamic_cast<const Composite*>(c);
+      c = comp ? comp->child(owner.substr(start, next == std::string::npos ? std::string::npos : next - start)) : nullptr;
+      if (next == std::string::npos) break;
+      start = next + 1;
+    }
+  }
+  if (!c) return nullptr;
+  const std::string key = dot == std::string::npos ? rel : rel.substr(dot + 1);
+  for (Parameter* p : c->parameters())
+    if (p->key() == key) return p;
+  return nullptr;
+}
+
 Parameter& Component::parameter(const std::string& rel) const {
   const Component* c = this;
   std::string rest = rel;
@@ -179,6 +214,15 @@ EqArray AtomicComponent::equation_array(const std::string& name, int count) {
   return a;
 }
 
+void AtomicComponent::observable(std::string name, std::string unit, std::string description,
+                                 std::function<double(const Reading&)> value) {
+  for (const auto& o : observables_)
+    if (o.name == name) throw ModelError(type_name() + ": observable '" + name + "' declared twice");
+  for (const auto& v : vars_)
+    if (v.name == name) throw ModelError(type_name() + ": observable '" + name + "' has the name of a variable");
+  observables_.push_back({std::move(name), std::move(unit), std::move(description), std::move(value)});
+}
+
 Discrete AtomicComponent::discrete(const std::string& name, double initial) {
   discrete_.emplace_back(name, initial);
   return Discrete{static_cast<int32_t>(discrete_.size() - 1)};
@@ -206,6 +250,13 @@ int32_t AtomicComponent::add_port_variable(const PortVarSpec& spec, const std::s
 // ---------------------------------------------------------------- Composite
 void Composite::check_child_name(const std::string& name) const {
   if (child(name)) throw ModelError("'" + path() + "' already has a component named '" + name + "'");
+}
+
+Component& Composite::add(std::unique_ptr<Component> child) {
+  check_child_name(child->name());
+  Component& ref = *child;
+  adopt(std::move(child));
+  return ref;
 }
 
 void Composite::adopt(std::unique_ptr<Component> c) {
@@ -245,6 +296,20 @@ Port& Composite::expose(Port& inner, const std::string& name) {
     if (e.first == name) throw ModelError("'" + path() + "' exposes two ports named '" + name + "'");
   exposed_.emplace_back(name, &inner);
   return inner;
+}
+
+void Composite::leave_open(Port& port) {
+  if (!contains(port.owner()) || &port.owner() == this)
+    throw ModelError("'" + path() + "' cannot leave open port '" + port.path() + "' of a foreign component");
+  open_.push_back(&port);
+}
+
+void Composite::alias(const std::string& name, const std::string& inner_path) {
+  if (name.empty() || name.find('.') != std::string::npos)
+    throw ModelError("'" + path() + "': alias '" + name + "' must be a plain name");
+  for (const auto& a : aliases_)
+    if (a.first == name) throw ModelError("'" + path() + "' has two aliases named '" + name + "'");
+  aliases_.emplace_back(name, inner_path);
 }
 
 Port& Composite::port(const std::string& name) const {

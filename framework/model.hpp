@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "framework/scalar.hpp"
+#include "framework/units.hpp"
 
 namespace fchps {
 
@@ -95,7 +96,12 @@ class Parameter {
   const std::string& name() const { return name_; }
   const std::string& unit() const { return unit_; }
   const std::string& description() const { return description_; }
+  const Bounds& bounds() const { return bounds_; }
   std::string path() const;
+  // The name users write, with its unit (units.hpp): "R_Ohm", "soc0".
+  std::string key() const { return unit_key(name_, unit_); }
+  // path() with key() for the name: "r.R_Ohm", the name in files and on the command line.
+  std::string key_path() const;
 
  private:
   Component& owner_;
@@ -236,6 +242,30 @@ class EventContext {
   std::string* stop_;
 };
 
+// What an observable reads at an output: the component's own variables and
+// discrete states.
+class Reading {
+ public:
+  Reading(const double* y, const int32_t* global_index, const double* discrete)
+      : y_(y), g_(global_index), d_(discrete) {}
+  double operator()(Var v) const { return y_[g_[v.index]]; }
+  double operator()(Discrete d) const { return d_[d.index]; }
+
+ private:
+  const double* y_;
+  const int32_t* g_;
+  const double* d_;
+};
+
+// A named quantity computed from a component's state at each output (a
+// power v i, the extreme of a concentration field, an inventory): recorded
+// like a variable, by path, but no row of the DAE, so it costs the Jacobian
+// nothing.
+struct Observable {
+  std::string name, unit, description;
+  std::function<double(const Reading&)> value;
+};
+
 // ---------------------------------------------------------------- components
 class Component {
  public:
@@ -257,6 +287,9 @@ class Component {
   Parameter& parameter(const std::string& path) const;
   void set_parameter(const std::string& path, double value) const { parameter(path).set(value); }
   std::vector<std::string> parameter_paths() const;
+  // The same by the users' names, with units ("r1.R_Ohm"); nullptr if none.
+  Parameter* parameter_by_key(const std::string& key_path) const;
+  std::vector<std::string> parameter_keys() const;  // relative to this component
   virtual void visit(const std::function<void(const Component&)>& f) const { f(*this); }
 
  protected:
@@ -280,6 +313,7 @@ class AtomicComponent : public Component {
   using Component::Component;
 
   const std::vector<VarDecl>& variables() const { return vars_; }
+  const std::vector<Observable>& observables() const { return observables_; }
   const std::vector<std::string>& equation_names() const { return eqs_; }
   const std::vector<std::pair<std::string, double>>& discrete_states() const { return discrete_; }
   int variable_count() const { return static_cast<int>(vars_.size()); }
@@ -324,6 +358,10 @@ class AtomicComponent : public Component {
   Eq equation(const std::string& name);
   EqArray equation_array(const std::string& name, int count);
   Discrete discrete(const std::string& name, double initial);
+  void observable(std::string name, std::string unit, std::string description,
+                  std::function<double(const Reading&)> value);
+  // The unit of a variable declared without one (a signal output whose unit an argument gives).
+  void set_unit(Var v, std::string unit) { vars_[v.index].options.unit = std::move(unit); }
 
  private:
   friend class RealOutput;  // gives its output variable a unit and nominal
@@ -332,6 +370,7 @@ class AtomicComponent : public Component {
   std::vector<VarDecl> vars_;
   std::vector<std::string> eqs_;
   std::vector<std::pair<std::string, double>> discrete_;
+  std::vector<Observable> observables_;
 };
 
 // CRTP glue: instantiates Derived::residual<T> for every scalar type.
@@ -361,9 +400,19 @@ class Composite : public Component {
     adopt(std::move(child));
     return ref;
   }
+  // A part built elsewhere (by a registry's factory), adopted as a child.
+  Component& add(std::unique_ptr<Component> child);
   void connect(Port& a, Port& b);
   // Make an inner port reachable from outside under `name`.
   Port& expose(Port& inner, const std::string& name);
+  // Another name for an inner variable or observable, for recording and
+  // figures: alias("v", "scale.v") makes "<this>.v" read "<this>.scale.v".
+  void alias(const std::string& name, const std::string& inner_path);
+  const std::vector<std::pair<std::string, std::string>>& aliases() const { return aliases_; }
+  // A physical port left unconnected on purpose (its flows are zero); any
+  // other unconnected one is a mistake the Assembly reports by name.
+  void leave_open(Port& port);
+  const std::vector<const Port*>& left_open() const { return open_; }
 
   const std::vector<std::unique_ptr<Component>>& children() const { return children_; }
   const std::vector<std::pair<Port*, Port*>>& connections() const { return connections_; }
@@ -379,6 +428,8 @@ class Composite : public Component {
   std::vector<std::unique_ptr<Component>> children_;
   std::vector<std::pair<Port*, Port*>> connections_;
   std::vector<std::pair<std::string, Port*>> exposed_;
+  std::vector<std::pair<std::string, std::string>> aliases_;
+  std::vector<const Port*> open_;
 };
 
 }  // namespace fchps

@@ -9,7 +9,7 @@ namespace fchps {
 
 Recorder::Recorder(const Assembly& assembly, const std::vector<std::string>& patterns, const std::string& csv_path,
                    std::vector<Derived> derived)
-    : derived_(std::move(derived)) {
+    : assembly_(assembly), derived_(std::move(derived)) {
   const auto& u = assembly.unknowns();
   for (const auto& pattern : patterns) {
     bool matched = false;
@@ -27,9 +27,21 @@ Recorder::Recorder(const Assembly& assembly, const std::vector<std::string>& pat
         if (pattern.find_first_of("*?") != std::string::npos) break;  // globs: one column per unknown
       }
     }
+    for (int k = 0; k < static_cast<int>(assembly.observables().size()); ++k) {
+      const auto& o = assembly.observables()[k];
+      if (!glob_match(pattern, o.name)) continue;
+      matched = true;
+      if (std::find(names_.begin(), names_.end(), o.name) == names_.end()) {
+        names_.push_back(o.name);
+        observed_.push_back(k);
+        index_.push_back(-1);
+      }
+    }
     if (!matched) {
-      std::string msg = "record: no variable matches '" + pattern + "'";
-      const auto near = close_matches(pattern, assembly.all_names());
+      std::string msg = "record: no variable or observable matches '" + pattern + "'";
+      auto known = assembly.all_names();
+      for (const auto& o : assembly.observables()) known.push_back(o.name);
+      const auto near = close_matches(pattern, known);
       if (!near.empty()) msg += "; did you mean " + join_names(near) + "?";
       throw ModelError(msg);
     }
@@ -43,7 +55,9 @@ Recorder::Recorder(const Assembly& assembly, const std::vector<std::string>& pat
     csv_.open(csv_path);
     if (!csv_) throw ModelError("cannot write '" + csv_path + "'");
     csv_ << "time [s]";
-    for (std::size_t c = 0; c < index_.size(); ++c) csv_ << "," << names_[c] << " [" << u[index_[c]].unit << "]";
+    for (std::size_t c = 0, o = 0; c < index_.size(); ++c)
+      csv_ << "," << names_[c] << " ["
+           << (index_[c] >= 0 ? u[index_[c]].unit : assembly.observables()[observed_[o++]].observable->unit) << "]";
     for (const auto& d : derived_) csv_ << "," << d.name << " [" << d.unit << "]";
     csv_ << "\n";
     csv_.flush();
@@ -54,8 +68,7 @@ void Recorder::output(double t, const double* y, const double*) {
   times_.push_back(t);
   rows_.emplace_back(names_.size());
   auto& row = rows_.back();
-  for (std::size_t c = 0; c < index_.size(); ++c) row[c] = y[index_[c]];
-  for (std::size_t c = 0; c < derived_.size(); ++c) row[index_.size() + c] = derived_[c].value(y);
+  fill(y, row.data());
   if (csv_.is_open()) {
     char buffer[32];
     std::snprintf(buffer, sizeof buffer, "%.10g", t);
@@ -70,10 +83,19 @@ void Recorder::output(double t, const double* y, const double*) {
 }
 
 void Recorder::event(double t, const std::string& description, const double* y) {
-  Event e{t, description, {}};
-  for (int k : index_) e.values.push_back(y[k]);
-  for (const auto& d : derived_) e.values.push_back(d.value(y));
+  Event e{t, description, std::vector<double>(names_.size())};
+  fill(y, e.values.data());
   events_.push_back(std::move(e));
+}
+
+void Recorder::fill(const double* y, double* row) const {
+  for (std::size_t c = 0, o = 0; c < index_.size(); ++c)
+    row[c] = index_[c] >= 0 ? y[index_[c]] : assembly_.observable_value(observed_[o++], y);
+  for (std::size_t c = 0; c < derived_.size(); ++c) row[index_.size() + c] = derived_[c].value(y);
+}
+
+bool Recorder::has(const std::string& name) const {
+  return std::find(names_.begin(), names_.end(), name) != names_.end();
 }
 
 std::vector<double> Recorder::column(const std::string& name) const {

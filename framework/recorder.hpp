@@ -21,7 +21,8 @@ class Recorder : public Observer {
     std::string name, unit;
     std::function<double(const double* y)> value;
   };
-  // patterns: names or globs ("*", "c1.*", "r?.p.v"); an unmatched pattern
+  // patterns: names or globs ("*", "c1.*", "r?.p.v") of variables and
+  // observables (model.hpp); an unmatched pattern
   // is an error that lists close names. Empty path: memory only. Derived
   // columns follow the recorded variables.
   Recorder(const Assembly& assembly, const std::vector<std::string>& patterns, const std::string& csv_path = "",
@@ -41,10 +42,14 @@ class Recorder : public Observer {
   const std::vector<Event>& events() const { return events_; }
   // Column of a recorded name (throws if not recorded).
   std::vector<double> column(const std::string& name) const;
+  bool has(const std::string& name) const;
 
  private:
+  void fill(const double* y, double* row) const;
+  const Assembly& assembly_;
   std::vector<std::string> names_;
-  std::vector<int> index_;  // global unknown per recorded variable
+  std::vector<int> index_;     // global unknown per recorded column, -1 for an observable
+  std::vector<int> observed_;  // the observables, in column order
   std::vector<Derived> derived_;
   std::vector<double> times_;
   std::vector<std::vector<double>> rows_;

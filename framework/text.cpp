@@ -30,6 +30,11 @@ std::vector<std::string> close_matches(const std::string& name,
     if (c.size() > name.size() && c.compare(c.size() - name.size(), name.size(), name) == 0 &&
         c[c.size() - name.size() - 1] == '.')
       d = std::min<std::size_t>(d, 1);
+    // The same first and last parts with another path between ("battery.soc0" for "battery.cell.soc0").
+    const auto first = name.find('.'), last = name.rfind('.');
+    if (first != std::string::npos && c.find('.') == first && c.compare(0, first, name, 0, first) == 0 &&
+        c.size() > name.size() - last && c.compare(c.size() - (name.size() - last), name.size() - last, name, last) == 0)
+      d = std::min<std::size_t>(d, 2);
     if (d <= std::max<std::size_t>(2, name.size() / 3)) scored.emplace_back(d, c);
   }
   std::sort(scored.begin(), scored.end());

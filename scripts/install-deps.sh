@@ -10,7 +10,8 @@ packages=(
   liblapacke-dev           # LAPACK Schur form and Sylvester solver for the Riccati equation
   libgtest-dev             # unit tests
   libbenchmark-dev         # bench/
-  libtomlplusplus-dev      # toml++ 3.3: the scenario files (systems/scenarios/*.toml)
+  libtomlplusplus-dev      # toml++ 3.3: scenario and model files (systems/scenarios, systems/models)
+  libcli11-dev             # CLI11 2.1: the command line
   python3-matplotlib       # the figures of the main job (scripts/plot_fchps.py, Debian python)
   nlohmann-json3-dev       # JSON 3.11: sweep manifests and result rows
   libpagmo-dev             # pagmo 2.18: the genetic algorithm (sga) and CMA-ES of `fchps tune`

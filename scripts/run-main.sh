@@ -13,7 +13,7 @@ scenario="${1:-sim1}"
 shift || true
 out="$root/results/$scenario"
 status=0
-"$build/systems/fchps" run "$scenario" --out "$out" "$@" || status=$?
+"$build/app/fchps" run "$scenario" --out "$out" "$@" || status=$?
 # Figures for the FCHPS scenarios (Debian's python3 has numpy and matplotlib).
 if [[ -f "$out/results.csv" ]] && head -1 "$out/results.csv" | grep -q "fc.lambda_O2"; then
   case "$scenario" in

@@ -6,7 +6,10 @@
 #include "components/electrical/basic.hpp"
 #include "components/electrical/sources.hpp"
 #include "components/fuelcell/air_flow_controller.hpp"
+#include "components/fuelcell/choices.hpp"
 #include "components/fuelcell/fuel_cell_system.hpp"
+#include "framework/solver_settings.hpp"
+#include "systems/library.hpp"
 
 namespace fchps {
 
@@ -31,8 +34,7 @@ std::unique_ptr<Component> build_fc_step(fuelcell::pukrushpan2004::Choices choic
   auto& load = sys->add<electrical::SignalCurrent>("load");
   auto& ground = sys->add<electrical::Ground>("ground");
   // Feed-forward compressor voltage (paper eq. 16).
-  auto feed_forward = [](auto I) { return fuelcell::feed_forward_v_cm(I); };
-  auto& ff = sys->add<control::StaticFunction<decltype(feed_forward)>>("v_cm_ff", feed_forward);
+  auto& ff = sys->add<control::StaticFunction<fuelcell::FeedForward>>("v_cm_ff", fuelcell::FeedForward{});
   sys->connect(demand.y, load.i);
   sys->connect(demand.y, ff.u);
   sys->connect(ff.y, fc.v_cm());
@@ -54,11 +56,8 @@ std::vector<std::pair<std::string, double>> fc_steady_values(double I_st) {
 }
 
 SolverOptions fc_options(double t_end, double output_interval) {
-  SolverOptions o;
-  o.t_end = t_end;
-  o.output_interval = output_interval;
-  o.rtol = 1e-8;
-  o.atol = 1e-8;  // times each unknown's nominal (gas ports: 1e-3 Pa, 1e-10 kg/s)
+  // atol times each unknown's nominal (gas ports: 1e-3 Pa, 1e-10 kg/s).
+  SolverOptions o = solver_options(t_end, output_interval, 1e-8, 1e-8);
   o.init = InitMode::SteadyState;
   o.steady_states = fuelcell::FuelCellSystem::steady_state_names("fc.");
   return o;
@@ -77,6 +76,39 @@ std::vector<std::string> fc_record() {
   return {"fc.lambda_O2", "fc.v_st", "fc.P_net", "fc.P_st", "fc.P_cm", "fc.W_cp", "fc.p_sm", "fc.omega_cp",
           "fc.stack.I_st", "fc.shaft.w", "fc.ca.m_O2", "fc.ca.m_N2", "fc.ca.m_w", "fc.an.m_H2", "fc.an.m_w",
           "fc.sm.p", "fc.sm.m", "fc.rm.p"};
+}
+
+namespace {
+
+struct FuelCellChoices {
+  fuelcell::pukrushpan2004::Choices choices;  // fc.p_sat, fc.eta_cp
+};
+Fields<FuelCellChoices> choice_settings() {
+  return Fields<FuelCellChoices>().nest("fc.", &FuelCellChoices::choices, fuelcell::choice_fields());
+}
+
+SystemBuild fuel_cell_bench(std::unique_ptr<Component> model, SolverOptions options) {
+  SystemBuild b;
+  b.model = std::move(model);
+  b.options = std::move(options);
+  b.record = fc_record();
+  b.roles = {{"lambda_O2", {"fc.lambda_O2"}}, {"hydrogen.current", {"fc.I_st"}}};
+  return b;
+}
+
+}  // namespace
+
+void register_fuel_cell_systems(SystemRegistry& registry) {
+  registry.add("fc-steady",
+               "PEM fuel cell system (9 states) at a fixed stack current (load.I_A) and motor voltage (v_cm.k): the "
+               "steady point (one row; --set run.t_end_s=10 --set run.output_interval_s=0.25 for a trajectory)",
+               choice_settings(), [](const FuelCellChoices& c, const GivenValues&) {
+                 return fuel_cell_bench(build_fc_steady(191.0, 164.0, c.choices), fc_steady_options());
+               });
+  registry.add("fc-step", "fuel cell system: stack current 100 -> 150 -> 191 -> 250 A, v_cm by the feed-forward law (eq. 16)",
+               choice_settings(), [](const FuelCellChoices& c, const GivenValues&) {
+                 return fuel_cell_bench(build_fc_step(c.choices), fc_options(20.0, 0.25));
+               });
 }
 
 }  // namespace fchps

@@ -2,6 +2,7 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 add_executable(fchps_tests
   support.cpp
+  library_instances.cpp
   framework/dual_test.cpp
   framework/serial_vector_ops_test.cpp
   framework/model_test.cpp
@@ -11,7 +12,6 @@ add_executable(fchps_tests
   framework/heat2d_test.cpp
   framework/events_test.cpp
   framework/initialization_test.cpp
-  framework/scenario_file_test.cpp
   components/electrical_test.cpp
   components/cycler_test.cpp
   components/control_test.cpp
@@ -35,8 +35,9 @@ add_executable(fchps_tests
   systems/fchps_test.cpp
   systems/tune_test.cpp
   systems/sweep_test.cpp
+  app/input_file_test.cpp
 )
-target_link_libraries(fchps_tests PRIVATE fchps_systems GTest::gtest_main)
+target_link_libraries(fchps_tests PRIVATE fchps_app GTest::gtest_main)
 target_include_directories(fchps_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(fchps_tests PRIVATE FCHPS_CLI="$<TARGET_FILE:fchps>" FCHPS_MPIEXEC="${MPIEXEC_EXECUTABLE}")
 add_dependencies(fchps_tests fchps)
@@ -45,7 +46,8 @@ gtest_discover_tests(fchps_tests DISCOVERY_TIMEOUT 60)
 # The allocation counter replaces the global operator new, which would fight
 # the sanitizers' own allocator: a separate program, left out of sanitizer builds.
 if(NOT FCHPS_SANITIZE)
-  add_executable(fchps_allocation_tests framework/allocation_test.cpp)
-  target_link_libraries(fchps_allocation_tests PRIVATE fchps_systems GTest::gtest_main)
+  add_executable(fchps_allocation_tests framework/allocation_test.cpp support.cpp)
+  target_link_libraries(fchps_allocation_tests PRIVATE fchps_app GTest::gtest_main)
+  target_include_directories(fchps_allocation_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   gtest_discover_tests(fchps_allocation_tests DISCOVERY_TIMEOUT 60)
 endif()

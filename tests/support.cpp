@@ -6,6 +6,8 @@
 #include <cmath>
 #include <random>
 
+#include "framework/solver_settings.hpp"
+
 namespace fchps::testing {
 
 Run simulate(std::unique_ptr<Component> model, const SolverOptions& options, const std::vector<std::string>& record) {
@@ -19,13 +21,34 @@ Run simulate(std::unique_ptr<Component> model, const SolverOptions& options, con
   return run;
 }
 
-SolverOptions tight(double t_end, double output_interval) {
-  SolverOptions o;
-  o.t_end = t_end;
-  o.output_interval = output_interval;
-  o.rtol = 1e-10;
-  o.atol = 1e-12;
-  return o;
+SolverOptions tight(double t_end, double output_interval) { return solver_options(t_end, output_interval, 1e-10, 1e-12); }
+
+PreparedRun prepare(const std::string& target, const KeyValues& sets) { return prepare_run({target, sets, {}, ""}); }
+
+std::vector<std::string> all_targets() {
+  std::vector<std::string> out;
+  for (const auto& t : list_targets()) out.push_back(t.name);
+  return out;
+}
+
+double TargetRun::figure(const std::string& name) const {
+  for (const auto& [k, v] : figures)
+    if (k == name) return v;
+  ADD_FAILURE() << "no summary figure " << name;
+  return NAN;
+}
+
+std::unique_ptr<TargetRun> run_target(const std::string& target, const KeyValues& sets) {
+  auto r = std::make_unique<TargetRun>();
+  r->prepared = prepare(target, sets);
+  SystemBuild& b = r->prepared.build;
+  r->assembly = std::make_unique<Assembly>(assemble(r->prepared));
+  r->recorder = make_recorder(r->prepared, *r->assembly, "");
+  r->sim = std::make_unique<Simulation>(*r->assembly, b.options);
+  r->sim->add_observer(r->recorder.get());
+  r->sim->run();
+  for (const auto& rule : b.figures) rule(RunData{*r->recorder, *r->sim}, r->figures);
+  return r;
 }
 
 std::vector<double> local_residuals(const AtomicComponent& c, const std::map<std::string, double>& x,

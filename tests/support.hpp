@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "app/run.hpp"
 #include "framework/recorder.hpp"
 
 namespace fchps::testing {
@@ -23,6 +24,24 @@ struct Run {
 Run simulate(std::unique_ptr<Component> model, const SolverOptions& options, const std::vector<std::string>& record);
 
 double relative_error(double value, double reference);
+
+// A run target (scenario file, model file or built-in system) prepared as
+// `fchps run` prepares it: its model, options, record, roles and figures.
+PreparedRun prepare(const std::string& target, const KeyValues& sets = {});
+// Every target `fchps list` shows.
+std::vector<std::string> all_targets();
+
+// Prepares, records what the target records and runs it; the figures too.
+struct TargetRun {
+  PreparedRun prepared;
+  std::unique_ptr<Assembly> assembly;
+  std::unique_ptr<Recorder> recorder;
+  std::unique_ptr<Simulation> sim;
+  Figures figures;
+  double figure(const std::string& name) const;  // NaN and a test failure if absent
+  std::vector<double> column(const std::string& name) const { return recorder->column(name); }
+};
+std::unique_ptr<TargetRun> run_target(const std::string& target, const KeyValues& sets = {});
 
 // AD against central finite differences (row-scaled, <= 1e-6) and a dense
 // check that the traced pattern holds every dependency, at a seeded random

@@ -45,6 +45,7 @@
 #pragma once
 
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <string>
 
@@ -116,7 +117,9 @@ class P2DCell : public Atomic<P2DCell> {
         v_max(*this, "v_max", 4.3, "V", "charge cut-off: the run stops above it", Bounds::positive()),
         theta_margin(*this, "theta_margin", 1e-4, "1",
                      "the run stops when a surface stoichiometry leaves (margin, 1 - margin)", Bounds::range(0, 0.5)),
-        c_e_min(*this, "c_e_min", 1.0, "mol/m3", "the run stops when c_e falls below it", Bounds::non_negative()) {}
+        c_e_min(*this, "c_e_min", 1.0, "mol/m3", "the run stops when c_e falls below it", Bounds::non_negative()) {
+    declare_observables();
+  }
 
   std::string type_name() const override { return "battery.P2DCell"; }
   const P2DMesh& mesh() const { return mesh_; }
@@ -325,6 +328,7 @@ class P2DCell : public Atomic<P2DCell> {
   }
 
  private:
+  void declare_observables();
   struct Cell {
     int region, local;  // 0 negative, 1 separator, 2 positive; index within the region
     double dx, eps_e, a_s;
@@ -408,5 +412,56 @@ class P2DCell : public Atomic<P2DCell> {
     }
   }
 };
+
+// Named outputs computed from the state at each output (observables, not
+// DAE rows: a row summing all nodes would be dense in the Jacobian):
+//   P                        terminal power v i [W] (discharge positive)
+//   theta_se_n_min/max       surface stoichiometry extremes, negative electrode
+//   theta_se_p_min/max       the same, positive electrode
+//   c_e_min/max              electrolyte concentration extremes [mol/m3]
+//   n_Li_solid               lithium in both electrodes' particles [mol]
+//                            = A sum_i eps_s,i dx_i c_max theta_bulk,i
+//   n_Li_electrolyte         lithium ions in the electrolyte [mol] = A sum_k eps_e,k dx_k c_e,k
+//   soc_solid_min/max        the cathode's fullest / emptiest solid node as a local SOC
+// Both inventories are constant to round-off in a conservative scheme, which the tests check.
+inline void P2DCell::declare_observables() {
+  auto extreme = [this](VarArray a, bool want_max) {
+    return [a, want_max](const Reading& r) {
+      double e = want_max ? -std::numeric_limits<double>::infinity() : std::numeric_limits<double>::infinity();
+      for (int k = 0; k < a.size(); ++k) e = want_max ? std::max(e, r(a[k])) : std::min(e, r(a[k]));
+      return e;
+    };
+  };
+  observable("P", "W", "terminal power v i (discharge positive)", [this](const Reading& r) { return r(v) * r(i); });
+  observable("theta_se_n_min", "1", "lowest anode surface stoichiometry", extreme(theta_se_n, false));
+  observable("theta_se_n_max", "1", "highest anode surface stoichiometry", extreme(theta_se_n, true));
+  observable("theta_se_p_min", "1", "lowest cathode surface stoichiometry", extreme(theta_se_p, false));
+  observable("theta_se_p_max", "1", "highest cathode surface stoichiometry", extreme(theta_se_p, true));
+  observable("c_e_min", "mol/m3", "lowest electrolyte concentration", extreme(c_e, false));
+  observable("c_e_max", "mol/m3", "highest electrolyte concentration", extreme(c_e, true));
+  observable("n_Li_solid", "mol", "lithium in both electrodes' particles", [this](const Reading& r) {
+    const double w_n = A() * eps_s_n() * L_n() / Nn * c_max_n(), w_p = A() * eps_s_p() * L_p() / Np * c_max_p();
+    double n = 0;
+    for (int k = 0; k < Nn; ++k) n += w_n * r(theta_n[k]);
+    for (int k = 0; k < Np; ++k) n += w_p * r(theta_p[k]);
+    return n;
+  });
+  observable("n_Li_electrolyte", "mol", "lithium ions in the electrolyte", [this](const Reading& r) {
+    double n = 0;
+    for (int k = 0; k < Nx; ++k) {
+      const double w = k < Nn ? A() * eps_e_n() * L_n() / Nn
+                              : k < Nn + Ns ? A() * eps_e_s() * L_s() / Ns : A() * eps_e_p() * L_p() / Np;
+      n += w * r(c_e[k]);
+    }
+    return n;
+  });
+  auto local_soc = [this](double c) { return (theta0_p() - c / c_max_p()) / (theta0_p() - theta100_p()); };
+  observable("soc_solid_min", "1", "the cathode's fullest solid node as a local SOC", [=, this](const Reading& r) {
+    return local_soc(extreme(c_s_p, true)(r));
+  });
+  observable("soc_solid_max", "1", "the cathode's emptiest solid node as a local SOC", [=, this](const Reading& r) {
+    return local_soc(extreme(c_s_p, false)(r));
+  });
+}
 
 }  // namespace fchps::battery

@@ -57,7 +57,10 @@ class PackScaler : public Atomic<PackScaler> {
   PackScaler(std::string name, double n_series = 1.0, double n_parallel = 1.0)
       : Atomic(std::move(name)),
         N_s(*this, "N_s", n_series, "1", "cells in series represented by the one cell", Bounds::positive()),
-        N_p(*this, "N_p", n_parallel, "1", "strings in parallel represented by the one cell", Bounds::positive()) {}
+        N_p(*this, "N_p", n_parallel, "1", "strings in parallel represented by the one cell", Bounds::positive()) {
+    // Pack power delivered at p, n (discharge positive): N_s N_p times the cell's.
+    observable("P", "W", "pack power v i", [this](const Reading& r) { return r(v) * r(i); });
+  }
   std::string type_name() const override { return "battery.PackScaler"; }
 
   electrical::Pin a{*this, "a"}, b{*this, "b"};  // cell side: a to cell.p, b to cell.n
@@ -103,7 +106,15 @@ class ScaledPack : public Composite {
         n(expose(scale.n, "n")) {
     connect(scale.a, cell.p);
     connect(scale.b, cell.n);
+    // The pack as a whole, by its own names.
+    alias("v", "scale.v");
+    alias("i", "scale.i");
+    alias("P", "scale.P");
+    alias("soc", "cell.soc");
+    alias("soc_solid_min", "cell.soc_solid_min");
+    alias("soc_solid_max", "cell.soc_solid_max");
   }
+  std::string type_name() const override { return "battery.ScaledPack"; }
   P2DCell& cell;
   PackScaler& scale;
   Port& p;
@@ -123,6 +134,7 @@ class SeriesString : public Composite {
     p_ = &expose(cells_.back()->p, "p");
     n_ = &expose(cells_.front()->n, "n");
   }
+  std::string type_name() const override { return "battery.SeriesString"; }
   SeriesString(std::string name, int count, const CellParams& c = smith_cell(), P2DMesh mesh = {}, double soc0 = 1.0)
       : SeriesString(std::move(name), std::vector<CellParams>(count > 0 ? count : 0, c), mesh, soc0) {}
   int size() const { return static_cast<int>(cells_.size()); }

@@ -44,7 +44,9 @@ class FirstOrderLag : public Atomic<FirstOrderLag> {
 
 // u = clamp(Kp e + I, u_min, u_max), e = reference - measurement, with
 // back-calculation anti-windup (Astrom & Hagglund):
-//   dI/dt = Ki e + (u - (Kp e + I)) / T_t,   T_t = tracking time (default Kp / Ki).
+//   dI/dt = Ki e + (u - (Kp e + I)) / T_t,   T_t = tracking time;
+// T_t = 0 (the default) means Kp / Ki (1 s for Kp <= 0), evaluated with the
+// gains as they are when the run starts, so a file may set Kp and Ki alone.
 class PI : public Atomic<PI> {
  public:
   PI(std::string name, double kp, double ki, double u_min, double u_max, double t_t = 0.0, double i0 = 0.0)
@@ -53,7 +55,7 @@ class PI : public Atomic<PI> {
         Ki(*this, "Ki", ki, "1/s", "integral gain", Bounds::positive()),
         u_min(*this, "u_min", u_min, "1", "lower output limit"),
         u_max(*this, "u_max", u_max, "1", "upper output limit"),
-        T_t(*this, "T_t", t_t > 0 ? t_t : (kp > 0 ? kp / ki : 1.0), "s", "anti-windup tracking time", Bounds::positive()),
+        T_t(*this, "T_t", t_t, "s", "anti-windup tracking time (0: Kp / Ki)", Bounds::non_negative()),
         I_start(*this, "I_start", i0, "1", "initial integral part") {
     if (!(u_min < u_max)) throw ModelError("PI '" + this->name() + "': u_min must be below u_max");
   }
@@ -67,8 +69,9 @@ class PI : public Atomic<PI> {
     const T unclamped = Kp() * error + e(I);
     const T clamped = select(unclamped > u_max(), T(u_max()), select(unclamped < u_min(), T(u_min()), unclamped));
     e[output] = e(u.y) - clamped;
-    e[integral] = e.der(I) - (Ki() * error + (clamped - unclamped) / T_t());
+    e[integral] = e.der(I) - (Ki() * error + (clamped - unclamped) / tracking_time());
   }
+  double tracking_time() const { return T_t() > 0 ? T_t() : (Kp() > 0 ? Kp() / Ki() : 1.0); }
   void start(double* x, double*) const override { x[I.index] = I_start(); }
 
  private:

@@ -79,6 +79,15 @@ class StaticFunction : public Atomic<StaticFunction<F>> {
   Eq output = this->equation("output");
 };
 
+// Named functions for StaticFunction, for model files (which cannot give code).
+struct Square {
+  template <class T> T operator()(const T& u) const { return u * u; }
+};
+struct SquaredDeviation {
+  double reference = 0.0;
+  template <class T> T operator()(const T& u) const { return (u - reference) * (u - reference); }
+};
+
 // y = table(u), linear between breakpoints, held constant beyond the ends.
 class Table : public Atomic<Table> {
  public:

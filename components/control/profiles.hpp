@@ -58,8 +58,9 @@ class Profile : public Atomic<Derived> {
   void reset(double t0, double* d) const override { d[k.index] = segment(t0); }
 
  protected:
-  Profile(std::string name, std::vector<double> t, std::vector<double> v)
+  Profile(std::string name, std::vector<double> t, std::vector<double> v, std::string unit)
       : Atomic<Derived>(std::move(name)), t_(std::move(t)), v_(std::move(v)) {
+    this->set_unit(y.y, std::move(unit));
     if (t_.empty() || t_.size() != v_.size())
       throw ModelError("profile '" + this->name() + "' needs equally many times and values (at least one)");
     for (std::size_t i = 1; i < t_.size(); ++i)
@@ -79,8 +80,8 @@ class Profile : public Atomic<Derived> {
 // y = v_k on [t_k, t_(k+1)); v_0 before t_0.
 class PiecewiseConstant : public Profile<PiecewiseConstant> {
  public:
-  PiecewiseConstant(std::string name, std::vector<double> times, std::vector<double> values)
-      : Profile(std::move(name), std::move(times), std::move(values)) {}
+  PiecewiseConstant(std::string name, std::vector<double> times, std::vector<double> values, std::string unit = "1")
+      : Profile(std::move(name), std::move(times), std::move(values), std::move(unit)) {}
   std::string type_name() const override { return "control.PiecewiseConstant"; }
   template <class T> void equations(Local<T>& e) const { e[output] = e(y.y) - v_[static_cast<std::size_t>(e(k))]; }
 };
@@ -88,8 +89,8 @@ class PiecewiseConstant : public Profile<PiecewiseConstant> {
 // Linear between (t_k, v_k); constant before t_0 and after the last point.
 class PiecewiseLinear : public Profile<PiecewiseLinear> {
  public:
-  PiecewiseLinear(std::string name, std::vector<double> times, std::vector<double> values)
-      : Profile(std::move(name), std::move(times), std::move(values)) {}
+  PiecewiseLinear(std::string name, std::vector<double> times, std::vector<double> values, std::string unit = "1")
+      : Profile(std::move(name), std::move(times), std::move(values), std::move(unit)) {}
   std::string type_name() const override { return "control.PiecewiseLinear"; }
   template <class T> void equations(Local<T>& e) const {
     const auto s = static_cast<std::size_t>(e(k));

@@ -18,7 +18,14 @@ class DCDCConverter : public Atomic<DCDCConverter> {
   DCDCConverter(std::string name, double henry, double i0 = 0.0)
       : Atomic(std::move(name)),
         L(*this, "L", henry, "H", "inductance", Bounds::positive()),
-        I_start(*this, "I_start", i0, "A", "initial inductor current") {}
+        I_start(*this, "I_start", i0, "A", "initial inductor current") {
+    observable("P_in", "W", "power drawn at the input, v_in D I_conv",
+               [this](const Reading& r) { return (r(in_p.v) - r(in_n.v)) * r(in_p.i); });
+    observable("P_out", "W", "power delivered at the output, v_out I_conv",
+               [this](const Reading& r) { return (r(out_p.v) - r(out_n.v)) * r(I); });
+    observable("E_L", "J", "energy stored in the inductor, L I_conv^2 / 2",
+               [this](const Reading& r) { return 0.5 * L() * r(I) * r(I); });
+  }
   std::string type_name() const override { return "electrical.DCDCConverter"; }
   Pin in_p{*this, "in_p"}, in_n{*this, "in_n"}, out_p{*this, "out_p"}, out_n{*this, "out_n"};
   RealInput D{*this, "D"};  // duty cycle, 0..1

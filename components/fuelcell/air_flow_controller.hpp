@@ -46,6 +46,11 @@ template <class T> T feed_forward_v_cm(const T& I_st_A) {
   return kFeedForwardOffset_V + kFeedForwardSlope_V_per_A * I_st_A;
 }
 
+// Eq. (16) as a static function (control::StaticFunction<FeedForward>).
+struct FeedForward {
+  template <class T> T operator()(const T& I_st_A) const { return feed_forward_v_cm(I_st_A); }
+};
+
 class AirFlowController : public Atomic<AirFlowController> {
  public:
   explicit AirFlowController(std::string name, b1::SaturationPressure p_sat_correlation = b1::Choices{}.p_sat)

@@ -1,4 +1,4 @@
-// The P2D cell's post-processed outputs (p2d_observables.hpp) on a 2C
+// The P2D cell's observables (P2DCell::declare_observables) on a 2C
 // discharge: power = v i, the extremes bracket every node, and the lithium
 // inventories agree with an independent computation from the raw
 // concentrations and stay constant to round-off.
@@ -8,7 +8,6 @@
 #include <cmath>
 
 #include "battery_support.hpp"
-#include "components/battery/p2d_observables.hpp"
 #include "framework/recorder.hpp"
 #include "systems/battery_systems.hpp"
 
@@ -19,8 +18,8 @@ TEST(P2DObservables, PowerExtremesAndConservedInventories) {
   auto model = build_cell_discharge(2.0, 0.9);
   Assembly a(*model);
   const auto& cell = battery_testing::cell_of(*model);
-  Recorder rec(a, {"cell.v", "cell.i", "cell.theta_se_p[0]", "cell.theta_se_p[11]", "cell.c_e[0]", "cell.c_e[35]"}, "",
-               battery::p2d_observables(a, "cell"));
+  Recorder rec(a, {"cell.v", "cell.i", "cell.theta_se_p[0]", "cell.theta_se_p[11]", "cell.c_e[0]", "cell.c_e[35]",
+                   "cell.P", "cell.n_Li_*", "cell.theta_se_p_m*", "cell.c_e_m*"});
   Simulation sim(a, battery_testing::options(900.0, 30.0));
   sim.add_observer(&rec);
   // Independent inventories from the raw concentrations, at every output.

@@ -15,7 +15,7 @@
 #include "components/electrical/sources.hpp"
 #include "battery_support.hpp"
 #include "support.hpp"
-#include "systems/battery_pack_systems.hpp"
+#include "systems/battery_systems.hpp"
 #include "systems/battery_systems.hpp"
 
 namespace fchps {

@@ -24,7 +24,7 @@
 #include "components/electrical/sources.hpp"
 #include "battery_support.hpp"
 #include "support.hpp"
-#include "systems/battery_profile_systems.hpp"
+#include "systems/battery_systems.hpp"
 #include "systems/battery_systems.hpp"
 
 namespace fchps {

@@ -12,7 +12,7 @@
 #include "framework/solver.hpp"
 #include "support.hpp"
 #include "systems/fuelcell_systems.hpp"
-#include "systems/scenarios.hpp"
+#include "systems/circuits.hpp"
 
 namespace fchps {
 namespace {
@@ -157,11 +157,15 @@ TEST(FuelCell, UncertainItemsAreNamedChoices) {
   for (double bad : {-1.0, 0.5, 3.0}) EXPECT_NE(message([&] { b1::choice_at<SaturationPressure>(bad); }), "no error");
   EXPECT_EQ(message([] { b1::choice_at<CompressorEfficiency>(2.0); }),
             "no compressor efficiency number 2; known: 0 max-0.8 (B1), 1 ccps-0.7");
-  // The scenarios take them by number (--set p_sat=1) and refuse unknown ones.
-  const Scenario& sc = find_scenario("fc-steady");
-  EXPECT_NO_THROW(sc.build({{"p_sat", 2}, {"eta_cp", 1}}));
-  EXPECT_THROW(sc.build({{"p_sat", 3}}), ModelError);
-  EXPECT_THROW(find_scenario("fc-step").build({{"eta_cp", 0.5}}), ModelError);
+  // The systems take them by name (--set fc.p_sat=ccps) and refuse unknown ones, listing the known.
+  EXPECT_NO_THROW(testing::prepare("fc-steady", {{"fc.p_sat", "ccps"}, {"fc.eta_cp", "ccps-0.7"}}));
+  try {
+    testing::prepare("fc-steady", {{"fc.p_sat", "magnus"}});
+    ADD_FAILURE() << "an unknown choice was accepted";
+  } catch (const UsageError& e) {
+    EXPECT_NE(std::string(e.what()).find("known: nguyen-white, book-polynomial, ccps"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(testing::prepare("fc-step", {{"fc.eta_cp", "0.5"}}), UsageError);
 }
 
 TEST(FuelCell, SaturationPressureVariantsAtTheReferenceTemperatures) {
@@ -276,8 +280,8 @@ TEST(FuelCell, StackTemperatureIsOneParameter) {
 // fchps run fc-steady writes one row: the steady state, with the outputs and
 // the 9 states.
 TEST(FuelCell, SteadyScenarioRecordsOneRow) {
-  const Scenario& sc = find_scenario("fc-steady");
-  auto run = testing::simulate(sc.build(), sc.options_for(), sc.record);
+  auto sc = testing::prepare("fc-steady");
+  auto run = testing::simulate(std::move(sc.build.model), sc.build.options, sc.record);
   ASSERT_EQ(run.times().size(), 1u);
   EXPECT_EQ(run.times()[0], 0.0);
   for (const char* name : {"fc.lambda_O2", "fc.v_st", "fc.P_net", "fc.P_st", "fc.W_cp", "fc.p_sm", "fc.omega_cp",

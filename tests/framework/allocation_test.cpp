@@ -6,7 +6,8 @@
 #include <new>
 
 #include "framework/assembly.hpp"
-#include "systems/scenarios.hpp"
+#include "support.hpp"
+#include "systems/circuits.hpp"
 
 // A replacement operator new that counts while `counting` is set (GCC's
 // mismatched-new-delete warning does not understand replacement pairs).
@@ -39,9 +40,9 @@ TEST(HotPath, TheCounterSeesAllocations) {
 }
 
 TEST(HotPath, ResidualAndJacobianDoNotAllocate) {
-  for (const auto& sc : scenarios()) {
-    SCOPED_TRACE(sc.name);
-    auto model = sc.build();
+  for (const auto& name : testing::all_targets()) {
+    SCOPED_TRACE(name);
+    auto model = std::move(testing::prepare(name).build.model);
     Assembly a(*model);
     std::vector<double> y(a.size(), 0.5), yp(a.size(), 0.1), r(a.size()), ones(a.size(), 1.0),
         cj(a.size(), 20.0), values(a.pattern().nnz());

@@ -8,14 +8,14 @@
 
 #include "components/reference/heat2d.hpp"
 #include "support.hpp"
-#include "systems/scenarios.hpp"
+#include "systems/circuits.hpp"
 
 namespace fchps {
 namespace {
 
 TEST(Heat2D, MaxNormMatchesSundialsReference) {
-  const Scenario& sc = find_scenario("heat2d");
-  auto run = testing::simulate(sc.build(), sc.options, {"u[*]"});
+  auto sc = testing::prepare("heat2d");
+  auto run = testing::simulate(std::move(sc.build.model), sc.build.options, {"u[*]"});
   const auto& rows = run.recorder->rows();
   ASSERT_EQ(run.recorder->names().size(), 100u);
   auto umax = [&](std::size_t k) {
@@ -56,13 +56,13 @@ namespace {
 // Dense and band LU (kept for benchmarks) solve the same Newton systems as
 // KLU: the same steps and the same trajectory to round-off.
 TEST(Heat2D, LinearSolversAgree) {
-  const Scenario& sc = find_scenario("heat2d");
+  const SolverOptions heat2d_options = testing::prepare("heat2d").build.options;
   std::vector<std::vector<double>> finals;
   std::vector<long> steps;
   for (LinearSolver ls : {LinearSolver::KLU, LinearSolver::Dense, LinearSolver::Band}) {
-    SolverOptions o = sc.options;
+    SolverOptions o = heat2d_options;
     o.linear_solver = ls;
-    auto run = testing::simulate(sc.build(), o, {"u[*]"});
+    auto run = testing::simulate(std::move(testing::prepare("heat2d").build.model), o, {"u[*]"});
     finals.push_back(run.recorder->rows()[6]);  // t = 0.32
     steps.push_back(run.simulation->stats().steps);
   }

@@ -1,5 +1,5 @@
 // The AD Jacobian against coloured central finite differences, for every
-// component type in the catalog and for the assembled example systems; a
+// component type of the library and for every run target; a
 // dense column-by-column check that the traced pattern misses nothing; and
 // hand-written Jacobians against AD.
 #include <gtest/gtest.h>
@@ -7,10 +7,10 @@
 #include <cmath>
 #include <random>
 
-#include "components/catalog.hpp"
+#include "library_instances.hpp"
 #include "framework/assembly.hpp"
 #include "support.hpp"
-#include "systems/scenarios.hpp"
+#include "systems/circuits.hpp"
 
 namespace fchps {
 namespace {
@@ -51,10 +51,9 @@ double max_mismatch(Assembly& a, const Point& p, bool hand) {
 }
 
 TEST(Jacobian, EveryCatalogComponentMatchesFiniteDifferences) {
-  for (const auto& entry : component_catalog()) {
-    SCOPED_TRACE(entry.type);
-    auto component = entry.make();
-    Assembly a = Assembly::isolated(*component);
+  for (const auto& entry : testing::library_instances()) {
+    SCOPED_TRACE(entry.label);
+    Assembly a = Assembly::isolated(*entry.atomic);
     for (unsigned seed = 1; seed <= 3; ++seed) {
       EXPECT_LT(max_mismatch(a, random_point(a, seed), /*hand=*/false), 1e-6);
       a.use_hand_jacobians(true);
@@ -64,10 +63,9 @@ TEST(Jacobian, EveryCatalogComponentMatchesFiniteDifferences) {
 }
 
 TEST(Jacobian, HandWrittenJacobiansEqualAD) {
-  for (const auto& entry : component_catalog()) {
-    SCOPED_TRACE(entry.type);
-    auto component = entry.make();
-    Assembly a = Assembly::isolated(*component);
+  for (const auto& entry : testing::library_instances()) {
+    SCOPED_TRACE(entry.label);
+    Assembly a = Assembly::isolated(*entry.atomic);
     const Point p = random_point(a, 7);
     std::vector<double> ad(a.pattern().nnz()), hand(a.pattern().nnz());
     a.use_hand_jacobians(false);
@@ -79,10 +77,10 @@ TEST(Jacobian, HandWrittenJacobiansEqualAD) {
 }
 
 TEST(Jacobian, AssembledSystemsMatchFiniteDifferences) {
-  for (const auto& sc : scenarios()) {
-    SCOPED_TRACE(sc.name);
-    auto model = sc.build();
-    Assembly a(*model);
+  for (const auto& name : testing::all_targets()) {
+    SCOPED_TRACE(name);
+    const PreparedRun p = testing::prepare(name);
+    Assembly a(*p.build.model);
     testing::expect_jacobian_matches(a, 11);
   }
 }

@@ -5,7 +5,7 @@
 #include "components/electrical/basic.hpp"
 #include "components/electrical/sources.hpp"
 #include "framework/assembly.hpp"
-#include "systems/scenarios.hpp"
+#include "systems/circuits.hpp"
 
 namespace fchps {
 namespace {
@@ -89,19 +89,30 @@ TEST(Connections, UnconnectedInputIsAnError) {
     Assembly a(m);
     FAIL();
   } catch (const ModelError& e) {
-    EXPECT_NE(std::string(e.what()).find("input 'source.v' is not connected"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("signal input 'source.v' of electrical.SignalVoltage is driven by no output"), std::string::npos) << e.what();
   }
 }
 
-TEST(Connections, UnconnectedPinCarriesNoCurrent) {
-  // A resistor hanging from a grounded source by one pin: its other pin is
-  // open, so its current is zero and both pins sit at the source potential.
+TEST(Connections, UnconnectedPinIsNamedUnlessLeftOpenOnPurpose) {
+  // A resistor hanging from a grounded source by one pin: a pin connected to
+  // nothing is a mistake the Assembly names, before anything is solved ...
   Composite m("m");
   auto& v = m.add<ConstantVoltage>("v", 5.0);
   auto& r = m.add<Resistor>("r", 10.0);
   auto& g = m.add<Ground>("g");
   m.connect(v.p, r.p);
   m.connect(v.n, g.p);
+  try {
+    Assembly unconnected(m);
+    ADD_FAILURE() << "a dangling pin was accepted";
+  } catch (const ModelError& e) {
+    EXPECT_NE(std::string(e.what()).find("electrical port 'r.n' of electrical.Resistor is connected to nothing"),
+              std::string::npos)
+        << e.what();
+  }
+  // ... unless it is left open on purpose: its current is then zero and both
+  // pins sit at the source potential.
+  m.leave_open(r.n);
   Assembly a(m);
   std::vector<double> y(a.size(), 0.0), yp(a.size(), 0.0), r0(a.size());
   y[a.find("v.p.v")] = 5.0;

@@ -5,7 +5,7 @@
 
 #include "components/reference/robertson.hpp"
 #include "support.hpp"
-#include "systems/scenarios.hpp"
+#include "systems/circuits.hpp"
 
 namespace fchps {
 namespace {
@@ -23,8 +23,8 @@ const Row kRoots[] = {{2.6402e-01, 9.8997e-01, 3.4706e-05, 1.0000e-02},
                       {2.0801e+07, 1.0000e-04, 4.0004e-10, 9.9990e-01}};
 
 TEST(Robertson, MatchesSundialsReferenceTable) {
-  const Scenario& sc = find_scenario("robertson");
-  auto run = testing::simulate(sc.build(), sc.options, {"y1", "y2", "y3"});
+  auto sc = testing::prepare("robertson");
+  auto run = testing::simulate(std::move(sc.build.model), sc.build.options, {"y1", "y2", "y3"});
   const auto& t = run.times();
   ASSERT_EQ(t.size(), 13u);  // t0 and the 12 output times
   const auto y1 = run.column("y1"), y2 = run.column("y2"), y3 = run.column("y3");
@@ -52,8 +52,8 @@ TEST(Robertson, MatchesSundialsReferenceTable) {
 }
 
 TEST(Robertson, MassIsConservedAlongTheTrajectory) {
-  const Scenario& sc = find_scenario("robertson");
-  auto run = testing::simulate(sc.build(), sc.options, {"y1", "y2", "y3"});
+  auto sc = testing::prepare("robertson");
+  auto run = testing::simulate(std::move(sc.build.model), sc.build.options, {"y1", "y2", "y3"});
   const auto y1 = run.column("y1"), y2 = run.column("y2"), y3 = run.column("y3");
   for (std::size_t k = 0; k < y1.size(); ++k) EXPECT_NEAR(y1[k] + y2[k] + y3[k], 1.0, 1e-12);
 }

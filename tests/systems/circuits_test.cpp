@@ -5,7 +5,7 @@
 #include <cmath>
 
 #include "support.hpp"
-#include "systems/scenarios.hpp"
+#include "systems/circuits.hpp"
 
 namespace fchps {
 namespace {

@@ -43,7 +43,17 @@ fs::path scratch(const std::string& name) {
 TEST(Cli, HelpAndList) {
   auto r = fchps("--help");
   EXPECT_EQ(r.status, 0);
-  EXPECT_NE(r.output.find("usage:"), std::string::npos);
+  EXPECT_NE(r.output.find("Usage:"), std::string::npos);
+  // Every verb answers --help.
+  for (const char* verb : {"list", "types", "info", "run", "sweep", "sweep plan", "sweep run", "sweep merge", "sweep mpi",
+                           "robustness", "tune"}) {
+    const auto h = fchps(std::string(verb) + " --help");
+    EXPECT_EQ(h.status, 0) << verb << ": " << h.output;
+    EXPECT_NE(h.output.find("Usage:"), std::string::npos) << verb << ": " << h.output;
+  }
+  r = fchps("--version");
+  EXPECT_EQ(r.status, 0);
+  EXPECT_EQ(r.output.rfind("fchps 0.", 0), 0u) << r.output;
   r = fchps("list");
   EXPECT_EQ(r.status, 0);
   for (const char* name : {"rlc", "rc", "rc_pi", "robertson", "heat2d"}) EXPECT_NE(r.output.find(name), std::string::npos);
@@ -59,7 +69,7 @@ TEST(Cli, InfoCountsTheDae) {
 
 TEST(Cli, RunWritesResultsAndSummary) {
   const fs::path dir = scratch("run");
-  const auto r = fchps("run rc --set r.R=2000 --set t_end=2 --out " + dir.string());
+  const auto r = fchps("run rc --set r.R_Ohm=2000 --set run.t_end_s=2 --out " + dir.string());
   ASSERT_EQ(r.status, 0) << r.output;
   const std::string summary = read(dir / "summary.json");
   for (const char* key : {"\"wall_time_s\"", "\"steps\"", "\"residual_evals\"", "\"jacobian_evals\"", "\"status\": \"ok\""})
@@ -76,15 +86,22 @@ TEST(Cli, RunWritesResultsAndSummary) {
 TEST(Cli, UnknownParameterSuggestsCloseNames) {
   const auto r = fchps("run rc --set r.Rr=3 --out " + scratch("bad").string());
   EXPECT_EQ(r.status, 2);
-  EXPECT_NE(r.output.find("unknown parameter or setting 'r.Rr'"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("r.R"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("--set r.Rr: unknown key 'r.Rr' for system 'rc'"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("r.R_Ohm"), std::string::npos) << r.output;
+  // A parameter without its unit, or in another one, is named with the key to write.
+  auto u = fchps("run rc --set r.R=3 --out " + scratch("bad").string());
+  EXPECT_EQ(u.status, 2);
+  EXPECT_NE(u.output.find("the parameter R of 'r' is in Ohm: write r.R_Ohm"), std::string::npos) << u.output;
+  u = fchps("run rc --set r.R_kOhm=3 --out " + scratch("bad").string());
+  EXPECT_EQ(u.status, 2);
+  EXPECT_NE(u.output.find("write r.R_Ohm"), std::string::npos) << u.output;
 }
 
 TEST(Cli, BadValuesAndScenariosAreRefused) {
-  auto r = fchps("run rc --set c.C=-1");
+  auto r = fchps("run rc --set c.C_F=-1");
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.output.find("'c.C'"), std::string::npos) << r.output;
-  r = fchps("run rc --set c.C=abc");
+  r = fchps("run rc --set c.C_F=abc");
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.output.find("not a number"), std::string::npos) << r.output;
   r = fchps("run rlx");
@@ -93,12 +110,15 @@ TEST(Cli, BadValuesAndScenariosAreRefused) {
   r = fchps("frobnicate");
   EXPECT_EQ(r.status, 2);
   // Named choices: an unknown name lists the known ones; a scenario file key without its unit is named.
-  r = fchps("run fc-steady --set p_sat=magnus");
+  r = fchps("run fc-steady --set fc.p_sat=magnus");
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.output.find("known: nguyen-white, book-polynomial, ccps"), std::string::npos) << r.output;
-  r = fchps("run sim1 --set battery.soc0=1.5");
+  r = fchps("run sim1 --set battery.cell.soc0=1.5");
   EXPECT_EQ(r.status, 2);
-  EXPECT_NE(r.output.find("battery.soc0"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("'battery.cell.soc0' = 1.5 is outside (0, 1)"), std::string::npos) << r.output;
+  r = fchps("run sim1 --set battery.soc0=0.6");  // a key of an earlier version: the one that replaced it
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("did you mean battery.cell.soc0"), std::string::npos) << r.output;
   r = fchps("run sim1 --set ekf.sample_time=1");
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.output.find("ekf.sample_time_s"), std::string::npos) << r.output;
@@ -107,13 +127,13 @@ TEST(Cli, BadValuesAndScenariosAreRefused) {
 TEST(Cli, NamedChoiceSelectsTheCorrelation) {
   const fs::path a = scratch("psat_b1"), b = scratch("psat_book");
   ASSERT_EQ(fchps("run fc-steady --out " + a.string()).status, 0);
-  ASSERT_EQ(fchps("run fc-steady --set p_sat=book-polynomial --out " + b.string()).status, 0);
+  ASSERT_EQ(fchps("run fc-steady --set fc.p_sat=book-polynomial --out " + b.string()).status, 0);
   EXPECT_NE(read(a / "results.csv"), read(b / "results.csv"));  // the steady point moved
 }
 
 TEST(Cli, FailedRunKeepsResultsUpToTheFailure) {
   const fs::path dir = scratch("fail");
-  const auto r = fchps("run rlc --set max_steps=50 --out " + dir.string());
+  const auto r = fchps("run rlc --set run.max_steps=50 --out " + dir.string());
   EXPECT_EQ(r.status, 1) << r.output;
   EXPECT_NE(r.output.find("IDA_TOO_MUCH_WORK"), std::string::npos) << r.output;
   const std::string summary = read(dir / "summary.json");

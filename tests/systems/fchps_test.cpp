@@ -7,6 +7,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <memory>
 
 #include "components/battery/pack.hpp"
@@ -15,45 +17,18 @@
 #include "components/control/lqr_block.hpp"
 #include "components/hybrid/power_split.hpp"
 #include "framework/recorder.hpp"
-#include "framework/scenario_file.hpp"
-#include "systems/fchps_scenarios.hpp"
+#include "support.hpp"
 
 namespace fchps {
 namespace {
 
-struct ScenarioRun {
-  std::unique_ptr<Component> model;
-  std::unique_ptr<Assembly> assembly;
-  std::unique_ptr<Recorder> recorder;
-  std::unique_ptr<Simulation> sim;
-  std::vector<std::pair<std::string, double>> summary;
-  double figure(const std::string& key) const {
-    for (const auto& [k, v] : summary)
-      if (k == key) return v;
-    ADD_FAILURE() << "no summary figure " << key;
-    return NAN;
-  }
-  std::vector<double> column(const std::string& name) const { return recorder->column(name); }
-};
-
-std::unique_ptr<ScenarioRun> run_scenario(const std::string& name, const Settings& settings = {}) {
-  const Scenario& sc = find_scenario(name);
-  auto r = std::make_unique<ScenarioRun>();
-  r->model = sc.build(settings);
-  r->assembly = std::make_unique<Assembly>(*r->model);
-  r->recorder = std::make_unique<Recorder>(*r->assembly, sc.record, "", sc.columns(*r->assembly));
-  r->sim = std::make_unique<Simulation>(*r->assembly, sc.options_for(settings));
-  r->sim->add_observer(r->recorder.get());
-  r->sim->run();
-  r->summary = sc.summarize(*r->recorder, *r->sim, settings);
-  return r;
-}
+using testing::run_target;
 
 // One run of sim1 (16 s in a RelWithDebInfo build) checked against the
 // paper's claims; one test, so that ctest's one-process-per-test runs it once.
 TEST(Sim1, MeetsThePapersClaims) {
-  const auto run = run_scenario("sim1");
-  const ScenarioRun* sim1 = run.get();
+  const auto run = run_target("sim1");
+  const testing::TargetRun* sim1 = run.get();
   {
     SCOPED_TRACE("IsTheThreeHundredTenStatePlantPlusControllerStates");
     int plant = 0, total = 0;
@@ -132,9 +107,9 @@ TEST(Sim1, MeetsThePapersClaims) {
 // difference of two filters on the same measurements.
 TEST(Sim1, SocSensitivityEqualsTheClosedLoopFiniteDifference) {
   const double delta = 1e-3;
-  const auto nominal = run_scenario("sim1", {{"run.t_end_s", 60}, {"ekf.sensitivity", 1}});
-  const auto perturbed =
-      run_scenario("sim1", {{"run.t_end_s", 60}, {"ekf.nominal_shadow", 1}, {"model_error.area", delta}});
+  const auto nominal = run_target("sim1", {{"run.t_end_s", "60"}, {"addon.soc_sensitivity", "true"}});
+  const auto perturbed = run_target(
+      "sim1", {{"run.t_end_s", "60"}, {"addon.nominal_shadow", "true"}, {"model_error.area", exact_text(delta)}});
   const auto t = nominal->recorder->times(), tp = perturbed->recorder->times();
   const auto ad = nominal->column("ekf_sensitivity.dsoc_dln_A"), dual_soc = nominal->column("ekf_sensitivity.soc");
   const auto loop = perturbed->column("ekf.soc"), shadow = perturbed->column("ekf_nominal.soc");
@@ -181,22 +156,34 @@ TEST(PowerSplit, LqGainsEqualAnIndependentCareSolution) {
 }
 
 // ---------------------------------------------------------------- scenario files
+const SettingRow* row(const PreparedRun& p, const std::string& key) {
+  for (const auto& r : p.settings)
+    if (r.spec.key == key) return &r;
+  ADD_FAILURE() << "no setting " << key;
+  return nullptr;
+}
+
 TEST(FchpsScenarioFiles, EveryBundledFileIsValid) {
   for (const char* name : {"sim1", "sim2", "step-20-35", "step-30-35", "fc-supercap"}) {
-    const auto run = read_fchps_run(ScenarioFile::load(fchps_scenario_dir() + "/" + name + ".toml"));
-    EXPECT_GT(run.t_end_s, 0.0) << name;
-    EXPECT_EQ(run.config.load_time_s.size(), run.config.load_power_W.size()) << name;
+    const auto p = testing::prepare(name);
+    EXPECT_GT(p.build.options.t_end, 0.0) << name;
+    EXPECT_EQ(p.target.kind, Target::Kind::Scenario) << name;
   }
-  const auto sim1 = read_fchps_run(ScenarioFile::load(fchps_scenario_dir() + "/sim1.toml"));
-  EXPECT_EQ(sim1.config.load_power_W.back(), 25e3);
-  EXPECT_EQ(sim1.config.soc0, 0.5);
-  EXPECT_EQ(sim1.t_end_s, 500.0);
+  const auto sim1 = testing::prepare("sim1");
+  EXPECT_EQ(sim1.target.system, "fchps");
+  EXPECT_EQ(row(sim1, "load.power_W")->value, "20000,24000,28000,32000,36000,40000,25000");
+  EXPECT_EQ(row(sim1, "battery.cell.soc0")->value, "0.5");
+  EXPECT_NE(row(sim1, "battery.cell.soc0")->origin.find("sim1.toml:23"), std::string::npos)
+      << row(sim1, "battery.cell.soc0")->origin;
+  EXPECT_EQ(sim1.build.options.t_end, 500.0);
 }
 
 std::string error_of(const std::string& text) {
+  const std::string path = (std::filesystem::temp_directory_path() / "fchps_bad.toml").string();
+  std::ofstream(path) << "[scenario]\nsystem = \"fchps\"\n" << text;
   try {
-    read_fchps_run(ScenarioFile::parse(text, "bad.toml"));
-  } catch (const ModelError& e) {
+    testing::prepare(path);
+  } catch (const std::exception& e) {
     return e.what();
   }
   return "";
@@ -206,41 +193,58 @@ TEST(FchpsScenarioFiles, UnknownKeysMissingUnitsAndNonsenseAreRefusedWithTheirLi
   const std::string load = "[load]\ntime_s = [0.0]\npower_W = [2e4]\n";
   // A key without its unit: named, with its line and the key it should be.
   auto e = error_of("[run]\nt_end = 500.0\n" + load);
-  EXPECT_NE(e.find("bad.toml:2"), std::string::npos) << e;
-  EXPECT_NE(e.find("run.t_end"), std::string::npos) << e;
+  EXPECT_NE(e.find("fchps_bad.toml:4"), std::string::npos) << e;
+  EXPECT_NE(e.find("'run.t_end'"), std::string::npos) << e;
   EXPECT_NE(e.find("run.t_end_s"), std::string::npos) << e;
   // A misspelt key.
   e = error_of(load + "[ekf]\nsample_tme_s = 1.0\n");
-  EXPECT_NE(e.find("bad.toml:5"), std::string::npos) << e;
+  EXPECT_NE(e.find("fchps_bad.toml:7"), std::string::npos) << e;
   EXPECT_NE(e.find("ekf.sample_time_s"), std::string::npos) << e;
-  // A missing load profile.
-  e = error_of("[run]\nt_end_s = 10.0\n");
-  EXPECT_NE(e.find("load.time_s"), std::string::npos) << e;
+  // A key of another system is refused, not ignored.
+  e = error_of(load + "[supercap]\nC_F = 99.0\n");
+  EXPECT_NE(e.find("fchps_bad.toml:7"), std::string::npos) << e;
+  EXPECT_NE(e.find("unknown key 'supercap.C_F' for system 'fchps'"), std::string::npos) << e;
   // Values without physical sense.
-  e = error_of(load + "[battery]\nsoc0 = 1.5\n");
-  EXPECT_NE(e.find("bad.toml:5"), std::string::npos) << e;
-  EXPECT_NE(e.find("battery.soc0"), std::string::npos) << e;
+  e = error_of(load + "[battery.cell]\nsoc0 = 1.5\n");
+  EXPECT_NE(e.find("fchps_bad.toml:7"), std::string::npos) << e;
+  EXPECT_NE(e.find("battery.cell.soc0"), std::string::npos) << e;
+  EXPECT_NE(e.find("outside (0, 1)"), std::string::npos) << e;
   e = error_of("[load]\ntime_s = [0.0, 5.0]\npower_W = [2e4]\n");
   EXPECT_NE(e.find("load.power_W"), std::string::npos) << e;
   e = error_of("[load]\ntime_s = [0.0, 0.0]\npower_W = [2e4, 3e4]\n");
   EXPECT_NE(e.find("increase"), std::string::npos) << e;
-  e = error_of("[scenario]\nsystem = \"fchpss\"\n" + load);
-  EXPECT_NE(e.find("bad.toml:2"), std::string::npos) << e;
-  EXPECT_NE(e.find("fchpss"), std::string::npos) << e;
+  const std::string path = (std::filesystem::temp_directory_path() / "fchps_bad_system.toml").string();
+  std::ofstream(path) << "[scenario]\nsystem = \"fchpss\"\n" << load;
+  try {
+    testing::prepare(path);
+    ADD_FAILURE() << "an unknown system was accepted";
+  } catch (const std::exception& ex) {
+    e = ex.what();
+  }
+  EXPECT_NE(e.find("fchps_bad_system.toml:2"), std::string::npos) << e;
+  EXPECT_NE(e.find("did you mean fchps"), std::string::npos) << e;
 }
 
 TEST(FchpsScenarioFiles, CommandLineOverridesAreValidatedToo) {
-  const Scenario& sc = find_scenario("sim1");
-  EXPECT_THROW(sc.build({{"battery.soc0", 1.2}}), ModelError);
-  EXPECT_THROW(sc.build({{"ekf.soc", 0.5}}), ModelError);
+  try {
+    testing::prepare("sim1", {{"battery.cell.soc0", "1.2"}});
+    ADD_FAILURE() << "soc0 = 1.2 was accepted";
+  } catch (const UsageError& e) {
+    EXPECT_NE(std::string(e.what()).find("--set battery.cell.soc0: 'battery.cell.soc0' = 1.2 is outside (0, 1)"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_THROW(testing::prepare("sim1", {{"ekf.soc", "0.5"}}), UsageError);
   // A key absent from the file can be set (its default is listed).
-  const Scenario& step = find_scenario("step-30-35");
-  EXPECT_NO_THROW(step.options_for({{"ekf.sample_time_s", 0.5}}));
+  EXPECT_NO_THROW(testing::prepare("step-30-35", {{"ekf.sample_time_s", "0.5"}}));
+  // One name per value: the converter's inductance is the parameter's key, the same in files and here.
+  const auto p = testing::prepare("sim1", {{"converter.L_H", "2"}});
+  EXPECT_EQ(p.build.model->parameter("converter.L")(), 2.0);
 }
 
 // ---------------------------------------------------------------- the second topology
 TEST(FcSupercap, UltracapacitorTopologyBalancesPowerAndRegulatesBusAndOxygen) {
-  auto r = run_scenario("fc-supercap");
+  auto r = run_target("fc-supercap");
   EXPECT_DOUBLE_EQ(r->sim->time(), 120.0);
   EXPECT_LT(r->figure("bus_power_balance_max_rel_error"), 1e-6);
   for (int p = 0; p < 3; ++p)

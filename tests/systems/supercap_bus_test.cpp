@@ -5,13 +5,13 @@
 #include <cmath>
 
 #include "support.hpp"
-#include "systems/scenarios.hpp"
+#include "systems/circuits.hpp"
 
 namespace fchps {
 namespace {
 
 TEST(SupercapBus, HoldsTheBusAndConservesEnergy) {
-  SolverOptions o = find_scenario("supercap-bus").options;
+  SolverOptions o = testing::prepare("supercap-bus").build.options;
   o.rtol = 1e-10;
   o.atol = 1e-10;
   auto run = testing::simulate(build_supercap_bus(), o,

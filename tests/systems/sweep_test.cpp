@@ -18,8 +18,8 @@
 #include <sstream>
 #include <thread>
 
-#include "systems/studies.hpp"
-#include "systems/sweep.hpp"
+#include "app/studies.hpp"
+#include "app/sweep.hpp"
 
 namespace {
 
@@ -51,8 +51,8 @@ fs::path scratch(const std::string& name) {
 
 // Coarse-mesh 1C..4C discharges: about 20 ms each, each with its capacity figure.
 const std::string kCellGrid =
-    "sweep plan grid --scenario cell-discharge --set n_neg=5 --set n_sep=3 --set n_pos=5 --set n_r=5 "
-    "--vary c_rate=1,1.5,2,3 --vary v_cut=2.8,3.0";
+    "sweep plan grid --scenario cell-discharge --set cell.n_neg=5 --set cell.n_sep=3 --set cell.n_pos=5 "
+    "--set cell.n_r=5 --vary c_rate=1,1.5,2,3 --vary cell.v_min_V=2.8,3.0";
 
 std::set<std::string> row_ids(const fs::path& manifest) {
   std::set<std::string> ids;
@@ -107,7 +107,7 @@ TEST(Sweep, ShardedRunsEqualThePlanAndRunEachScenarioOnce) {
       EXPECT_TRUE(row.contains(key)) << key;
     EXPECT_EQ(row["status"], "ok");
     const double rate = std::stod(row["sets"]["c_rate"].get<std::string>());
-    const double cut = std::stod(row["sets"]["v_cut"].get<std::string>());
+    const double cut = std::stod(row["sets"]["cell.v_min_V"].get<std::string>());
     capacity_by[{rate, cut}] = row["figures"]["capacity_Ah"].get<double>();
   }
   auto capacity = [&](double rate, double cut) { return capacity_by.at({rate, cut}); };
@@ -179,7 +179,7 @@ TEST(Sweep, MpiRunEqualsTheSerialRun) {
   for (std::size_t k = 0; k < plan.items.size(); ++k) {
     EXPECT_EQ(a.rows[k]["stats"]["steps"], b.rows[k]["stats"]["steps"]);
     for (const auto& [key, value] : a.rows[k]["figures"].items()) {
-      if (!value.is_number()) continue;
+      if (!value.is_number() || key == "real_time_factor") continue;  // a timing, not a result
       const double x = value.get<double>(), y = b.rows[k]["figures"][key].get<double>();
       EXPECT_LE(std::abs(x - y), 1e-12 * std::max(1.0, std::abs(x))) << plan.items[k].id << " " << key;
     }
@@ -196,9 +196,9 @@ TEST(Sweep, RowsOfAnotherPlanAreRunAgainNotReused) {
   ASSERT_EQ(fchps("sweep run " + m.string()).status, 0);
   // The same ids, another plan: another radial mesh for every item.
   const std::string other = kCellGrid;
-  const auto at = other.find("--set n_r=5");
+  const auto at = other.find("--set cell.n_r=5");
   ASSERT_NE(at, std::string::npos);
-  auto r = fchps(std::string(other).replace(at, 11, "--set n_r=6") + " -o " + m.string());
+  auto r = fchps(std::string(other).replace(at, 16, "--set cell.n_r=6") + " -o " + m.string());
   ASSERT_EQ(r.status, 0) << r.output;
   r = fchps("sweep merge " + m.string());
   EXPECT_EQ(r.status, 1) << "old rows must not count for the new plan:\n" << r.output;
@@ -237,20 +237,22 @@ TEST(Sweep, BadInputNamesTheProblem) {
   EXPECT_NE(r.output.find("--shard 2/2: need 0 <= i < n"), std::string::npos) << r.output;
   r = fchps("sweep run " + (dir / "one.json").string() + " --vary r.R=1,2");
   EXPECT_EQ(r.status, 2);
-  EXPECT_NE(r.output.find("sweep run does not take --vary"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("--vary"), std::string::npos) << "CLI11 names the foreign option: " << r.output;
   r = fchps("robustness --set model_error.area=0.1 --out " + (dir / "rob").string());
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.output.find("model_error.area is the study's own knob"), std::string::npos) << r.output;
   r = fchps("robustness --scenario rc --out " + (dir / "rob").string());
   EXPECT_EQ(r.status, 2);
-  EXPECT_NE(r.output.find("scenario 'rc' has no SOC filter"), std::string::npos) << r.output;
-  r = fchps("sweep plan grid --scenario rc --vary rtol=-1,1e-6 -o " + (dir / "m.json").string());
+  EXPECT_NE(r.output.find("addon.nominal_shadow needs a system with exactly one battery.PaperSocObserver"),
+            std::string::npos)
+      << r.output;
+  r = fchps("sweep plan grid --scenario rc --vary run.rtol=-1,1e-6 -o " + (dir / "m.json").string());
   EXPECT_EQ(r.status, 2) << "solver options are checked when planning too";
-  EXPECT_NE(r.output.find("tolerances"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("'run.rtol' = -1 is outside [0, 1]"), std::string::npos) << r.output;
   // A scenario that fails is a row with its error, not a hole; so is a bad key in a hand-edited manifest.
   std::ofstream(dir / "fails.json") << R"({"study": "grid", "version": "x", "items": [
     {"id": "good", "scenario": "rc", "sets": [], "seed": 0},
-    {"id": "too_few_steps", "scenario": "rc", "sets": [["max_steps", "3"]], "seed": 0},
+    {"id": "too_few_steps", "scenario": "rc", "sets": [["run.max_steps", "3"]], "seed": 0},
     {"id": "bad_key", "scenario": "rc", "sets": [["r.Rx", "3"]], "seed": 0}]})";
   r = fchps("sweep run " + (dir / "fails.json").string());
   EXPECT_EQ(r.status, 1) << r.output;

@@ -1,6 +1,8 @@
 // `fchps tune`: a 2-generation smoke run of the GA (shortened manoeuvre), its
 // restart from stored rows, its reproducibility by seed, and bad input.
-#include "systems/tune.hpp"
+#include "app/tune.hpp"
+
+#include "app/cli.hpp"
 
 #include <gtest/gtest.h>
 
@@ -114,7 +116,11 @@ TEST(Tune, SmokeRunRestartsFromRowsAndReproducesBySeed) {
 
 int command(const std::vector<std::string>& args, std::string* err_text = nullptr) {
   std::ostringstream out, err;
-  const int status = tune_command(args, out, err);
+  std::vector<std::string> words = {"fchps", "tune"};
+  words.insert(words.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (auto& w : words) argv.push_back(w.data());
+  const int status = fchps_main(static_cast<int>(argv.size()), argv.data(), out, err);
   if (err_text) *err_text = err.str();
   return status;
 }
@@ -122,11 +128,12 @@ int command(const std::vector<std::string>& args, std::string* err_text = nullpt
 TEST(Tune, BadInputIsRefusedWithStatus2) {
   std::string err;
   EXPECT_EQ(command({"--frobnicate"}, &err), 2);
-  EXPECT_NE(err.find("unknown option '--frobnicate'"), std::string::npos) << err;
+  EXPECT_NE(err.find("not expected: --frobnicate"), std::string::npos) << err;
   EXPECT_EQ(command({"--generations", "ten"}, &err), 2);
-  EXPECT_NE(err.find("not a whole number"), std::string::npos) << err;
+  EXPECT_NE(err.find("--generations: Value ten"), std::string::npos) << err;
   EXPECT_EQ(command({"--generations"}, &err), 2);
-  EXPECT_NE(err.find("needs a value"), std::string::npos) << err;
+  EXPECT_NE(err.find("--generations"), std::string::npos) << err;
+  EXPECT_NE(err.find("missing"), std::string::npos) << err;
   EXPECT_EQ(command({"--population", "1"}, &err), 2);
   EXPECT_NE(err.find("at least 2 for sga"), std::string::npos) << err;
   EXPECT_EQ(command({"--population", "5"}, &err), 2);

@@ -1,0 +1,115 @@
+// One run as a library call. A run target is a scenario file (a system with
+// its settings, systems/scenarios/*.toml), a model file (a topology from the
+// library, systems/models/*.toml or any path) or a built-in system with its
+// defaults. Its settings come from the file and from `--set`, every key
+// checked against what the system declares; the command line's `run`, the
+// sweeps, the robustness study, the tuner and Python all go through here,
+// so a row of a sweep means exactly what `fchps run` prints.
+#pragma once
+
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "framework/recorder.hpp"
+#include "framework/registry.hpp"
+#include "framework/solver.hpp"
+
+namespace fchps {
+
+// A bad command line or request (unknown key, malformed value): exit 2.
+struct UsageError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+using KeyValues = std::vector<std::pair<std::string, std::string>>;
+
+// What a name on the command line stands for.
+struct Target {
+  enum class Kind { Scenario, Model, System };
+  Kind kind = Kind::System;
+  std::string name;         // as listed ("sim1", "fchps", "fchps-model")
+  std::string path;         // the file (scenario and model files)
+  std::string system;       // the built-in system (scenarios and systems)
+  std::string description;
+  const char* kind_name() const;
+};
+// The bundled scenario and model files ($FCHPS_SCENARIO_DIR, $FCHPS_MODEL_DIR
+// override), and every target: scenario files, model files, systems.
+std::string scenario_dir();
+std::string model_dir();
+std::vector<Target> list_targets();
+// A name (a scenario file first, then a model file, then a system) or a path
+// ending in .toml. UsageError naming close matches.
+Target find_target(const std::string& name);
+
+struct RunRequest {
+  std::string scenario;             // the target: a name or a .toml path
+  KeyValues sets;                   // `--set key=value`, in order
+  std::vector<std::string> record;  // empty: the system's default
+  std::string out_dir;              // results.csv and summary.json; empty: nothing written
+};
+
+struct RunOutcome {
+  std::string scenario, status = "ok", message, stop_reason;  // status: ok | failed
+  std::string system;  // the system the target built
+  double t_end = 0, t_reached = 0;
+  SolverStats stats;
+  long unknowns = 0, differential = 0, jacobian_nonzeros = 0, components = 0, recorded = 0;
+  Figures figures;  // the system's summary figures
+  Roles roles;      // what its signals are (for plots)
+};
+
+// A target's model and options with every given value applied and checked.
+struct PreparedRun {
+  Target target;
+  GivenValues given;
+  SystemBuild build;                // the model, its options (run.* applied), record, roles, figures
+  std::vector<SettingRow> settings; // the system's settings, the parameters and the run settings, with values
+  std::vector<std::string> record;  // what is recorded: the request's or the default, plus what figures need
+};
+PreparedRun prepare_run(const RunRequest& request);
+// Its assembly (a model file's structure errors name the file) and its
+// recorder (what it records, the system's derived columns; CSV if a path).
+Assembly assemble(const PreparedRun& prepared);
+std::unique_ptr<Recorder> make_recorder(const PreparedRun& prepared, const Assembly& assembly, const std::string& csv);
+
+// Everything run_scenario checks before it simulates: the target, every key
+// and value, the recorded names, the flattened model's structure and the
+// solver options. Throws UsageError naming the problem; runs nothing.
+// Studies call it for each planned run, so a typo is refused at once rather
+// than hours later as a row of errors on a cluster.
+void check_run(const RunRequest& request);
+
+// Runs one target. Bad input throws UsageError or ModelError before anything
+// runs; a solver failure is an outcome with status "failed" and its message
+// (results up to it are kept).
+RunOutcome run_scenario(const RunRequest& request);
+
+// Command-line numbers: the whole text must be the number, else a
+// UsageError naming the flag ("--seeds: 'abc' is not a number").
+double parse_number(const std::string& flag, const std::string& text);
+long parse_integer(const std::string& flag, const std::string& text);
+// "key=value" of a --set (UsageError for anything else).
+std::pair<std::string, std::string> parse_set(const std::string& text);
+// The shortest text that reads back as v exactly: how studies pass computed values through --set.
+std::string exact_text(double v);
+
+// The solver statistics as summary.json and sweep rows record them.
+nlohmann::ordered_json solver_stats_json(const SolverStats& stats);
+
+// summary.json of one outcome.
+std::string summary_json(const RunOutcome& outcome);
+
+// A number for a CSV cell of the studies' tables: 17 digits, null for NaN and infinities.
+std::string json_number(double v);
+
+// The code version stamped into results: git describe at build time
+// (generated by cmake/version.cmake).
+const char* code_version();
+
+}  // namespace fchps

@@ -1,0 +1,79 @@
+// The battery domain's component types (components/library.hpp).
+#include "components/battery/battery_args.hpp"
+#include "components/battery/p2d_cell.hpp"
+#include "components/battery/pack.hpp"
+#include "components/battery/paper_filter.hpp"
+#include "components/battery/spm.hpp"
+#include "components/library.hpp"
+
+namespace fchps::battery {
+
+namespace {
+
+struct PackArgs {
+  CellPreset cell = CellPreset::PaperPackCell;
+  int n_series = 28, n_parallel = 1;
+  P2DMesh mesh;
+};
+struct FilterArgs {
+  CellPreset cell = CellPreset::PaperPackCell;
+  int n_series = 28, n_parallel = 1;
+  double soc_anchor = 0.5;
+  SocFilterDesign design;
+  CellModelErrors errors;
+};
+
+template <class A>
+Fields<A>& cell_choice(Fields<A>& f, const char* help) {
+  return f.choice("cell", &A::cell, kCellPresetNames, help);
+}
+
+}  // namespace
+
+void register_types(ComponentRegistry& r) {
+  r.add("battery.P2DCell", "pseudo-two-dimensional lithium-ion cell (Di Domenico et al. 2010, eqs. 3-11), pins p, n",
+        cell_fields(), [](const std::string& name, const CellArgs& a) {
+          return std::make_unique<P2DCell>(name, cell_preset(a.cell), a.mesh);
+        });
+  r.add("battery.PackScaler", "ideal N_s x N_p scaling two-port: one cell stands for a pack (pins a, b to the cell; p, n)",
+        make_as<PackScaler>());
+  Fields<PackArgs> pack;
+  cell_choice(pack, "cell parameter set of every cell")
+      .integer("n_series", &PackArgs::n_series, 1, 10000, "cells in series")
+      .integer("n_parallel", &PackArgs::n_parallel, 1, 10000, "strings in parallel")
+      .nest("", &PackArgs::mesh, mesh_fields());
+  r.add("battery.ScaledPack", "N_s x N_p pack of identical P2D cells at the cost of one (cell, scale; pins p, n)", pack,
+        [](const std::string& name, const PackArgs& a) {
+          return std::make_unique<ScaledPack>(name, a.n_series, a.n_parallel, cell_preset(a.cell), a.mesh);
+        });
+  r.add("battery.SeriesString", "K individually modelled P2D cells in series (cell0 .. cell<K-1>; pins p, n)",
+        series_string_fields(), [](const std::string& name, const SeriesStringArgs& a) {
+          return std::make_unique<SeriesString>(name, a.cells(), a.mesh, a.soc0);
+        });
+  Fields<CellArgs> spm;
+  cell_choice(spm, "cell parameter set");
+  r.add("battery.SpmCell", "single-particle model of a cell, 4 cathode shells (pins p, n)", spm,
+        [](const std::string& name, const CellArgs& a) { return std::make_unique<SpmCell<4>>(name, cell_preset(a.cell)); });
+  Fields<FilterArgs> filter;
+  cell_choice(filter, "cell parameter set of the filter's model")
+      .integer("n_series", &FilterArgs::n_series, 1, 10000, "cells in series of the measured pack")
+      .integer("n_parallel", &FilterArgs::n_parallel, 1, 10000, "strings in parallel of the measured pack")
+      .real("soc_anchor", &FilterArgs::soc_anchor, "1", Range::closed(0, 1),
+            "SOC at which the model's electrodes sit in their windows (the plant's start)")
+      .nest("", &FilterArgs::design, soc_filter_fields())
+      .nest("model_error.", &FilterArgs::errors, model_error_fields());
+  r.add("battery.PaperSocObserver",
+        "the paper's EKF on the 11-node SPM with anode lag (section 1.2): inputs i [A], v [V] of the pack; output soc",
+        filter, [](const std::string& name, const FilterArgs& a) {
+          PaperFilter recipe;
+          recipe.pack.cell = cell_preset(a.cell);
+          recipe.pack.n_series = a.n_series;
+          recipe.pack.n_parallel = a.n_parallel;
+          recipe.soc_anchor = a.soc_anchor;
+          recipe.design = a.design;
+          recipe.errors = a.errors;
+          return std::make_unique<PaperSocObserver>(name, recipe);
+        });
+}
+
+}  // namespace fchps::battery

@@ -1,0 +1,53 @@
+#include "framework/solver_settings.hpp"
+
+namespace fchps {
+
+const Fields<SolverOptions>& solver_fields() {
+  static const Fields<SolverOptions> fields = [] {
+    using O = SolverOptions;
+    Fields<O> f;
+    const double horizon = 1e12;  // s: beyond any physical run, finite
+    f.real("t0_s", &O::t0, "s", Range::closed(-horizon, horizon), "start time")
+        .real("t_end_s", &O::t_end, "s", Range::closed(-horizon, horizon), "end time")
+        .real("output_interval_s", &O::output_interval, "s", Range::closed(0, horizon),
+              "time between output rows (0: 100 rows over the run)")
+        .real("rtol", &O::rtol, "1", Range::closed(0, 1), "relative tolerance of the integrator")
+        .real("atol", &O::atol, "1", Range::closed(0, 1e6),
+              "absolute tolerance, times each variable's nominal value")
+        .real("max_step_s", &O::max_step, "s", Range::closed(0, horizon), "largest step (0: no limit)")
+        .integer("max_steps", &O::max_steps, 1, 1000000000L, "most integrator steps between two outputs")
+        .choice("init", &O::init, {"consistent", "steady", "given"},
+                "initialisation: keep differential states / steady state / trust the start values")
+        .texts("steady_states", &O::steady_states,
+               "differential states at rest at a steady start (names; empty: all)")
+        .choice("jacobian", &O::jacobian, {"ad", "fd"}, "Jacobian: automatic differentiation or finite differences")
+        .choice("linear_solver", &O::linear_solver, {"klu", "dense", "band"},
+                "linear solver (dense and band only to measure what sparsity buys)")
+        .choice("klu_ordering", &O::klu_ordering, {"amd", "colamd", "natural"}, "KLU's fill-reducing ordering")
+        .flag("reuse_klu_analysis", &O::reuse_klu_analysis, "keep KLU's symbolic analysis across re-initialisations");
+    f.check([](const O& o, const Where& where) {
+      if (!(o.t_end > o.t0)) where.fail("t_end_s", "= " + number_text(o.t_end) + " s must lie after t0_s = " +
+                                                     number_text(o.t0) + " s");
+      if (o.rtol == 0 && o.atol == 0) where.fail("atol", "and rtol are both 0: the error test needs one of them");
+    });
+    return f;
+  }();
+  return fields;
+}
+
+SolverOptions solver_options(double t_end, double output_interval, double rtol, double atol) {
+  SolverOptions o;
+  o.t_end = t_end;
+  o.output_interval = output_interval;
+  o.rtol = rtol;
+  o.atol = atol;
+  return o;
+}
+
+void read_solver_settings(const GivenValues& given, SolverOptions& options) {
+  solver_fields().read(given, options, "run.");
+  // An output interval replaces explicit output times.
+  if (given.has("run.output_interval_s")) options.output_times.clear();
+}
+
+}  // namespace fchps
