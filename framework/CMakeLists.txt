@@ -4,6 +4,9 @@ add_library(fchps_framework
   structure.cpp
   serial_vector_ops.cpp
   solver.cpp
+  solver_klu.cpp
+  solver_events.cpp
+  initial_newton.cpp
   recorder.cpp
   text.cpp
   scenario_file.cpp

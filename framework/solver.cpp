@@ -1,35 +1,31 @@
+// The IDA driver of a Simulation: set-up of IDA with the linear solver,
+// the residual/Jacobian/root callbacks, consistent initial values, the
+// integration loop between stops, statistics, and failures in words (the
+// worst local errors and residuals by name). The KLU ops patch, the event
+// scheduler and the initialisation's Newton method are in solver_klu.cpp,
+// solver_events.cpp and initial_newton.cpp (see solver_impl.hpp).
 #include "framework/solver.hpp"
-#include "framework/serial_vector_ops.hpp"
 
-#include <ida/ida.h>
-#include <klu.h>
-#include <nvector/nvector_serial.h>
 #include <sunlinsol/sunlinsol_band.h>
 #include <sunlinsol/sunlinsol_dense.h>
-#include <sunlinsol/sunlinsol_klu.h>
 #include <sunmatrix/sunmatrix_band.h>
 #include <sunmatrix/sunmatrix_dense.h>
 #include <sunmatrix/sunmatrix_sparse.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <limits>
-#include <mutex>
 #include <numeric>
 #include <sstream>
-#include <unordered_map>
+
+#include "framework/serial_vector_ops.hpp"
+#include "framework/solver_impl.hpp"
 
 namespace fchps {
 
 static_assert(sizeof(sunindextype) == sizeof(int64_t), "fchps expects 64-bit SUNDIALS indices");
 static_assert(sizeof(SuiteSparse_long) == sizeof(int64_t), "fchps expects 64-bit KLU indices");
-
-using Clock = std::chrono::steady_clock;
-static double seconds_since(Clock::time_point t) {
-  return std::chrono::duration<double>(Clock::now() - t).count();
-}
 
 SolverStats& SolverStats::operator+=(const SolverStats& o) {
   steps += o.steps;
@@ -52,118 +48,7 @@ SolverStats& SolverStats::operator+=(const SolverStats& o) {
   return *this;
 }
 
-struct Simulation::Impl {
-  Assembly* assembly = nullptr;
-  const SolverOptions* options = nullptr;
-  SUNContext ctx = nullptr;
-  void* ida = nullptr;
-  N_Vector y = nullptr, yp = nullptr, atol = nullptr, id = nullptr, constraints = nullptr;
-  SUNMatrix J = nullptr;
-  SUNLinearSolver LS = nullptr;
-  std::vector<double> ones, cj;  // Jacobian seeds: a_j = 1, b_j = cj
-  std::vector<double> csc_values;  // for the dense and band solvers: CSC values, then scattered
-  SolverStats ida_before_reinit;  // IDA's counters reset at IDAReInit: keep the sums
-  SolverStats own;                // counters and timers kept by fchps itself
-  std::string last_error;
-  int (*klu_initialize)(SUNLinearSolver) = nullptr;
-  int (*klu_setup)(SUNLinearSolver, SUNMatrix) = nullptr;
-  bool klu_analyzed = false;
-  bool pivot_again = false;  // the next factorisation pivots afresh (after a restart)
-  // The initialisation Newton's KLU analysis (ordering and block structure
-  // depend on the pattern only, fixed for the whole run): done on the first
-  // call, kept for the others (sim1 calls Newton 167 times). Every Newton
-  // iteration still factors afresh with partial pivoting (klu_l_factor).
-  klu_l_common newton_common;
-  klu_l_symbolic* newton_symbolic = nullptr;
-  std::vector<SuiteSparse_long> newton_colptr, newton_rowind;
-
-  SolverStats ida_counters() const {
-    SolverStats s;
-    if (!ida) return s;
-    IDAGetNumSteps(ida, &s.steps);
-    IDAGetNumResEvals(ida, &s.residual_evals);
-    IDAGetNumJacEvals(ida, &s.jacobian_evals);
-    IDAGetNumNonlinSolvIters(ida, &s.nonlinear_iterations);
-    IDAGetNumErrTestFails(ida, &s.error_test_failures);
-    IDAGetNumNonlinSolvConvFails(ida, &s.convergence_failures);
-    if (assembly->root_count() > 0) IDAGetNumGEvals(ida, &s.root_evals);
-    return s;
-  }
-
-  ~Impl() {
-    if (newton_symbolic) klu_l_free_symbolic(&newton_symbolic, &newton_common);
-    if (ida) IDAFree(&ida);
-    if (LS) SUNLinSolFree(LS);
-    if (J) SUNMatDestroy(J);
-    for (N_Vector v : {y, yp, atol, id, constraints})
-      if (v) N_VDestroy(v);
-    if (ctx) SUNContext_Free(&ctx);
-  }
-};
-
 namespace {
-
-// KLU solver objects -> their simulation, for the wrapped linear-solver ops.
-std::mutex registry_mutex;
-std::unordered_map<SUNLinearSolver, Simulation::Impl*>& registry() {
-  static std::unordered_map<SUNLinearSolver, Simulation::Impl*> map;
-  return map;
-}
-Simulation::Impl* impl_of(SUNLinearSolver S) {
-  std::lock_guard<std::mutex> lock(registry_mutex);
-  return registry().at(S);
-}
-
-// IDAReInit makes IDA re-initialise the linear solver, and stock KLU then
-// redoes its symbolic analysis although the pattern is fixed for the whole
-// run. Keeping the analysis makes sampled-controller restarts cheap.
-int klu_initialize_keeping_analysis(SUNLinearSolver S) {
-  Simulation::Impl* im = impl_of(S);
-  if (im->klu_analyzed && im->options->reuse_klu_analysis) return SUNLS_SUCCESS;
-  return im->klu_initialize(S);
-}
-
-// A fresh numeric factorisation (partial pivoting) on the kept analysis.
-int klu_factor_again(SUNLinearSolver S, SUNMatrix A) {
-  auto* content = static_cast<SUNLinearSolverContent_KLU>(S->content);
-  if (content->numeric) sun_klu_free_numeric(&content->numeric, &content->common);
-  content->numeric = sun_klu_factor(SUNSparseMatrix_IndexPointers(A), SUNSparseMatrix_IndexValues(A),
-                                    SUNSparseMatrix_Data(A), content->symbolic, &content->common);
-  content->last_flag = content->numeric ? SUNLS_SUCCESS : SUNLS_PACKAGE_FAIL_REC;
-  return content->last_flag;
-}
-
-// KLU's refactorisation reuses the pivot sequence of the last factorisation.
-// After a restart (the state may have jumped) or when a refactorisation
-// fails, factor again with pivoting instead: a stale pivot sequence can meet
-// an exact zero and look like a singular Jacobian.
-int klu_setup_counted(SUNLinearSolver S, SUNMatrix A) {
-  Simulation::Impl* im = impl_of(S);
-  const bool klu = im->options->linear_solver == LinearSolver::KLU;
-  const bool first = klu ? static_cast<SUNLinearSolverContent_KLU>(S->content)->first_factorize != 0 : true;
-  const auto start = Clock::now();
-  int flag;
-  if (klu && !first && im->pivot_again) {
-    flag = klu_factor_again(S, A);
-    ++im->own.klu_factorizations;
-  } else {
-    flag = im->klu_setup(S, A);
-    if (first) {
-      im->own.klu_analyses += klu;
-      ++im->own.klu_factorizations;
-    } else {
-      ++im->own.klu_refactorizations;
-      if (flag != SUNLS_SUCCESS) {
-        flag = klu_factor_again(S, A);
-        ++im->own.klu_factorizations;
-      }
-    }
-  }
-  im->pivot_again = false;
-  im->own.linear_setup_time_s += seconds_since(start);
-  if (flag == SUNLS_SUCCESS) im->klu_analyzed = true;
-  return flag;
-}
 
 int ida_residual(sunrealtype t, N_Vector y, N_Vector yp, N_Vector r, void* user) {
   auto* im = static_cast<Simulation::Impl*>(user);
@@ -237,6 +122,7 @@ Simulation::Simulation(Assembly& assembly, SolverOptions options)
     throw ModelError("klu_ordering must be 0 (AMD), 1 (COLAMD) or 2 (natural)");
   impl_->assembly = &assembly_;
   impl_->options = &options_;
+  impl_->newton = std::make_unique<InitialNewton>(assembly_, options_.klu_ordering);
   const int n = assembly_.size();
   y_.assign(n, 0.0);
   yp_.assign(n, 0.0);
@@ -245,10 +131,7 @@ Simulation::Simulation(Assembly& assembly, SolverOptions options)
 }
 
 Simulation::~Simulation() {
-  if (impl_ && impl_->LS) {
-    std::lock_guard<std::mutex> lock(registry_mutex);
-    registry().erase(impl_->LS);
-  }
+  if (impl_ && impl_->LS) unregister_linear_solver(impl_->LS);
 }
 
 SolverStats Simulation::stats() const {
@@ -269,42 +152,7 @@ void Simulation::initialize() {
   }
   t_ = options_.t0;
   stop_reason_.clear();
-
-  // Schedules: outputs, known time events, sample instants.
-  outputs_.clear();
-  if (!options_.output_times.empty()) {
-    for (double t : options_.output_times)
-      if (t > options_.t0 && t <= options_.t_end) outputs_.push_back(t);
-    std::sort(outputs_.begin(), outputs_.end());
-  } else {
-    const double dt = options_.output_interval > 0 ? options_.output_interval : (options_.t_end - options_.t0) / 100;
-    for (long k = 1;; ++k) {
-      const double t = options_.t0 + static_cast<double>(k) * dt;
-      if (t >= options_.t_end - 1e-9 * dt) break;
-      outputs_.push_back(t);
-    }
-    outputs_.push_back(options_.t_end);
-  }
-  next_output_ = 0;
-  time_events_.clear();
-  const auto& leaves = assembly_.leaves();
-  leaf_time_events_.clear();
-  for (const auto& L : leaves) {
-    leaf_time_events_.push_back(L.component->time_events(options_.t0, options_.t_end));
-    for (double t : leaf_time_events_.back())
-      if (t >= options_.t0 && t < options_.t_end) time_events_.push_back(t);
-  }
-  std::sort(time_events_.begin(), time_events_.end());
-  time_events_.erase(std::unique(time_events_.begin(), time_events_.end()), time_events_.end());
-  next_time_event_ = 0;
-  next_sample_.assign(leaves.size(), std::numeric_limits<double>::infinity());
-  for (std::size_t k = 0; k < leaves.size(); ++k) {
-    const double period = leaves[k].component->sample_period();
-    if (period <= 0) continue;
-    const double offset = leaves[k].component->sample_offset();
-    const double first = std::ceil((options_.t0 - offset) / period - 1e-9);
-    next_sample_[k] = offset + std::max(0.0, first) * period;
-  }
+  schedule();  // outputs, known time events, sample instants
 
   // Consistent values at t0, then the events due at t0 (a sampled block's
   // first sample), then consistent values again if they changed anything.
@@ -420,134 +268,48 @@ void Simulation::setup_ida() {
   }
   if (!im.LS) throw SolverError("the linear solver could not be created", t_);
   im.csc_values.assign(P.nnz(), 0.0);
-  {
-    std::lock_guard<std::mutex> lock(registry_mutex);
-    registry()[im.LS] = &im;
-  }
-  im.klu_initialize = im.LS->ops->initialize;
-  im.klu_setup = im.LS->ops->setup;
-  if (options_.linear_solver == LinearSolver::KLU) im.LS->ops->initialize = klu_initialize_keeping_analysis;
-  im.LS->ops->setup = klu_setup_counted;
+  patch_linear_solver_ops(im);
   check(IDASetLinearSolver(im.ida, im.LS, im.J), "IDASetLinearSolver");
   check(IDASetJacFn(im.ida, ida_jacobian), "IDASetJacFn");
   check(IDASetMaxNumSteps(im.ida, options_.max_steps), "IDASetMaxNumSteps");
   if (options_.max_step > 0) check(IDASetMaxStep(im.ida, options_.max_step), "IDASetMaxStep");
 }
 
-// ---------------------------------------------------------------- Newton
-void Simulation::newton(std::vector<char> unknown_is_y, const char* purpose) {
-  const int n = assembly_.size();
-  const SparsityPattern& P = assembly_.pattern();
-  const auto& u = assembly_.unknowns();
-  std::vector<double> a(n), b(n), r(n), values(P.nnz()), dx(n), simplified(n), y0, yp0;
-  for (int j = 0; j < n; ++j) {
-    a[j] = unknown_is_y[j] ? 1.0 : 0.0;
-    b[j] = unknown_is_y[j] ? 0.0 : 1.0;
-  }
-  Impl& im = *impl_;
-  if (!im.newton_symbolic) {  // first call: analyse once, keep it (the pattern never changes)
-    im.newton_colptr.assign(P.colptr.begin(), P.colptr.end());
-    im.newton_rowind.assign(P.rowind.begin(), P.rowind.end());
-    klu_l_defaults(&im.newton_common);
-    im.newton_common.ordering = options_.klu_ordering == 1 ? 1 : 0;
-    im.newton_symbolic = klu_l_analyze(n, im.newton_colptr.data(), im.newton_rowind.data(), &im.newton_common);
-    if (!im.newton_symbolic) throw SolverError(std::string(purpose) + ": KLU analysis failed", t_);
-  }
-  std::vector<SuiteSparse_long>& colptr = im.newton_colptr;  // KLU takes non-const index arrays
-  std::vector<SuiteSparse_long>& rowind = im.newton_rowind;
-  klu_l_common& common = im.newton_common;
-  klu_l_symbolic* const symbolic = im.newton_symbolic;
-  klu_l_numeric* numeric = nullptr;
-  auto release = [&] {  // the numeric factors are this call's; the analysis stays
-    if (numeric) klu_l_free_numeric(&numeric, &common);
-  };
-  auto norm2 = [&](const std::vector<double>& v) {
-    double s = 0;
-    for (double x : v) s += x * x;
-    return std::sqrt(s);
-  };
-  auto weight = [&](int j) {
-    const double ref = unknown_is_y[j] ? y_[j] : yp_[j];
-    const double atol = u[j].abs_tol > 0 ? u[j].abs_tol : options_.atol * u[j].nominal;
-    return 1.0 / (std::max(options_.rtol, 1e-10) * std::abs(ref) + atol);
-  };
-  assembly_.residual(t_, y_.data(), yp_.data(), r.data());
-  double rnorm = norm2(r);
-  const int max_iterations = 50;
-  for (int iteration = 0;; ++iteration) {
-    if (!std::isfinite(rnorm)) {
-      release();
-      throw SolverError(std::string(purpose) + ": the residual is not finite at the start values; " +
-                            worst_residuals(r.data(), 5),
-                        t_);
-    }
-    if (rnorm == 0.0) break;
-    if (iteration == max_iterations) {
-      release();
-      throw SolverError(std::string(purpose) + ": Newton did not converge in " + std::to_string(max_iterations) +
-                            " iterations; " + worst_residuals(r.data(), 5),
-                        t_);
-    }
-    assembly_.jacobian(t_, y_.data(), yp_.data(), a.data(), b.data(), values.data());
-    if (numeric) klu_l_free_numeric(&numeric, &common);
-    numeric = klu_l_factor(colptr.data(), rowind.data(), values.data(), symbolic, &common);
-    if (!numeric || common.status == KLU_SINGULAR) {
-      const long col = common.singular_col;
-      std::string which = (col >= 0 && col < n) ? "'" + u[col].name + "'" : "?";
-      release();
-      throw SolverError(std::string(purpose) + ": the Jacobian is singular: no pivot for unknown " + which +
-                            (unknown_is_y[col >= 0 && col < n ? col : 0] ? "" : " (its derivative)") +
-                            "; check that it is determined by the equations and the connections",
-                        t_);
-    }
-    dx = r;
-    klu_l_solve(symbolic, numeric, n, 1, dx.data(), &common);
-    ++impl_->own.ic_newton_iterations;
-    // Damped step: halve until the residual norm decreases, or the
-    // simplified Newton correction does (Deuflhard's natural monotonicity
-    // test, affine invariant: a product row such as P = v i, badly scaled
-    // against the rest, must not veto a good step by its quadratic term).
-    y0 = y_;
-    yp0 = yp_;
-    auto wnorm = [&](const std::vector<double>& v) {
-      double s = 0;
-      for (int j = 0; j < n; ++j) s += (v[j] * weight(j)) * (v[j] * weight(j));
-      return std::sqrt(s);
-    };
-    const double dx_norm = wnorm(dx);
-    double lambda = 1.0, trial_norm = 0.0;
-    for (int halving = 0; halving < 30; ++halving) {
-      for (int j = 0; j < n; ++j) (unknown_is_y[j] ? y_[j] : yp_[j]) = (unknown_is_y[j] ? y0[j] : yp0[j]) - lambda * dx[j];
-      assembly_.residual(t_, y_.data(), yp_.data(), r.data());
-      trial_norm = norm2(r);
-      if (std::isfinite(trial_norm)) {
-        if (trial_norm <= (1.0 - 1e-4 * lambda) * rnorm) break;
-        simplified = r;
-        klu_l_solve(symbolic, numeric, n, 1, simplified.data(), &common);
-        if (wnorm(simplified) <= (1.0 - 0.25 * lambda) * dx_norm) break;
-      }
-      lambda *= 0.5;
-    }
-    double step = 0.0;
-    for (int j = 0; j < n; ++j) step = std::max(step, std::abs(lambda * dx[j]) * weight(j));
-    const bool stalled = trial_norm >= 0.5 * rnorm;  // at the round-off floor
-    rnorm = trial_norm;
-    if (step < 1e-6 || (stalled && step < 1e-3)) break;  // steps in units of the tolerances
-  }
-  release();
+// ---------------------------------------------------------------- initialisation
+void Simulation::newton(const std::vector<char>& unknown_is_y, const char* purpose) {
+  impl_->newton->solve(t_, y_, yp_, unknown_is_y, options_.rtol, options_.atol, purpose, impl_->own.ic_newton_iterations);
 }
 
-std::string Simulation::worst_residuals(const double* r, int count) const {
-  std::vector<int> order(assembly_.equation_count());
-  std::iota(order.begin(), order.end(), 0);
-  auto key = [&](int i) { return std::isfinite(r[i]) ? std::abs(r[i]) : std::numeric_limits<double>::infinity(); };
-  std::partial_sort(order.begin(), order.begin() + std::min<int>(count, order.size()), order.end(),
-                    [&](int p, int q) { return key(p) > key(q); });
-  std::ostringstream s;
-  s << "largest residuals:";
-  for (int k = 0; k < std::min<int>(count, order.size()); ++k)
-    s << (k ? ";" : "") << " '" << assembly_.equation_names()[order[k]] << "' = " << r[order[k]];
-  return s.str();
+// Algebraic unknowns and differential derivatives from F = 0 at t, then the
+// derivatives of the algebraic unknowns, which IDA's predictor and error
+// test also use (a time-dependent algebraic variable started with y' = 0
+// makes the first step fail at tight tolerances): solve once more at
+// t + dt along y_d + dt y_d' and difference.
+void Simulation::consistent_start(const char* purpose) {
+  const auto& u = assembly_.unknowns();
+  const int n = assembly_.size();
+  std::vector<char> unknown_is_y(n);
+  for (int j = 0; j < n; ++j) unknown_is_y[j] = !u[j].differential;
+  newton(unknown_is_y, purpose);
+  if (std::all_of(u.begin(), u.end(), [](const Unknown& v) { return v.differential; })) return;
+  const std::vector<double> y0 = y_, yp0 = yp_;
+  const double t0 = t_, dt = 1e-7 * (options_.t_end - options_.t0);
+  t_ = t0 + dt;
+  for (int j = 0; j < n; ++j)
+    if (u[j].differential) y_[j] += dt * yp_[j];
+  bool ok = true;
+  try {
+    newton(unknown_is_y, purpose);
+  } catch (const SolverError&) {
+    ok = false;  // leave y_a' = 0 rather than fail: IDA can still start, with small steps
+  }
+  std::vector<double> ya1 = y_;
+  y_ = y0;
+  yp_ = yp0;
+  t_ = t0;
+  if (ok)
+    for (int j = 0; j < n; ++j)
+      if (!u[j].differential) yp_[j] = (ya1[j] - y0[j]) / dt;
 }
 
 // ---------------------------------------------------------------- integration
@@ -599,149 +361,6 @@ void Simulation::advance_to(double target) {
   im.own.wall_time_s += seconds_since(wall);
 }
 
-// Root events for the functions flagged in `found` (+1 rising, -1 falling).
-void Simulation::fire_roots(const std::vector<int>& found) {
-  for (const auto& L : assembly_.leaves())
-    for (int k = 0; k < L.component->root_count(); ++k) {
-      if (!found[L.root0 + k]) continue;
-      EventContext ctx(t_, EventKind::Root, k, y_.data(), yp_.data(), assembly_.discrete().data() + L.discrete0,
-                       L.global.data(), &stop_reason_);
-      L.component->on_event(ctx);
-      ++impl_->own.events;
-      for (Observer* o : observers_)
-        o->event(t_, "root " + std::to_string(k) + " of '" + L.component->path() + "' (" +
-                         (found[L.root0 + k] > 0 ? "rising" : "falling") + ")", y_.data());
-    }
-}
-
-bool Simulation::handle_events_at(double t, bool initial) {
-  const double eps = 1e-12 * std::max(1.0, std::abs(t));
-  const std::vector<double> before = assembly_.discrete();
-  const int nr = assembly_.root_count();
-  std::vector<double> g_before(nr), g_after(nr), r_before(assembly_.equation_count()), r_after(r_before.size());
-  if (nr > 0) assembly_.roots(t_, y_.data(), yp_.data(), g_before.data());
-  if (!initial) assembly_.residual(t_, y_.data(), yp_.data(), r_before.data());
-  const auto& leaves = assembly_.leaves();
-  auto notify = [&](const AtomicComponent& c, const char* what) {
-    for (Observer* o : observers_) o->event(t, std::string(what) + " of '" + c.path() + "'", y_.data());
-  };
-  bool due_time_event = false;
-  while (next_time_event_ < time_events_.size() && time_events_[next_time_event_] <= t + eps) {
-    ++next_time_event_;
-    due_time_event = true;
-  }
-  if (due_time_event)
-    for (std::size_t k = 0; k < leaves.size(); ++k) {
-      const auto& L = leaves[k];
-      const auto& mine = leaf_time_events_[k];
-      if (std::none_of(mine.begin(), mine.end(), [&](double te) { return std::abs(te - t) <= eps; })) continue;
-      EventContext ctx(t, EventKind::Time, 0, y_.data(), yp_.data(), assembly_.discrete().data() + L.discrete0,
-                       L.global.data(), &stop_reason_);
-      L.component->on_event(ctx);
-      ++impl_->own.events;
-      notify(*L.component, "time event");
-    }
-  for (std::size_t k = 0; k < leaves.size(); ++k) {
-    if (!(next_sample_[k] <= t + eps)) continue;
-    const auto& L = leaves[k];
-    EventContext ctx(t, EventKind::Sample, 0, y_.data(), yp_.data(), assembly_.discrete().data() + L.discrete0,
-                     L.global.data(), &stop_reason_);
-    L.component->on_event(ctx);
-    ++impl_->own.events;
-    const double period = L.component->sample_period();
-    const double n_samples = std::round((next_sample_[k] - L.component->sample_offset()) / period) + 1;
-    next_sample_[k] = L.component->sample_offset() + n_samples * period;
-  }
-  if (assembly_.discrete() == before) return false;
-  if (initial) return true;
-  // An event that leaves every residual as it was (a held signal that now
-  // ramps on from its present value) leaves the state consistent: the
-  // integrator goes on without a restart, keeping its order and step.
-  assembly_.residual(t_, y_.data(), yp_.data(), r_after.data());
-  bool unchanged = true;
-  const auto& after = assembly_.discrete();
-  for (std::size_t k = 0; k < leaves.size() && unchanged; ++k) {
-    const std::size_t d0 = leaves[k].discrete0, d1 = k + 1 < leaves.size() ? leaves[k + 1].discrete0 : after.size();
-    if (!std::equal(after.begin() + d0, after.begin() + d1, before.begin() + d0))
-      unchanged = leaves[k].component->continuous_events();
-  }
-  for (std::size_t i = 0; i < r_after.size() && unchanged; ++i)
-    unchanged = std::abs(r_after[i] - r_before[i]) <= 1e-14 * (1.0 + std::abs(r_before[i]));
-  if (unchanged && nr > 0) {  // and root functions IDA compares against their last values
-    assembly_.roots(t_, y_.data(), yp_.data(), g_after.data());
-    unchanged = g_after == g_before;
-  }
-  if (unchanged) return true;
-  // Event iteration: the jump can carry a root function across zero (a load
-  // step moving a scheduling signal past its threshold). IDA never sees
-  // such a crossing, so fire it here, with the new consistent values.
-  impl_->ida_before_reinit += impl_->ida_counters();
-  for (int pass = 0;; ++pass) {
-    consistent_start("re-initialization after an event");
-    if (nr == 0 || pass == 10 || !stop_reason_.empty()) break;
-    assembly_.roots(t_, y_.data(), yp_.data(), g_after.data());
-    std::vector<int> crossed(nr, 0);
-    bool any = false;
-    for (int k = 0; k < nr; ++k)
-      if ((g_before[k] > 0) != (g_after[k] > 0)) {
-        crossed[k] = g_after[k] > 0 ? 1 : -1;
-        any = true;
-      }
-    if (!any) break;
-    const std::vector<double> discrete = assembly_.discrete();
-    fire_roots(crossed);
-    if (assembly_.discrete() == discrete) break;
-    g_before = g_after;
-  }
-  const int flag = IDAReInit(impl_->ida, t_, impl_->y, impl_->yp);
-  if (flag < 0) fail("IDAReInit failed", flag);
-  impl_->pivot_again = true;
-  ++impl_->own.reinits;
-  return true;
-}
-
-void Simulation::reinitialize() {
-  Impl& im = *impl_;
-  im.ida_before_reinit += im.ida_counters();
-  consistent_start("re-initialization after an event");
-  const int flag = IDAReInit(im.ida, t_, im.y, im.yp);
-  if (flag < 0) fail("IDAReInit failed", flag);
-  im.pivot_again = true;
-  ++im.own.reinits;
-}
-
-// Algebraic unknowns and differential derivatives from F = 0 at t, then the
-// derivatives of the algebraic unknowns, which IDA's predictor and error
-// test also use (a time-dependent algebraic variable started with y' = 0
-// makes the first step fail at tight tolerances): solve once more at
-// t + dt along y_d + dt y_d' and difference.
-void Simulation::consistent_start(const char* purpose) {
-  const auto& u = assembly_.unknowns();
-  const int n = assembly_.size();
-  std::vector<char> unknown_is_y(n);
-  for (int j = 0; j < n; ++j) unknown_is_y[j] = !u[j].differential;
-  newton(unknown_is_y, purpose);
-  if (std::all_of(u.begin(), u.end(), [](const Unknown& v) { return v.differential; })) return;
-  const std::vector<double> y0 = y_, yp0 = yp_;
-  const double t0 = t_, dt = 1e-7 * (options_.t_end - options_.t0);
-  t_ = t0 + dt;
-  for (int j = 0; j < n; ++j)
-    if (u[j].differential) y_[j] += dt * yp_[j];
-  bool ok = true;
-  try {
-    newton(unknown_is_y, purpose);
-  } catch (const SolverError&) {
-    ok = false;  // leave y_a' = 0 rather than fail: IDA can still start, with small steps
-  }
-  std::vector<double> ya1 = y_;
-  y_ = y0;
-  yp_ = yp0;
-  t_ = t0;
-  if (ok)
-    for (int j = 0; j < n; ++j)
-      if (!u[j].differential) yp_[j] = (ya1[j] - y0[j]) / dt;
-}
-
 void Simulation::emit_output(double t) {
   for (Observer* o : observers_) o->output(t, y_.data(), yp_.data());
 }
@@ -775,7 +394,7 @@ void Simulation::fail(const std::string& what, int flag) {
     N_VDestroy(ele);
     std::vector<double> r(n);
     assembly_.residual(t_, y_.data(), yp_.data(), r.data());
-    msg << "; at the last accepted state, " << worst_residuals(r.data(), 3);
+    msg << "; at the last accepted state, " << worst_residuals(assembly_, r.data(), 3);
   }
   throw SolverError(msg.str(), t_fail);
 }

@@ -98,23 +98,24 @@ class Simulation {
   const Assembly& assembly() const { return assembly_; }
   const SolverOptions& options() const { return options_; }
 
-  // Newton solve F = 0 for the unknowns chosen per column (unknown_is_y[j]:
-  // y_j, else y'_j); exposed for tests. Throws SolverError with the worst
-  // equations by name.
-  void newton(std::vector<char> unknown_is_y, const char* purpose);
-
-  struct Impl;
+  struct Impl;  // solver_impl.hpp
 
  private:
+  // solver.cpp: the IDA driver.
   void setup_ida();
+  // Newton solve F = 0 at t_ for the unknowns chosen per column
+  // (unknown_is_y[j]: y_j, else y'_j; initial_newton.hpp). Throws
+  // SolverError with the worst equations by name.
+  void newton(const std::vector<char>& unknown_is_y, const char* purpose);
+  void consistent_start(const char* purpose);
+  void emit_output(double t);
+  [[noreturn]] void fail(const std::string& what, int flag);
+  // solver_events.cpp: the event scheduler.
+  void schedule();  // output times, time events and sample instants from t0
   // Runs the time and sample events due at t; true if they changed a discrete state.
   bool handle_events_at(double t, bool initial);
   void reinitialize();
   void fire_roots(const std::vector<int>& found);
-  void consistent_start(const char* purpose);
-  void emit_output(double t);
-  [[noreturn]] void fail(const std::string& what, int flag);
-  std::string worst_residuals(const double* r, int count) const;
 
   Assembly& assembly_;
   SolverOptions options_;

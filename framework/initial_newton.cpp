@@ -1,0 +1,135 @@
+// The initialisation's damped Newton method with its own KLU (see
+// initial_newton.hpp).
+#include "framework/initial_newton.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <sstream>
+
+#include "framework/solver.hpp"
+
+namespace fchps {
+
+InitialNewton::InitialNewton(const Assembly& assembly, int klu_ordering)
+    : assembly_(assembly), ordering_(klu_ordering == 1 ? 1 : 0) {}
+
+InitialNewton::~InitialNewton() {
+  if (symbolic_) klu_l_free_symbolic(&symbolic_, &common_);
+}
+
+void InitialNewton::solve(double t, std::vector<double>& y, std::vector<double>& yp,
+                          const std::vector<char>& unknown_is_y, double rtol, double atol_scale, const char* purpose,
+                          long& iterations) {
+  const int n = assembly_.size();
+  const SparsityPattern& P = assembly_.pattern();
+  const auto& u = assembly_.unknowns();
+  std::vector<double> a(n), b(n), r(n), values(P.nnz()), dx(n), simplified(n), y0, yp0;
+  for (int j = 0; j < n; ++j) {
+    a[j] = unknown_is_y[j] ? 1.0 : 0.0;
+    b[j] = unknown_is_y[j] ? 0.0 : 1.0;
+  }
+  if (!symbolic_) {  // first call: analyse once, keep it (the pattern never changes)
+    colptr_.assign(P.colptr.begin(), P.colptr.end());
+    rowind_.assign(P.rowind.begin(), P.rowind.end());
+    klu_l_defaults(&common_);
+    common_.ordering = ordering_;
+    symbolic_ = klu_l_analyze(n, colptr_.data(), rowind_.data(), &common_);
+    if (!symbolic_) throw SolverError(std::string(purpose) + ": KLU analysis failed", t);
+  }
+  klu_l_symbolic* const symbolic = symbolic_;
+  klu_l_numeric* numeric = nullptr;
+  auto release = [&] {  // the numeric factors are this call's; the analysis stays
+    if (numeric) klu_l_free_numeric(&numeric, &common_);
+  };
+  auto norm2 = [&](const std::vector<double>& v) {
+    double s = 0;
+    for (double x : v) s += x * x;
+    return std::sqrt(s);
+  };
+  auto weight = [&](int j) {  // of the present iterate
+    const double ref = unknown_is_y[j] ? y[j] : yp[j];
+    const double atol = u[j].abs_tol > 0 ? u[j].abs_tol : atol_scale * u[j].nominal;
+    return 1.0 / (std::max(rtol, 1e-10) * std::abs(ref) + atol);
+  };
+  assembly_.residual(t, y.data(), yp.data(), r.data());
+  double rnorm = norm2(r);
+  const int max_iterations = 50;
+  for (int iteration = 0;; ++iteration) {
+    if (!std::isfinite(rnorm)) {
+      release();
+      throw SolverError(std::string(purpose) + ": the residual is not finite at the start values; " +
+                            worst_residuals(assembly_, r.data(), 5),
+                        t);
+    }
+    if (rnorm == 0.0) break;
+    if (iteration == max_iterations) {
+      release();
+      throw SolverError(std::string(purpose) + ": Newton did not converge in " + std::to_string(max_iterations) +
+                            " iterations; " + worst_residuals(assembly_, r.data(), 5),
+                        t);
+    }
+    assembly_.jacobian(t, y.data(), yp.data(), a.data(), b.data(), values.data());
+    if (numeric) klu_l_free_numeric(&numeric, &common_);
+    numeric = klu_l_factor(colptr_.data(), rowind_.data(), values.data(), symbolic, &common_);
+    if (!numeric || common_.status == KLU_SINGULAR) {
+      const long col = common_.singular_col;
+      std::string which = (col >= 0 && col < n) ? "'" + u[col].name + "'" : "?";
+      release();
+      throw SolverError(std::string(purpose) + ": the Jacobian is singular: no pivot for unknown " + which +
+                            (unknown_is_y[col >= 0 && col < n ? col : 0] ? "" : " (its derivative)") +
+                            "; check that it is determined by the equations and the connections",
+                        t);
+    }
+    dx = r;
+    klu_l_solve(symbolic, numeric, n, 1, dx.data(), &common_);
+    ++iterations;
+    // Damped step: halve until the residual norm decreases, or the
+    // simplified Newton correction does (Deuflhard's natural monotonicity
+    // test, affine invariant: a product row such as P = v i, badly scaled
+    // against the rest, must not veto a good step by its quadratic term).
+    y0 = y;
+    yp0 = yp;
+    auto wnorm = [&](const std::vector<double>& v) {
+      double s = 0;
+      for (int j = 0; j < n; ++j) s += (v[j] * weight(j)) * (v[j] * weight(j));
+      return std::sqrt(s);
+    };
+    const double dx_norm = wnorm(dx);
+    double lambda = 1.0, trial_norm = 0.0;
+    for (int halving = 0; halving < 30; ++halving) {
+      for (int j = 0; j < n; ++j) (unknown_is_y[j] ? y[j] : yp[j]) = (unknown_is_y[j] ? y0[j] : yp0[j]) - lambda * dx[j];
+      assembly_.residual(t, y.data(), yp.data(), r.data());
+      trial_norm = norm2(r);
+      if (std::isfinite(trial_norm)) {
+        if (trial_norm <= (1.0 - 1e-4 * lambda) * rnorm) break;
+        simplified = r;
+        klu_l_solve(symbolic, numeric, n, 1, simplified.data(), &common_);
+        if (wnorm(simplified) <= (1.0 - 0.25 * lambda) * dx_norm) break;
+      }
+      lambda *= 0.5;
+    }
+    double step = 0.0;
+    for (int j = 0; j < n; ++j) step = std::max(step, std::abs(lambda * dx[j]) * weight(j));
+    const bool stalled = trial_norm >= 0.5 * rnorm;  // at the round-off floor
+    rnorm = trial_norm;
+    if (step < 1e-6 || (stalled && step < 1e-3)) break;  // steps in units of the tolerances
+  }
+  release();
+}
+
+std::string worst_residuals(const Assembly& assembly, const double* r, int count) {
+  std::vector<int> order(assembly.equation_count());
+  std::iota(order.begin(), order.end(), 0);
+  auto key = [&](int i) { return std::isfinite(r[i]) ? std::abs(r[i]) : std::numeric_limits<double>::infinity(); };
+  std::partial_sort(order.begin(), order.begin() + std::min<int>(count, order.size()), order.end(),
+                    [&](int p, int q) { return key(p) > key(q); });
+  std::ostringstream s;
+  s << "largest residuals:";
+  for (int k = 0; k < std::min<int>(count, order.size()); ++k)
+    s << (k ? ";" : "") << " '" << assembly.equation_names()[order[k]] << "' = " << r[order[k]];
+  return s.str();
+}
+
+}  // namespace fchps

@@ -1,0 +1,50 @@
+// The damped Newton method of the initialisation: the consistent start, the
+// steady-state start and the re-initialisation after an event each solve
+// F(t, y, y') = 0 for one unknown per column, y_j or y'_j, the others held.
+// Its Jacobian is the Assembly's exact sparse one with the seeds a_j = 1,
+// b_j = 0 (solve for y_j) or a_j = 0, b_j = 1 (solve for y'_j), factored by
+// KLU. The KLU analysis depends on the pattern only, fixed for the whole run:
+// it is done on the first solve and kept (sim1 solves 167 times); every
+// iteration still factors afresh with partial pivoting. Internal to the
+// framework (used by solver.cpp, and by the bench that compares it with
+// KINSOL).
+#pragma once
+
+#include <klu.h>
+
+#include <string>
+#include <vector>
+
+#include "framework/assembly.hpp"
+
+namespace fchps {
+
+class InitialNewton {
+ public:
+  InitialNewton(const Assembly& assembly, int klu_ordering);  // ordering: 1 COLAMD, else AMD
+  ~InitialNewton();
+  InitialNewton(const InitialNewton&) = delete;
+  InitialNewton& operator=(const InitialNewton&) = delete;
+
+  // Solves for y_j where unknown_is_y[j], else for y'_j, from the values in
+  // y and yp (changed in place). Steps and the stopping test are weighted
+  // by 1/(rtol |value| + atol_j), atol_j = abs_tol or atol * nominal, so
+  // they are in units of the integration tolerances. Adds one to
+  // `iterations` per Jacobian factorisation. Throws SolverError at time t,
+  // starting with `purpose`, naming the worst equations or the unknown
+  // without a pivot.
+  void solve(double t, std::vector<double>& y, std::vector<double>& yp, const std::vector<char>& unknown_is_y,
+             double rtol, double atol, const char* purpose, long& iterations);
+
+ private:
+  const Assembly& assembly_;
+  int ordering_;
+  klu_l_common common_;
+  klu_l_symbolic* symbolic_ = nullptr;
+  std::vector<SuiteSparse_long> colptr_, rowind_;  // KLU takes non-const index arrays
+};
+
+// "largest residuals: 'eq' = r; ..." for the `count` largest |r| (non-finite first).
+std::string worst_residuals(const Assembly& assembly, const double* r, int count);
+
+}  // namespace fchps

@@ -1,0 +1,162 @@
+// The event scheduler of a Simulation: output times, the components' known
+// time events and sample instants (IDASetStopTime stops), root events found
+// by IDA, and what follows a change of discrete state: consistent values
+// again, an event iteration for roots the jump carried across zero, and an
+// IDA restart. Every handler at an instant reads the state just before it.
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "framework/solver_impl.hpp"
+
+namespace fchps {
+
+void Simulation::schedule() {
+  outputs_.clear();
+  if (!options_.output_times.empty()) {
+    for (double t : options_.output_times)
+      if (t > options_.t0 && t <= options_.t_end) outputs_.push_back(t);
+    std::sort(outputs_.begin(), outputs_.end());
+  } else {
+    const double dt = options_.output_interval > 0 ? options_.output_interval : (options_.t_end - options_.t0) / 100;
+    for (long k = 1;; ++k) {
+      const double t = options_.t0 + static_cast<double>(k) * dt;
+      if (t >= options_.t_end - 1e-9 * dt) break;
+      outputs_.push_back(t);
+    }
+    outputs_.push_back(options_.t_end);
+  }
+  next_output_ = 0;
+  time_events_.clear();
+  const auto& leaves = assembly_.leaves();
+  leaf_time_events_.clear();
+  for (const auto& L : leaves) {
+    leaf_time_events_.push_back(L.component->time_events(options_.t0, options_.t_end));
+    for (double t : leaf_time_events_.back())
+      if (t >= options_.t0 && t < options_.t_end) time_events_.push_back(t);
+  }
+  std::sort(time_events_.begin(), time_events_.end());
+  time_events_.erase(std::unique(time_events_.begin(), time_events_.end()), time_events_.end());
+  next_time_event_ = 0;
+  next_sample_.assign(leaves.size(), std::numeric_limits<double>::infinity());
+  for (std::size_t k = 0; k < leaves.size(); ++k) {
+    const double period = leaves[k].component->sample_period();
+    if (period <= 0) continue;
+    const double offset = leaves[k].component->sample_offset();
+    const double first = std::ceil((options_.t0 - offset) / period - 1e-9);
+    next_sample_[k] = offset + std::max(0.0, first) * period;
+  }
+}
+
+// Root events for the functions flagged in `found` (+1 rising, -1 falling).
+void Simulation::fire_roots(const std::vector<int>& found) {
+  for (const auto& L : assembly_.leaves())
+    for (int k = 0; k < L.component->root_count(); ++k) {
+      if (!found[L.root0 + k]) continue;
+      EventContext ctx(t_, EventKind::Root, k, y_.data(), yp_.data(), assembly_.discrete().data() + L.discrete0,
+                       L.global.data(), &stop_reason_);
+      L.component->on_event(ctx);
+      ++impl_->own.events;
+      for (Observer* o : observers_)
+        o->event(t_, "root " + std::to_string(k) + " of '" + L.component->path() + "' (" +
+                         (found[L.root0 + k] > 0 ? "rising" : "falling") + ")", y_.data());
+    }
+}
+
+bool Simulation::handle_events_at(double t, bool initial) {
+  const double eps = 1e-12 * std::max(1.0, std::abs(t));
+  const std::vector<double> before = assembly_.discrete();
+  const int nr = assembly_.root_count();
+  std::vector<double> g_before(nr), g_after(nr), r_before(assembly_.equation_count()), r_after(r_before.size());
+  if (nr > 0) assembly_.roots(t_, y_.data(), yp_.data(), g_before.data());
+  if (!initial) assembly_.residual(t_, y_.data(), yp_.data(), r_before.data());
+  const auto& leaves = assembly_.leaves();
+  auto notify = [&](const AtomicComponent& c, const char* what) {
+    for (Observer* o : observers_) o->event(t, std::string(what) + " of '" + c.path() + "'", y_.data());
+  };
+  bool due_time_event = false;
+  while (next_time_event_ < time_events_.size() && time_events_[next_time_event_] <= t + eps) {
+    ++next_time_event_;
+    due_time_event = true;
+  }
+  if (due_time_event)
+    for (std::size_t k = 0; k < leaves.size(); ++k) {
+      const auto& L = leaves[k];
+      const auto& mine = leaf_time_events_[k];
+      if (std::none_of(mine.begin(), mine.end(), [&](double te) { return std::abs(te - t) <= eps; })) continue;
+      EventContext ctx(t, EventKind::Time, 0, y_.data(), yp_.data(), assembly_.discrete().data() + L.discrete0,
+                       L.global.data(), &stop_reason_);
+      L.component->on_event(ctx);
+      ++impl_->own.events;
+      notify(*L.component, "time event");
+    }
+  for (std::size_t k = 0; k < leaves.size(); ++k) {
+    if (!(next_sample_[k] <= t + eps)) continue;
+    const auto& L = leaves[k];
+    EventContext ctx(t, EventKind::Sample, 0, y_.data(), yp_.data(), assembly_.discrete().data() + L.discrete0,
+                     L.global.data(), &stop_reason_);
+    L.component->on_event(ctx);
+    ++impl_->own.events;
+    const double period = L.component->sample_period();
+    const double n_samples = std::round((next_sample_[k] - L.component->sample_offset()) / period) + 1;
+    next_sample_[k] = L.component->sample_offset() + n_samples * period;
+  }
+  if (assembly_.discrete() == before) return false;
+  if (initial) return true;
+  // An event that leaves every residual as it was (a held signal that now
+  // ramps on from its present value) leaves the state consistent: the
+  // integrator goes on without a restart, keeping its order and step.
+  assembly_.residual(t_, y_.data(), yp_.data(), r_after.data());
+  bool unchanged = true;
+  const auto& after = assembly_.discrete();
+  for (std::size_t k = 0; k < leaves.size() && unchanged; ++k) {
+    const std::size_t d0 = leaves[k].discrete0, d1 = k + 1 < leaves.size() ? leaves[k + 1].discrete0 : after.size();
+    if (!std::equal(after.begin() + d0, after.begin() + d1, before.begin() + d0))
+      unchanged = leaves[k].component->continuous_events();
+  }
+  for (std::size_t i = 0; i < r_after.size() && unchanged; ++i)
+    unchanged = std::abs(r_after[i] - r_before[i]) <= 1e-14 * (1.0 + std::abs(r_before[i]));
+  if (unchanged && nr > 0) {  // and root functions IDA compares against their last values
+    assembly_.roots(t_, y_.data(), yp_.data(), g_after.data());
+    unchanged = g_after == g_before;
+  }
+  if (unchanged) return true;
+  // Event iteration: the jump can carry a root function across zero (a load
+  // step moving a scheduling signal past its threshold). IDA never sees
+  // such a crossing, so fire it here, with the new consistent values.
+  impl_->ida_before_reinit += impl_->ida_counters();
+  for (int pass = 0;; ++pass) {
+    consistent_start("re-initialization after an event");
+    if (nr == 0 || pass == 10 || !stop_reason_.empty()) break;
+    assembly_.roots(t_, y_.data(), yp_.data(), g_after.data());
+    std::vector<int> crossed(nr, 0);
+    bool any = false;
+    for (int k = 0; k < nr; ++k)
+      if ((g_before[k] > 0) != (g_after[k] > 0)) {
+        crossed[k] = g_after[k] > 0 ? 1 : -1;
+        any = true;
+      }
+    if (!any) break;
+    const std::vector<double> discrete = assembly_.discrete();
+    fire_roots(crossed);
+    if (assembly_.discrete() == discrete) break;
+    g_before = g_after;
+  }
+  const int flag = IDAReInit(impl_->ida, t_, impl_->y, impl_->yp);
+  if (flag < 0) fail("IDAReInit failed", flag);
+  impl_->pivot_again = true;
+  ++impl_->own.reinits;
+  return true;
+}
+
+void Simulation::reinitialize() {
+  Impl& im = *impl_;
+  im.ida_before_reinit += im.ida_counters();
+  consistent_start("re-initialization after an event");
+  const int flag = IDAReInit(im.ida, t_, im.y, im.yp);
+  if (flag < 0) fail("IDAReInit failed", flag);
+  im.pivot_again = true;
+  ++im.own.reinits;
+}
+
+}  // namespace fchps

@@ -1,0 +1,77 @@
+// The SUNDIALS objects and counters of one Simulation, shared by the files
+// that implement it (internal to the framework):
+//   solver.cpp         the IDA driver: set-up, the callbacks, integration, failures in words
+//   solver_klu.cpp     the patch of IDA's linear-solver ops table (KLU analysis kept, counted set-ups)
+//   solver_events.cpp  the event scheduler: outputs, time and sample instants, roots, restarts
+//   initial_newton.cpp the initialisation's Newton method with its own KLU
+#pragma once
+
+#include <ida/ida.h>
+#include <nvector/nvector_serial.h>
+#include <sunlinsol/sunlinsol_klu.h>
+
+#include <chrono>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "framework/initial_newton.hpp"
+#include "framework/solver.hpp"
+
+namespace fchps {
+
+using Clock = std::chrono::steady_clock;
+inline double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+struct Simulation::Impl {
+  Assembly* assembly = nullptr;
+  const SolverOptions* options = nullptr;
+  SUNContext ctx = nullptr;
+  void* ida = nullptr;
+  N_Vector y = nullptr, yp = nullptr, atol = nullptr, id = nullptr, constraints = nullptr;
+  SUNMatrix J = nullptr;
+  SUNLinearSolver LS = nullptr;
+  std::vector<double> ones, cj;  // Jacobian seeds: a_j = 1, b_j = cj
+  std::vector<double> csc_values;  // for the dense and band solvers: CSC values, then scattered
+  SolverStats ida_before_reinit;  // IDA's counters reset at IDAReInit: keep the sums
+  SolverStats own;                // counters and timers kept by fchps itself
+  std::string last_error;
+  // The linear solver's own ops, called by the wrappers of solver_klu.cpp.
+  int (*klu_initialize)(SUNLinearSolver) = nullptr;
+  int (*klu_setup)(SUNLinearSolver, SUNMatrix) = nullptr;
+  bool klu_analyzed = false;
+  bool pivot_again = false;  // the next factorisation pivots afresh (after a restart)
+  std::unique_ptr<InitialNewton> newton;
+
+  SolverStats ida_counters() const {
+    SolverStats s;
+    if (!ida) return s;
+    IDAGetNumSteps(ida, &s.steps);
+    IDAGetNumResEvals(ida, &s.residual_evals);
+    IDAGetNumJacEvals(ida, &s.jacobian_evals);
+    IDAGetNumNonlinSolvIters(ida, &s.nonlinear_iterations);
+    IDAGetNumErrTestFails(ida, &s.error_test_failures);
+    IDAGetNumNonlinSolvConvFails(ida, &s.convergence_failures);
+    if (assembly->root_count() > 0) IDAGetNumGEvals(ida, &s.root_evals);
+    return s;
+  }
+
+  ~Impl() {
+    newton.reset();
+    if (ida) IDAFree(&ida);
+    if (LS) SUNLinSolFree(LS);
+    if (J) SUNMatDestroy(J);
+    for (N_Vector v : {y, yp, atol, id, constraints})
+      if (v) N_VDestroy(v);
+    if (ctx) SUNContext_Free(&ctx);
+  }
+};
+
+// solver_klu.cpp: registers the simulation of im.LS and wraps its set-up
+// (counted; a fresh pivoting factorisation after a restart) and, for KLU,
+// its initialisation (the symbolic analysis kept across IDAReInit).
+void patch_linear_solver_ops(Simulation::Impl& im);
+// Forgets im.LS (before the solver object is freed).
+void unregister_linear_solver(SUNLinearSolver LS);
+
+}  // namespace fchps

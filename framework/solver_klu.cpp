@@ -1,0 +1,96 @@
+// The patch of IDA's linear-solver ops table. Stock SUNDIALS redoes KLU's
+// symbolic analysis at every IDAReInit although the pattern is fixed for the
+// whole run, and it reuses a stale pivot sequence after a restart; the
+// wrappers below keep the analysis, factor afresh where needed and count
+// analyses, factorisations and refactorisations. The ops receive only the
+// solver object, so a registry maps it back to its simulation.
+#include <mutex>
+#include <unordered_map>
+
+#include "framework/solver_impl.hpp"
+
+namespace fchps {
+
+namespace {
+
+// KLU solver objects -> their simulation, for the wrapped linear-solver ops.
+std::mutex registry_mutex;
+std::unordered_map<SUNLinearSolver, Simulation::Impl*>& registry() {
+  static std::unordered_map<SUNLinearSolver, Simulation::Impl*> map;
+  return map;
+}
+Simulation::Impl* impl_of(SUNLinearSolver S) {
+  std::lock_guard<std::mutex> lock(registry_mutex);
+  return registry().at(S);
+}
+
+// IDAReInit makes IDA re-initialise the linear solver, and stock KLU then
+// redoes its symbolic analysis although the pattern is fixed for the whole
+// run. Keeping the analysis makes sampled-controller restarts cheap.
+int klu_initialize_keeping_analysis(SUNLinearSolver S) {
+  Simulation::Impl* im = impl_of(S);
+  if (im->klu_analyzed && im->options->reuse_klu_analysis) return SUNLS_SUCCESS;
+  return im->klu_initialize(S);
+}
+
+// A fresh numeric factorisation (partial pivoting) on the kept analysis.
+int klu_factor_again(SUNLinearSolver S, SUNMatrix A) {
+  auto* content = static_cast<SUNLinearSolverContent_KLU>(S->content);
+  if (content->numeric) sun_klu_free_numeric(&content->numeric, &content->common);
+  content->numeric = sun_klu_factor(SUNSparseMatrix_IndexPointers(A), SUNSparseMatrix_IndexValues(A),
+                                    SUNSparseMatrix_Data(A), content->symbolic, &content->common);
+  content->last_flag = content->numeric ? SUNLS_SUCCESS : SUNLS_PACKAGE_FAIL_REC;
+  return content->last_flag;
+}
+
+// KLU's refactorisation reuses the pivot sequence of the last factorisation.
+// After a restart (the state may have jumped) or when a refactorisation
+// fails, factor again with pivoting instead: a stale pivot sequence can meet
+// an exact zero and look like a singular Jacobian.
+int klu_setup_counted(SUNLinearSolver S, SUNMatrix A) {
+  Simulation::Impl* im = impl_of(S);
+  const bool klu = im->options->linear_solver == LinearSolver::KLU;
+  const bool first = klu ? static_cast<SUNLinearSolverContent_KLU>(S->content)->first_factorize != 0 : true;
+  const auto start = Clock::now();
+  int flag;
+  if (klu && !first && im->pivot_again) {
+    flag = klu_factor_again(S, A);
+    ++im->own.klu_factorizations;
+  } else {
+    flag = im->klu_setup(S, A);
+    if (first) {
+      im->own.klu_analyses += klu;
+      ++im->own.klu_factorizations;
+    } else {
+      ++im->own.klu_refactorizations;
+      if (flag != SUNLS_SUCCESS) {
+        flag = klu_factor_again(S, A);
+        ++im->own.klu_factorizations;
+      }
+    }
+  }
+  im->pivot_again = false;
+  im->own.linear_setup_time_s += seconds_since(start);
+  if (flag == SUNLS_SUCCESS) im->klu_analyzed = true;
+  return flag;
+}
+
+}  // namespace
+
+void patch_linear_solver_ops(Simulation::Impl& im) {
+  {
+    std::lock_guard<std::mutex> lock(registry_mutex);
+    registry()[im.LS] = &im;
+  }
+  im.klu_initialize = im.LS->ops->initialize;
+  im.klu_setup = im.LS->ops->setup;
+  if (im.options->linear_solver == LinearSolver::KLU) im.LS->ops->initialize = klu_initialize_keeping_analysis;
+  im.LS->ops->setup = klu_setup_counted;
+}
+
+void unregister_linear_solver(SUNLinearSolver LS) {
+  std::lock_guard<std::mutex> lock(registry_mutex);
+  registry().erase(LS);
+}
+
+}  // namespace fchps
