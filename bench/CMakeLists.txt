@@ -15,3 +15,8 @@ target_link_libraries(fchps_flat_p2d_check PRIVATE fchps_systems fchps_flat_p2d)
 if(FCHPS_BUILD_TESTS)
   add_test(NAME flat_p2d_check COMMAND fchps_flat_p2d_check)
 endif()
+
+# The initialisation's Newton method against KINSOL on the scenarios' hard
+# starts: a printed table (docs/architecture.md), no assertions.
+add_executable(fchps_init_solver_bench init_solver_bench.cpp)
+target_link_libraries(fchps_init_solver_bench PRIVATE fchps_systems SUNDIALS::kinsol_shared)

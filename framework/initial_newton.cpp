@@ -21,7 +21,7 @@ InitialNewton::~InitialNewton() {
 
 void InitialNewton::solve(double t, std::vector<double>& y, std::vector<double>& yp,
                           const std::vector<char>& unknown_is_y, double rtol, double atol_scale, const char* purpose,
-                          long& iterations) {
+                          NewtonCounts& counts) {
   const int n = assembly_.size();
   const SparsityPattern& P = assembly_.pattern();
   const auto& u = assembly_.unknowns();
@@ -54,6 +54,7 @@ void InitialNewton::solve(double t, std::vector<double>& y, std::vector<double>&
     return 1.0 / (std::max(rtol, 1e-10) * std::abs(ref) + atol);
   };
   assembly_.residual(t, y.data(), yp.data(), r.data());
+  ++counts.residual_evals;
   double rnorm = norm2(r);
   const int max_iterations = 50;
   for (int iteration = 0;; ++iteration) {
@@ -84,7 +85,7 @@ void InitialNewton::solve(double t, std::vector<double>& y, std::vector<double>&
     }
     dx = r;
     klu_l_solve(symbolic, numeric, n, 1, dx.data(), &common_);
-    ++iterations;
+    ++counts.iterations;
     // Damped step: halve until the residual norm decreases, or the
     // simplified Newton correction does (Deuflhard's natural monotonicity
     // test, affine invariant: a product row such as P = v i, badly scaled
@@ -101,6 +102,7 @@ void InitialNewton::solve(double t, std::vector<double>& y, std::vector<double>&
     for (int halving = 0; halving < 30; ++halving) {
       for (int j = 0; j < n; ++j) (unknown_is_y[j] ? y[j] : yp[j]) = (unknown_is_y[j] ? y0[j] : yp0[j]) - lambda * dx[j];
       assembly_.residual(t, y.data(), yp.data(), r.data());
+      ++counts.residual_evals;
       trial_norm = norm2(r);
       if (std::isfinite(trial_norm)) {
         if (trial_norm <= (1.0 - 1e-4 * lambda) * rnorm) break;

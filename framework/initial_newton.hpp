@@ -19,6 +19,11 @@
 
 namespace fchps {
 
+struct NewtonCounts {
+  long iterations = 0;      // Jacobian evaluations and factorisations
+  long residual_evals = 0;  // including the line search's
+};
+
 class InitialNewton {
  public:
   InitialNewton(const Assembly& assembly, int klu_ordering);  // ordering: 1 COLAMD, else AMD
@@ -29,12 +34,11 @@ class InitialNewton {
   // Solves for y_j where unknown_is_y[j], else for y'_j, from the values in
   // y and yp (changed in place). Steps and the stopping test are weighted
   // by 1/(rtol |value| + atol_j), atol_j = abs_tol or atol * nominal, so
-  // they are in units of the integration tolerances. Adds one to
-  // `iterations` per Jacobian factorisation. Throws SolverError at time t,
-  // starting with `purpose`, naming the worst equations or the unknown
-  // without a pivot.
+  // they are in units of the integration tolerances. Adds its work to
+  // `counts`. Throws SolverError at time t, starting with `purpose`, naming
+  // the worst equations or the unknown without a pivot.
   void solve(double t, std::vector<double>& y, std::vector<double>& yp, const std::vector<char>& unknown_is_y,
-             double rtol, double atol, const char* purpose, long& iterations);
+             double rtol, double atol, const char* purpose, NewtonCounts& counts);
 
  private:
   const Assembly& assembly_;

@@ -138,6 +138,7 @@ SolverStats Simulation::stats() const {
   SolverStats s = impl_->ida_before_reinit;
   s += impl_->ida_counters();
   s += impl_->own;
+  s.ic_newton_iterations += impl_->newton_counts.iterations;
   return s;
 }
 
@@ -277,7 +278,7 @@ void Simulation::setup_ida() {
 
 // ---------------------------------------------------------------- initialisation
 void Simulation::newton(const std::vector<char>& unknown_is_y, const char* purpose) {
-  impl_->newton->solve(t_, y_, yp_, unknown_is_y, options_.rtol, options_.atol, purpose, impl_->own.ic_newton_iterations);
+  impl_->newton->solve(t_, y_, yp_, unknown_is_y, options_.rtol, options_.atol, purpose, impl_->newton_counts);
 }
 
 // Algebraic unknowns and differential derivatives from F = 0 at t, then the

@@ -42,6 +42,7 @@ struct Simulation::Impl {
   bool klu_analyzed = false;
   bool pivot_again = false;  // the next factorisation pivots afresh (after a restart)
   std::unique_ptr<InitialNewton> newton;
+  NewtonCounts newton_counts;  // reported as SolverStats::ic_newton_iterations
 
   SolverStats ida_counters() const {
     SolverStats s;
