@@ -42,7 +42,7 @@ struct UnionFind {
 // ---------------------------------------------------------------- flattening
 Assembly::Assembly(const Component& root) {
   flatten(root);
-  trace_and_build();
+  build_pattern();
   check_structure();
   color_columns();
 }
@@ -63,45 +63,71 @@ Assembly Assembly::isolated(const AtomicComponent& component) {
   a.leaves_.push_back(std::move(leaf));
   a.flow_row0_ = a.equation_count();
   for (int k = 0; k < a.size(); ++k) a.by_name_[a.unknowns_[k].name] = k;
-  a.trace_and_build();
+  a.build_pattern();
   a.color_columns();
   return a;
 }
 
-void Assembly::flatten(const Component& root) {
+// The working data of flattening: the atomic components in tree order,
+// their ports numbered, the connections, and the connection sets over ports.
+struct Assembly::Connections {
   std::vector<const AtomicComponent*> atoms;
   std::vector<std::pair<Port*, Port*>> links;
-  root.visit([&](const Component& c) {
-    if (const auto* a = dynamic_cast<const AtomicComponent*>(&c)) atoms.push_back(a);
-    if (const auto* k = dynamic_cast<const Composite*>(&c))
-      links.insert(links.end(), k->connections().begin(), k->connections().end());
-  });
-  if (atoms.empty()) throw ModelError("model '" + root.name() + "' contains no component with equations");
-
-  // Connection sets over ports.
   std::unordered_map<const Port*, int> port_id;
   std::vector<const Port*> ports;
-  for (const auto* a : atoms)
-    for (const Port* p : a->ports()) {
-      port_id[p] = static_cast<int>(ports.size());
-      ports.push_back(p);
-    }
-  UnionFind sets(ports.size());
-  for (const auto& [a, b] : links) sets.unite(port_id.at(a), port_id.at(b));
-  auto set_members = [&](int set) {
+  UnionFind sets{0};
+  std::vector<int64_t> flow_keys;  // (connection set, connector variable) of each flow row
+  // Key of (connection set, variable k of the connector).
+  int64_t key_of(const Port* p, int k) { return static_cast<int64_t>(sets.find(port_id.at(p))) * 1024 + k; }
+  std::vector<std::string> members(int set) {
     std::vector<std::string> names;
     for (std::size_t q = 0; q < ports.size(); ++q)
       if (sets.find(static_cast<int>(q)) == set) names.push_back(ports[q]->path());
     return names;
-  };
+  }
+};
 
-  // Unknowns. Keys identify (connection set, variable of the connector).
-  auto key_of = [&](const Port* p, int k) {
-    return static_cast<int64_t>(sets.find(port_id.at(p))) * 1024 + k;
-  };
+void Assembly::flatten(const Component& root) {
+  Connections c = collect(root);
+  merge_connection_sets(c);
+  number_unknowns(c);
+  name_flow_rows(c);
+  check_references(c);
+  alias_exposed_ports(root);
+  index_names();
+}
+
+// The atomic components and every connection of the tree; each port numbered.
+Assembly::Connections Assembly::collect(const Component& root) {
+  Connections c;
+  root.visit([&](const Component& node) {
+    if (const auto* a = dynamic_cast<const AtomicComponent*>(&node)) c.atoms.push_back(a);
+    if (const auto* k = dynamic_cast<const Composite*>(&node))
+      c.links.insert(c.links.end(), k->connections().begin(), k->connections().end());
+  });
+  if (c.atoms.empty()) throw ModelError("model '" + root.name() + "' contains no component with equations");
+  for (const auto* a : c.atoms)
+    for (const Port* p : a->ports()) {
+      c.port_id[p] = static_cast<int>(c.ports.size());
+      c.ports.push_back(p);
+    }
+  return c;
+}
+
+// Connection sets over ports: connected ports are one set (union-find).
+void Assembly::merge_connection_sets(Connections& c) {
+  c.sets = UnionFind(c.ports.size());
+  for (const auto& [a, b] : c.links) c.sets.unite(c.port_id.at(a), c.port_id.at(b));
+}
+
+// Global unknowns and row blocks, one component after the other: internal
+// variables, outputs and port flows are the component's own; across
+// variables of a connection set merge into one unknown; each through
+// variable joins its set's flow row; inputs become aliases of the output
+// that drives their set. Checks each component's balance.
+void Assembly::number_unknowns(Connections& c) {
   std::unordered_map<int64_t, int> across, signal;
   std::unordered_map<int64_t, int> flow_row;
-  std::vector<int64_t> flow_keys;
   struct PendingInput { std::size_t leaf; int local; int64_t key; std::string name; };
   std::vector<PendingInput> inputs;
   auto new_unknown = [&](const std::string& name, const VarOptions& o) {
@@ -110,7 +136,7 @@ void Assembly::flatten(const Component& root) {
   };
 
   int32_t row = 0, disc = 0, roots = 0;
-  for (const auto* a : atoms) {
+  for (const auto* a : c.atoms) {
     Leaf leaf;
     leaf.component = a;
     leaf.row0 = row;
@@ -132,7 +158,7 @@ void Assembly::flatten(const Component& root) {
         case Role::Output: {
           leaf.global[j] = new_unknown(full, d.options);
           ++own;
-          const int64_t key = key_of(port, k);
+          const int64_t key = c.key_of(port, k);
           if (signal.count(key))
             throw ModelError("signal outputs '" + unknowns_[signal[key]].name + "' and '" + full +
                              "' are connected to each other; an input can have one driver only");
@@ -140,7 +166,7 @@ void Assembly::flatten(const Component& root) {
           break;
         }
         case Role::Across: {
-          const int64_t key = key_of(port, k);
+          const int64_t key = c.key_of(port, k);
           auto it = across.find(key);
           if (it == across.end()) {
             leaf.global[j] = across[key] = new_unknown(full, d.options);
@@ -153,17 +179,17 @@ void Assembly::flatten(const Component& root) {
         case Role::Through: {
           leaf.global[j] = new_unknown(full, d.options);
           ++own;
-          const int64_t key = key_of(port, k);
+          const int64_t key = c.key_of(port, k);
           if (!flow_row.count(key)) {
-            flow_row[key] = static_cast<int>(flow_keys.size());
-            flow_keys.push_back(key);
+            flow_row[key] = static_cast<int>(c.flow_keys.size());
+            c.flow_keys.push_back(key);
             flow_sets_.emplace_back();
           }
           flow_sets_[flow_row[key]].push_back(leaf.global[j]);
           break;
         }
         case Role::Input:
-          inputs.push_back({leaves_.size(), static_cast<int>(j), key_of(port, k), full});
+          inputs.push_back({leaves_.size(), static_cast<int>(j), c.key_of(port, k), full});
           break;
       }
     }
@@ -190,6 +216,7 @@ void Assembly::flatten(const Component& root) {
   }
   root_count_ = roots;
   discrete_ = discrete_initial_;
+  flow_row0_ = row;
 
   for (const auto& in : inputs) {
     auto it = signal.find(in.key);
@@ -198,12 +225,14 @@ void Assembly::flatten(const Component& root) {
     leaves_[in.leaf].global[in.local] = it->second;
     unknowns_[it->second].aliases.push_back(in.name);
   }
+}
 
-  // One row per connection set and through variable: flows sum to zero.
-  flow_row0_ = row;
-  for (std::size_t f = 0; f < flow_keys.size(); ++f) {
-    const int set = static_cast<int>(flow_keys[f] / 1024);
-    const auto members = set_members(set);
+// One row per connection set and through variable, after the components'
+// blocks: flows sum to zero. Its name lists the flows (or the lone port).
+void Assembly::name_flow_rows(Connections& c) {
+  for (std::size_t f = 0; f < c.flow_keys.size(); ++f) {
+    const int set = static_cast<int>(c.flow_keys[f] / 1024);
+    const auto members = c.members(set);
     std::string name;
     if (members.size() == 1) {
       name = unknowns_[flow_sets_[f][0]].name + " = 0 (port " + members[0] + " unconnected)";
@@ -214,17 +243,21 @@ void Assembly::flatten(const Component& root) {
     }
     equations_.push_back(name);
   }
+}
 
-  // Networks of potentials defined only up to a constant need a reference.
-  std::vector<int> net_of(ports.size());
+// Networks of potentials defined only up to a constant need a reference:
+// connection sets joined through the ports of one component (of one
+// domain) form a network, and some port of it must be a reference.
+void Assembly::check_references(Connections& c) const {
+  const auto& ports = c.ports;
   UnionFind nets(ports.size());
-  for (std::size_t q = 0; q < ports.size(); ++q) nets.unite(static_cast<int>(q), sets.find(static_cast<int>(q)));
-  for (const auto* a : atoms) {
+  for (std::size_t q = 0; q < ports.size(); ++q) nets.unite(static_cast<int>(q), c.sets.find(static_cast<int>(q)));
+  for (const auto* a : c.atoms) {
     int first = -1;
     for (const Port* p : a->ports()) {
       if (!p->type().needs_reference) continue;
-      if (first < 0) first = port_id.at(p);
-      else if (ports[first]->type().domain == p->type().domain) nets.unite(first, port_id.at(p));
+      if (first < 0) first = c.port_id.at(p);
+      else if (ports[first]->type().domain == p->type().domain) nets.unite(first, c.port_id.at(p));
     }
   }
   std::unordered_map<int, bool> referenced;
@@ -245,9 +278,11 @@ void Assembly::flatten(const Component& root) {
     throw ModelError(type->domain + " network {" + join_names(names) + "} has no reference potential (" +
                      type->unreferenced_hint + ")");
   }
+}
 
-  // Exposed ports are reachable by their outer names too: "fc.lambda_O2"
-  // for a signal, "fc.p.v" / "fc.p.i" for a pin.
+// Exposed ports are reachable by their outer names too: "fc.lambda_O2"
+// for a signal, "fc.p.v" / "fc.p.i" for a pin.
+void Assembly::alias_exposed_ports(const Component& root) {
   std::unordered_map<const Component*, std::size_t> leaf_of;
   for (std::size_t li = 0; li < leaves_.size(); ++li) leaf_of[leaves_[li].component] = li;
   root.visit([&](const Component& c) {
@@ -265,7 +300,9 @@ void Assembly::flatten(const Component& root) {
       }
     }
   });
+}
 
+void Assembly::index_names() {
   for (int k = 0; k < size(); ++k) {
     by_name_[unknowns_[k].name] = k;
     for (const auto& alias : unknowns_[k].aliases) by_name_[alias] = k;
@@ -273,23 +310,42 @@ void Assembly::flatten(const Component& root) {
 }
 
 // ---------------------------------------------------------------- pattern
-void Assembly::trace_and_build() {
+// What tracing found, for the colouring and the hot path's set-up.
+struct Assembly::Traced {
+  std::vector<double> y, yp;  // the start values traced at
+  std::vector<std::vector<std::pair<int32_t, int32_t>>> local_nz;  // per leaf: (row, index in cols)
+  std::vector<std::vector<std::pair<int32_t, int32_t>>> var_nz;    // per leaf: (row, local var)
+  std::size_t max_local = 0, max_rows = 0;
+};
+
+void Assembly::build_pattern() {
+  Traced traced = trace_patterns();
+  color_components(traced);
+  prepare_hot_path(traced);
+}
+
+// Each component traced once on Tracer at its start values: its incidence on
+// y and y', which unknowns are differential, and the global CSC pattern.
+Assembly::Traced Assembly::trace_patterns() {
   const int n = size();
   const int rows = equation_count();
-  std::vector<double> y(n), yp(n);
-  start_values(y.data(), yp.data());
+  Traced t;
+  t.y.resize(n);
+  t.yp.resize(n);
+  start_values(t.y.data(), t.yp.data());
+  const std::vector<double>& y = t.y;
+  const std::vector<double>& yp = t.yp;
 
   std::vector<std::pair<int64_t, int64_t>> entries;  // (col, row)
-  std::vector<std::vector<std::pair<int32_t, int32_t>>> local_nz(leaves_.size());
-  std::vector<std::vector<std::pair<int32_t, int32_t>>> var_nz(leaves_.size());  // (row, local var)
-  std::size_t max_local = 0, max_rows = 0;
+  t.local_nz.resize(leaves_.size());
+  t.var_nz.resize(leaves_.size());
   for (std::size_t li = 0; li < leaves_.size(); ++li) {
     Leaf& L = leaves_[li];
     const AtomicComponent& c = *L.component;
     const int nl = c.variable_count();
     const int nr = c.equation_count();
-    max_local = std::max<std::size_t>(max_local, nl);
-    max_rows = std::max<std::size_t>(max_rows, nr);
+    t.max_local = std::max<std::size_t>(t.max_local, nl);
+    t.max_rows = std::max<std::size_t>(t.max_rows, nr);
     // Distinct global columns of this component.
     L.cols = L.global;
     std::sort(L.cols.begin(), L.cols.end());
@@ -317,28 +373,25 @@ void Assembly::trace_and_build() {
         const int g = L.global[j];
         if (is_derivative) unknowns_[g].differential = true;
         entries.emplace_back(g, L.row0 + i);
-        local_nz[li].emplace_back(i, L.local_col[j]);
-        var_nz[li].emplace_back(i, j);
+        t.local_nz[li].emplace_back(i, L.local_col[j]);
+        t.var_nz[li].emplace_back(i, j);
       }
     }
   }
   for (std::size_t f = 0; f < flow_sets_.size(); ++f)
     for (int col : flow_sets_[f]) entries.emplace_back(col, flow_row0_ + static_cast<int64_t>(f));
-  auto build = [&](SparsityPattern& p) {
-    std::sort(entries.begin(), entries.end());
-    entries.erase(std::unique(entries.begin(), entries.end()), entries.end());
-    p.rows = rows;
-    p.cols = n;
-    p.colptr.assign(n + 1, 0);
-    p.rowind.clear();
-    p.rowind.reserve(entries.size());
-    for (const auto& [col, row] : entries) {
-      ++p.colptr[col + 1];
-      p.rowind.push_back(row);
-    }
-    for (int k = 0; k < n; ++k) p.colptr[k + 1] += p.colptr[k];
-  };
-  build(incidence_);
+  std::sort(entries.begin(), entries.end());
+  entries.erase(std::unique(entries.begin(), entries.end()), entries.end());
+  incidence_.rows = rows;
+  incidence_.cols = n;
+  incidence_.colptr.assign(n + 1, 0);
+  incidence_.rowind.clear();
+  incidence_.rowind.reserve(entries.size());
+  for (const auto& [col, row] : entries) {
+    ++incidence_.colptr[col + 1];
+    incidence_.rowind.push_back(row);
+  }
+  for (int k = 0; k < n; ++k) incidence_.colptr[k + 1] += incidence_.colptr[k];
   // KLU factors the incidence and nothing more: every entry any seeds can
   // fill is in it (cj only scales dF/dy' entries; IDA adds nothing to a user
   // Jacobian). Entries that are always zero cost KLU dearly: with the full
@@ -347,11 +400,15 @@ void Assembly::trace_and_build() {
   // of 737), partial pivoting left the fill-reducing order (L+U 52 000
   // instead of 3 600) and BTF found 6 diagonal blocks instead of 185.
   pattern_ = incidence_;
+  return t;
+}
 
-  // Per-component colouring and CSC slots of every local non-zero.
+// Per-component colouring of the distinct global columns (over the local
+// rows), the sweeps of 8 colours, and the CSC slot of every local non-zero.
+void Assembly::color_components(Traced& t) {
   for (std::size_t li = 0; li < leaves_.size(); ++li) {
     Leaf& L = leaves_[li];
-    auto& nz = local_nz[li];
+    auto& nz = t.local_nz[li];
     std::sort(nz.begin(), nz.end());
     nz.erase(std::unique(nz.begin(), nz.end()), nz.end());
     const int nc = static_cast<int>(L.cols.size());
@@ -369,7 +426,7 @@ void Assembly::trace_and_build() {
     for (const auto& en : L.entries) ++L.sweep_begin[L.color[en.col] / kLanes + 1];
     for (int s = 0; s < sweeps; ++s) L.sweep_begin[s + 1] += L.sweep_begin[s];
 
-    auto& vz = var_nz[li];
+    auto& vz = t.var_nz[li];
     std::sort(vz.begin(), vz.end());
     vz.erase(std::unique(vz.begin(), vz.end()), vz.end());
     L.row_begin.assign(L.component->equation_count() + 1, 0);
@@ -383,21 +440,26 @@ void Assembly::trace_and_build() {
   flow_slots_.assign(flow_sets_.size(), {});
   for (std::size_t f = 0; f < flow_sets_.size(); ++f)
     for (int col : flow_sets_[f]) flow_slots_[f].push_back(pattern_.slot(flow_row0_ + static_cast<int64_t>(f), col));
+}
 
-  xd_.assign(max_local, 0.0);
-  xpd_.assign(max_local, 0.0);
-  xj_.assign(max_local, Jet());
-  xpj_.assign(max_local, Jet());
-  rj_.assign(max_rows, Jet());
+// Scratch of the hot path, sized once, and which components write their own
+// Jacobian: asked once here, so the hot path does not gather values for
+// components that then decline.
+void Assembly::prepare_hot_path(const Traced& t) {
+  const int n = size();
+  const int rows = equation_count();
+  xd_.assign(t.max_local, 0.0);
+  xpd_.assign(t.max_local, 0.0);
+  xj_.assign(t.max_local, Jet());
+  xpj_.assign(t.max_local, Jet());
+  rj_.assign(t.max_rows, Jet());
   fd_y_.assign(n, 0.0);
   fd_yp_.assign(n, 0.0);
   fd_r1_.assign(rows, 0.0);
   fd_r2_.assign(rows, 0.0);
-
-  // Which components write their own Jacobian: asked once here, so the hot
-  // path does not gather values for components that then decline.
   std::vector<double> scratch(pattern_.nnz()), ones(n, 1.0);
-  for (Leaf& L : leaves_) L.hand_jacobian = hand_jacobian(L, 0.0, y.data(), yp.data(), ones.data(), ones.data(), scratch.data());
+  for (Leaf& L : leaves_)
+    L.hand_jacobian = hand_jacobian(L, 0.0, t.y.data(), t.yp.data(), ones.data(), ones.data(), scratch.data());
 }
 
 void Assembly::color_columns() {

@@ -108,14 +108,32 @@ class Assembly {
 
  private:
   Assembly() = default;
+  // Flattening, in steps (assembly.cpp): collect the atomic components and
+  // connections, merge connection sets, number the unknowns and row blocks,
+  // name the flow rows, check the references, alias exposed ports, index
+  // the names.
+  struct Connections;
   void flatten(const Component& root);
-  void trace_and_build();
+  static Connections collect(const Component& root);
+  static void merge_connection_sets(Connections& c);
+  void number_unknowns(Connections& c);
+  void name_flow_rows(Connections& c);
+  void check_references(Connections& c) const;
+  void alias_exposed_ports(const Component& root);
+  void index_names();
+  // Pattern and colouring: trace the components, colour each one's columns,
+  // size the hot path's scratch; then the structural check and the global
+  // colouring of the finite-difference Jacobian.
+  struct Traced;
+  void build_pattern();
+  Traced trace_patterns();
+  void color_components(Traced& t);
+  void prepare_hot_path(const Traced& t);
+  void check_structure() const;
   void color_columns();
   void gather(const Leaf& L, const double* y, const double* yp) const;
   bool hand_jacobian(const Leaf& L, double t, const double* y, const double* yp, const double* a, const double* b,
                      double* values) const;
-  void check_structure() const;
-  void check_references(const Component& root) const;
 
   std::vector<Unknown> unknowns_;
   std::vector<std::string> equations_;
