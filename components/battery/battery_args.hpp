@@ -44,7 +44,7 @@ struct CellArgs {
 inline const Fields<CellArgs>& cell_fields() {
   static const Fields<CellArgs> fields = [] {
     Fields<CellArgs> f;
-    f.choice("cell", &CellArgs::cell, kCellPresetNames,
+    f.choice("parameter_set", &CellArgs::cell, kCellPresetNames,
              "cell parameter set (smith: Table 1 with the four corrections; paper-table1: as printed; paper-pack-cell: "
              "smith with the area of the paper's 10 Ah cells)")
         .nest("", &CellArgs::mesh, mesh_fields());
@@ -68,7 +68,7 @@ inline const Fields<SeriesStringArgs>& series_string_fields() {
   static const Fields<SeriesStringArgs> fields = [] {
     using A = SeriesStringArgs;
     Fields<A> f;
-    f.choice("cell", &A::cell, kCellPresetNames, "cell parameter set around which the cells spread")
+    f.choice("parameter_set", &A::cell, kCellPresetNames, "cell parameter set around which the cells spread")
         .integer("count", &A::count, 1, 10000, "cells in series, each modelled")
         .real("spread", &A::spread, "1", Range::closed(0, 0.3),
               "relative spread of plate area, D_s_n and R_f between cells (normal, clipped at 3 sigma)")

@@ -25,7 +25,7 @@ struct FilterArgs {
 
 template <class A>
 Fields<A>& cell_choice(Fields<A>& f, const char* help) {
-  return f.choice("cell", &A::cell, kCellPresetNames, help);
+  return f.choice("parameter_set", &A::cell, kCellPresetNames, help);
 }
 
 }  // namespace
