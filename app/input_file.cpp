@@ -4,6 +4,7 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string_view>
@@ -103,14 +104,17 @@ std::optional<double> as_number(const toml::node& node) {
 }
 
 // Tables (including inline ones) become dotted prefixes; everything else is a leaf.
+// Tables (with their header lines, empty ones too) are recorded apart.
 void flatten(const toml::table& table, const std::string& prefix,
-             std::vector<std::pair<std::string, const toml::node*>>& out) {
+             std::vector<std::pair<std::string, const toml::node*>>& out, std::map<std::string, int>& tables) {
   for (const auto& [name, node] : table) {
     const std::string key = prefix + std::string(name.str());
-    if (const auto* sub = node.as_table())
-      flatten(*sub, key + ".", out);
-    else
+    if (const auto* sub = node.as_table()) {
+      tables.emplace(key, static_cast<int>(sub->source().begin.line));
+      flatten(*sub, key + ".", out, tables);
+    } else {
       out.emplace_back(key, &node);
+    }
   }
 }
 
@@ -147,7 +151,8 @@ InputFile InputFile::parse(const std::string& text, const std::string& source_na
                             std::string(e.description()));
   }
   std::vector<std::pair<std::string, const toml::node*>> leaves;
-  flatten(root, "", leaves);
+  std::map<std::string, int> tables;
+  flatten(root, "", leaves, tables);
   // toml++ tables are ordered by key; listings and messages follow the file.
   auto position = [](const auto& leaf) {
     const auto& begin = leaf.second->source().begin;
@@ -157,6 +162,7 @@ InputFile InputFile::parse(const std::string& text, const std::string& source_na
                    [&](const auto& a, const auto& b) { return position(a) < position(b); });
   InputFile file;
   file.source_ = source_name;
+  file.tables_ = std::move(tables);
   for (const auto& [key, node] : leaves) {
     Value value;  // stays monostate for dates, mixed arrays, arrays of tables
     const bool integer = node->as_integer() != nullptr;
@@ -211,6 +217,7 @@ std::string InputFile::at(int line) const {
 }
 
 bool InputFile::has(const std::string& key) const {
+  if (tables_.count(key)) return true;
   const std::string prefix = key + ".";
   return std::any_of(entries_.begin(), entries_.end(),
                      [&](const Entry& e) { return e.key == key || e.key.starts_with(prefix); });
@@ -279,6 +286,7 @@ bool InputFile::flag(const std::string& key, bool fallback) const {
 
 int InputFile::line(const std::string& key) const {
   if (const Entry* e = find(key)) return e->line;
+  if (const auto t = tables_.find(key); t != tables_.end() && t->second > 0) return t->second;
   const std::string prefix = key + ".";
   for (const auto& e : entries_)
     if (e.key.starts_with(prefix)) return e.line;

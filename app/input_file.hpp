@@ -6,6 +6,7 @@
 // accessors mark what they read too (reject_unused).
 #pragma once
 
+#include <map>
 #include <set>
 #include <string>
 #include <utility>
@@ -85,6 +86,7 @@ class InputFile {
 
   std::string source_;
   std::vector<Entry> entries_;  // in file order
+  std::map<std::string, int> tables_;  // every table (empty ones too) and its header line
   // Every name an accessor asked for, present or not: marks entries as used and
   // is the did-you-mean list. Reading is logically const, hence mutable.
   mutable std::set<std::string> asked_;

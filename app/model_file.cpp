@@ -147,9 +147,14 @@ class Loader {
     }
     for (const auto& name : t->required) {
       const Parameter& p = part->parameter(name);
-      if (!given_.has(key_prefix + p.key()))
-        fail(where, "'" + prefix + inst + "' (" + type_name + ") needs " + p.key() + " [" + p.unit() + "]: " +
-                        p.description());
+      if (given_.has(key_prefix + p.key())) continue;
+      // Given in another unit, or without one: say so at that key.
+      for (const auto& key : given_.keys())
+        if (key.rfind(key_prefix, 0) == 0 && (key == key_prefix + name || key.rfind(key_prefix + name + "_", 0) == 0))
+          fail(given_.peek(key)->origin, "'" + key + "': the parameter " + name + " of '" + prefix + inst + "' is in " +
+                                             p.unit() + ": write " + key_prefix + p.key());
+      fail(where, "'" + prefix + inst + "' (" + type_name + ") needs " + p.key() + " [" + p.unit() + "]: " +
+                      p.description());
     }
     origins_[part.get()] = where;
     try {

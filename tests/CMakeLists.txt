@@ -28,6 +28,7 @@ add_executable(fchps_tests
   components/battery_spm_test.cpp
   components/battery_validation_test.cpp
   components/battery_observables_test.cpp
+  components/battery_thevenin_test.cpp
   components/gas_test.cpp
   components/fuelcell_test.cpp
   components/fuelcell_linearization_test.cpp
@@ -36,6 +37,7 @@ add_executable(fchps_tests
   systems/tune_test.cpp
   systems/sweep_test.cpp
   app/input_file_test.cpp
+  app/model_file_test.cpp
 )
 target_link_libraries(fchps_tests PRIVATE fchps_app GTest::gtest_main)
 target_include_directories(fchps_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

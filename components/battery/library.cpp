@@ -4,6 +4,7 @@
 #include "components/battery/pack.hpp"
 #include "components/battery/paper_filter.hpp"
 #include "components/battery/spm.hpp"
+#include "components/battery/thevenin_cell.hpp"
 #include "components/library.hpp"
 
 namespace fchps::battery {
@@ -21,6 +22,12 @@ struct FilterArgs {
   double soc_anchor = 0.5;
   SocFilterDesign design;
   CellModelErrors errors;
+};
+
+// A 10 Ah NMC/graphite cell's OCV, a common shape (the tests use their own tables).
+struct TheveninArgs {
+  std::vector<double> ocv_soc{0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0};
+  std::vector<double> ocv_V{3.00, 3.45, 3.55, 3.61, 3.66, 3.71, 3.79, 3.87, 3.96, 4.06, 4.18};
 };
 
 template <class A>
@@ -54,6 +61,14 @@ void register_types(ComponentRegistry& r) {
   cell_choice(spm, "cell parameter set");
   r.add("battery.SpmCell", "single-particle model of a cell, 4 cathode shells (pins p, n)", spm,
         [](const std::string& name, const CellArgs& a) { return std::make_unique<SpmCell<4>>(name, cell_preset(a.cell)); });
+  Fields<TheveninArgs> thevenin;
+  thevenin.reals("ocv_soc", &TheveninArgs::ocv_soc, "1", Range::closed(-0.5, 1.5), 2, "SOC points of the OCV table")
+      .reals("ocv_V", &TheveninArgs::ocv_V, "V", Range::closed(0, 1e4), 2, "open-circuit voltage at those points");
+  r.add("battery.TheveninCell",
+        "equivalent-circuit cell: OCV(SOC) table, R0, one R1-C1 pair, Coulomb-counted SOC (pins p, n)", thevenin,
+        [](const std::string& name, const TheveninArgs& a) {
+          return std::make_unique<TheveninCell>(name, a.ocv_soc, a.ocv_V);
+        });
   Fields<FilterArgs> filter;
   cell_choice(filter, "cell parameter set of the filter's model")
       .integer("n_series", &FilterArgs::n_series, 1, 10000, "cells in series of the measured pack")
