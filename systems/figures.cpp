@@ -62,7 +62,7 @@ const std::vector<std::string>& known_roles() {
       "bus.in.<label>",    "bus.out.<label>",    "lambda_O2",           "plateaus",          "hydrogen.current",
       "cost",              "cost.from_s",        "energy.in.<label>",   "energy.out.<label>", "energy.stored.<label>",
       "soc",               "soc.estimate",       "discharge.current",   "discharge.voltage", "final.<name>",
-      "counter.<name>"};
+      "spread.<name>",     "counter.<name>"};
   return roles;
 }
 
@@ -225,6 +225,29 @@ void add_role_figures(SystemBuild& b) {
     add_needs(b, {column});
     b.figures.push_back([name = name, column](const RunData& d, Figures& f) {
       f.push_back({name, d.recorder.column(column).back()});
+    });
+  }
+
+  for (const auto& [name, names] : labelled(roles, "spread.")) {
+    add_needs(b, names);  // names or globs
+    b.figures.push_back([name = name, patterns = names](const RunData& d, Figures& f) {
+      std::vector<std::vector<double>> columns;
+      for (const auto& n : d.recorder.names())
+        for (const auto& pattern : patterns)
+          if (glob_match(pattern, n)) {
+            columns.push_back(d.recorder.column(n));
+            break;
+          }
+      if (columns.size() < 2) throw SettingError("role 'spread." + name + "' matches fewer than two columns");
+      double widest = 0, last = 0;
+      for (std::size_t k = 0; k < columns.front().size(); ++k) {
+        double lo = INFINITY, hi = -INFINITY;
+        for (const auto& c : columns) lo = std::min(lo, c[k]), hi = std::max(hi, c[k]);
+        widest = std::max(widest, hi - lo);
+        last = hi - lo;
+      }
+      f.push_back({name + "_spread_final", last});
+      f.push_back({name + "_spread_max", widest});
     });
   }
 

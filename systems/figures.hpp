@@ -20,6 +20,8 @@
 //   discharge.current, discharge.voltage   a discharge's current [A] and voltage [V]
 //                                          -> capacity_Ah, v_start_V, v_end_V, t_cutoff_s
 //   final.<name>                           a column -> <name> = its last value
+//   spread.<name>                          columns or globs (cells of a string) -> <name>_spread_final,
+//                                          <name>_spread_max (max - min across them, at the end and at worst)
 //   counter.<name>                         a discrete state ("power_ctrl.solves") -> <name> at the end
 // and always real_time_factor. A role a figure needs but the system lacks
 // simply gives no figure.

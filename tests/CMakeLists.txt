@@ -36,6 +36,7 @@ add_executable(fchps_tests
   systems/fchps_test.cpp
   systems/tune_test.cpp
   systems/sweep_test.cpp
+  systems/topologies_test.cpp
   app/input_file_test.cpp
   app/model_file_test.cpp
 )

@@ -11,7 +11,8 @@
 // the discharge current is I = n.i = -p.i (I > 0 discharges). OCV(SOC) is a
 // table on given SOC points, linear between them (a structural argument:
 // ocv_soc, ocv_V). Outputs v, i, soc; observable P = v i. The run stops at
-// the cut-offs v_min (discharge) and v_max (charge), as P2DCell's do.
+// the cut-offs v_min (discharge) and v_max (charge), as P2DCell's do. The
+// SOC is a signal output, so a controller can read it.
 // Constant current I from soc0 (v1 = 0): soc = soc0 - I t / (3600 Q),
 // v1 = I R1 (1 - exp(-t / (R1 C1))); the unit test checks that.
 #pragma once
@@ -48,7 +49,7 @@ class TheveninCell : public Atomic<TheveninCell> {
   std::string type_name() const override { return "battery.TheveninCell"; }
 
   electrical::Pin p{*this, "p"}, n{*this, "n"};
-  Var soc = variable("soc", {.start = 1.0, .description = "state of charge (Coulomb counted)"});
+  RealOutput soc{*this, "soc", {.start = 1.0, .description = "state of charge (Coulomb counted), a signal"}};
   Var v1 = variable("v1", {.unit = "V", .nominal = 0.01, .description = "voltage across the R1-C1 pair"});
   Var v = variable("v", {.unit = "V", .nominal = 3.0, .description = "terminal voltage p.v - n.v"});
   Var i = variable("i", {.unit = "A", .nominal = 10.0, .description = "discharge current n.i"});
@@ -65,14 +66,14 @@ class TheveninCell : public Atomic<TheveninCell> {
   template <class T> void equations(Local<T>& e) const {
     const T I = e(n.i);
     e[current_balance] = e(p.i) + e(n.i);
-    e[coulomb] = 3600.0 * Q() * e.der(soc) + I;
+    e[coulomb] = 3600.0 * Q() * e.der(soc.y) + I;
     e[polarisation] = C1() * e.der(v1) - (I - e(v1) / R1());
-    e[terminal] = e(p.v) - e(n.v) - (ocv(e(soc)) - R0() * I - e(v1));
+    e[terminal] = e(p.v) - e(n.v) - (ocv(e(soc.y)) - R0() * I - e(v1));
     e[voltage] = e(v) - (e(p.v) - e(n.v));
     e[current] = e(i) - I;
   }
   void start(double* x, double*) const override {
-    x[soc.index] = soc0();
+    x[soc.y.index] = soc0();
     x[v1.index] = 0.0;
     x[v.index] = ocv(soc0());
   }
@@ -85,7 +86,7 @@ class TheveninCell : public Atomic<TheveninCell> {
     std::ostringstream msg;
     msg << "Thevenin cell '" << path() << "': terminal voltage reached the "
         << (ctx.which == 0 ? "cut-off v_min = " : "charge cut-off v_max = ") << (ctx.which == 0 ? v_min() : v_max())
-        << " V at t = " << ctx.t << " s (soc = " << ctx(soc) << ")";
+        << " V at t = " << ctx.t << " s (soc = " << ctx(soc.y) << ")";
     ctx.stop(msg.str());
   }
 

@@ -49,7 +49,10 @@ class Capacitor : public Atomic<Capacitor> {
   Capacitor(std::string name, double farad, double v0 = 0.0)
       : Atomic(std::move(name)),
         C(*this, "C", farad, "F", "capacitance", Bounds::positive()),
-        v_start(*this, "v_start", v0, "V", "initial voltage") {}
+        v_start(*this, "v_start", v0, "V", "initial voltage") {
+    observable("P", "W", "power into the capacitor, v p.i", [this](const Reading& r) { return r(v) * r(p.i); });
+    observable("E", "J", "stored energy, C v^2 / 2", [this](const Reading& r) { return 0.5 * C() * r(v) * r(v); });
+  }
   std::string type_name() const override { return "electrical.Capacitor"; }
   Pin p{*this, "p"}, n{*this, "n"};
   Var v = variable("v", {.unit = "V", .description = "voltage p.v - n.v"});
