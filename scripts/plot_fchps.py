@@ -38,14 +38,14 @@ CAPTIONS = {
     "power_request.png": "Requested and supplied load power (paper Figs. 7/8).",
     "lambda_soc.png": "Oxygen excess ratio and battery SOC, EKF vs full-order model, with zoom "
                       "against the cathode solid-SOC band (paper Figs. 9/12, also Fig. 6).",
-    "power_split.png": "Fuel cell stack, battery and load power; SOC against the 80 % target "
+    "power_split.png": "The sources' power into the bus (by the system's roles) and the load; SOC against the 80 % target "
                        "(paper Figs. 10/13).",
     "stack_current_air_flow.png": "Stack current and compressor air flow, measured vs reference "
                                   "(paper Figs. 11/14).",
     "converter.png": "DC/DC converter duty cycle and current; battery voltage and current "
                      "(no paper counterpart; converter and battery diagnostics).",
     "soc_sensitivity.png": "Sensitivity of the SOC estimate to the filter model's Table 2 parameters, "
-                           "d SOC_hat / d ln p by AD (beyond the paper; ekf.sensitivity = 1).",
+                           "d SOC_hat / d ln p by AD (beyond the paper; addon.soc_sensitivity = true).",
 }
 TABLE2 = ["c_smax_p", "c_smax_n", "D_s_n", "a_s_p", "a_s_n", "A"]
 
@@ -69,11 +69,32 @@ def load_csv(path):
 
 
 class Plotter:
-    def __init__(self, outdir, data, nrows, title):
+    def __init__(self, outdir, data, nrows, title, roles):
         self.outdir, self.d, self.title = outdir, data, title
         self.t = data["time"]
         self.style = {"marker": "o"} if nrows == 1 else {}
         self.written = []
+        # What the columns are comes from the system's roles (summary.json);
+        # the paper's FCHPS names are the fallback for older results.
+        self.roles = roles or {}
+        self.lam = self.role("lambda_O2", "fc.lambda_O2")
+        self.soc = self.role("soc", "battery.soc")
+        self.soc_est = self.role("soc.estimate", "ekf.soc")
+        self.load = self.labelled("bus.out.") or {"load": ["load.P"]}
+        self.supply = self.labelled("bus.in.") or {"converter": ["converter.P_out"], "battery": ["battery.P"]}
+
+    def role(self, name, fallback):
+        names = self.roles.get(name)
+        return names[0] if names else fallback
+
+    def labelled(self, prefix):
+        return {k[len(prefix):]: v for k, v in self.roles.items() if k.startswith(prefix)}
+
+    def summed(self, groups):
+        cols = [c for names in groups.values() for c in names]
+        if not all(c in self.d for c in cols):
+            return None
+        return sum(self.d[c] for c in cols)
 
     def have(self, fig, *cols):
         """True if all cols exist; otherwise print one skip line per missing column."""
@@ -128,20 +149,22 @@ class Plotter:
     # --- figures ---------------------------------------------------------
     def power_request(self):
         name = "power_request.png"
-        if not self.have(name, "load.P"):
+        load = self.summed(self.load)
+        if load is None:
+            print(f"skipped {name}: missing load columns {self.load}")
             return
         fig, ax = plt.subplots(figsize=(9, 4))
-        ax.plot(self.t, self.d["load.P"] * KW, label="Power request", lw=2, **self.style)
-        if self.have(name, "converter.P_out", "battery.P"):
-            supply = self.d["converter.P_out"] + self.d["battery.P"]
-            ax.plot(self.t, supply * KW, "--", label="Power supply (converter + battery)", **self.style)
+        ax.plot(self.t, load * KW, label="Power request", lw=2, **self.style)
+        supply = self.summed(self.supply)
+        if supply is not None:
+            ax.plot(self.t, supply * KW, "--", label="Power supply (" + " + ".join(self.supply) + ")", **self.style)
         ax.set_ylabel("Power [kW]")
         self.finish(fig, [ax], name)
 
     def lambda_soc(self, zoom):
         name = "lambda_soc.png"
-        has_lam = self.have(name, "fc.lambda_O2")
-        soc_cols = [c for c in ("ekf.soc", "battery.soc") if self.have(name, c)]
+        has_lam = self.have(name, self.lam)
+        soc_cols = [c for c in (self.soc_est, self.soc) if self.have(name, c)]
         band = self.have(name, "battery.soc_solid_min", "battery.soc_solid_max")
         if not has_lam and not soc_cols:
             return
@@ -159,11 +182,11 @@ class Plotter:
         axes, main = [], None
         if has_lam:
             main = ax = fig.add_subplot(gs[len(axes)])
-            ax.plot(t, self.d["fc.lambda_O2"], label="λ$_{O2}$", **self.style)
+            ax.plot(t, self.d[self.lam], label="λ$_{O2}$", **self.style)
             ax.axhline(LAMBDA_TARGET, color="k", ls="--", lw=1, label="Target λ$_{O2}$ = 2")
             ax.set_ylabel("Oxygen excess ratio λ$_{O2}$ [-]")
             axes.append(ax)
-        labels = {"ekf.soc": ("EKF SOC", "C0", "-"), "battery.soc": ("Full-order model SOC", "C1", "--")}
+        labels = {self.soc_est: ("EKF SOC", "C0", "-"), self.soc: ("Full-order model SOC", "C1", "--")}
 
         def soc_panel(ax, mask):
             if band:
@@ -193,12 +216,12 @@ class Plotter:
 
     def power_split(self):
         soc_extra = lambda ax: ax.axhline(SOC_TARGET, color="k", ls="--", lw=1, label="Target SOC 80 %")
+        sources = [(names[0], f"{label} power", KW, {}) for label, names in self.supply.items()]
+        loads = [(names[0], f"{label} power", KW, {"color": "grey", "ls": ":"}) for label, names in self.load.items()]
         self.panels("power_split.png", [
-            ("Power [kW]", [("fc.P_st", "Stack power", KW, {}),
-                            ("battery.P", "Battery power (+ discharge)", KW, {}),
-                            ("load.P", "Load power", KW, {"color": "grey", "ls": ":"})], None),
-            ("SOC [%]", [("battery.soc", "Full-order model SOC", PCT, {}),
-                         ("ekf.soc", "EKF SOC", PCT, {"ls": "--"})], soc_extra),
+            ("Power [kW]", sources + loads, None),
+            ("SOC [%]", [(self.soc, "Full-order model SOC", PCT, {}),
+                         (self.soc_est, "EKF SOC", PCT, {"ls": "--"})], soc_extra),
         ])
 
     def stack_current_air_flow(self):
@@ -218,7 +241,7 @@ class Plotter:
         ], ncols=2)
 
     def soc_sensitivity(self):
-        """Only for runs with ekf.sensitivity = 1 (no skip lines otherwise)."""
+        """Only for runs with addon.soc_sensitivity = true (no skip lines otherwise)."""
         cols = [f"ekf_sensitivity.dsoc_dln_{p}" for p in TABLE2]
         if not all(c in self.d for c in cols):
             return
@@ -251,6 +274,7 @@ def main():
         return 2
 
     title = a.title
+    summary = {}
     summary_path = os.path.join(a.results_dir, "summary.json")
     if os.path.isfile(summary_path):
         try:
@@ -263,7 +287,8 @@ def main():
             title = f"{title} ({scenario})" if title else str(scenario)
 
     zoom = tuple(sorted(a.zoom)) if a.zoom else None
-    p = Plotter(a.results_dir, data, nrows, title)
+    roles = summary.get("roles") if isinstance(summary, dict) else None
+    p = Plotter(a.results_dir, data, nrows, title, roles if isinstance(roles, dict) else None)
     p.power_request()
     p.lambda_soc(zoom)
     p.power_split()

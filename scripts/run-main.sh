@@ -11,12 +11,14 @@ cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build "$build" -j2 --target fchps
 scenario="${1:-sim1}"
 shift || true
-out="$root/results/$scenario"
+name="$(basename "$scenario" .toml)"
+out="$root/results/$name"
 status=0
 "$build/app/fchps" run "$scenario" --out "$out" "$@" || status=$?
-# Figures for the FCHPS scenarios (Debian's python3 has numpy and matplotlib).
-if [[ -f "$out/results.csv" ]] && head -1 "$out/results.csv" | grep -q "fc.lambda_O2"; then
-  case "$scenario" in
+# Figures (Debian's python3 has numpy and matplotlib), drawn from the roles the
+# system declares; a run without the paper's signals gets the figures it has.
+if [[ -f "$out/results.csv" ]] && grep -q '"lambda_O2"\|"soc"' "$out/summary.json" 2>/dev/null; then
+  case "$name" in
     sim1) title="Simulation 1" ;;
     sim2) title="Simulation 2" ;;
     step-20-35) title="Fig. 6: 20 -> 35 kW, 10 % model error" ;;
