@@ -6,7 +6,7 @@ add_custom_target(fchps_version
                           -DPROJECT_VERSION=${PROJECT_VERSION} -P ${PROJECT_SOURCE_DIR}/cmake/version.cmake
                   BYPRODUCTS ${FCHPS_VERSION_CPP} COMMENT "code version (git describe)")
 
-add_library(fchps_app input_file.cpp model_file.cpp run.cpp sweep.cpp studies.cpp tune.cpp sweep_mpi.cpp cli.cpp
+add_library(fchps_app files.cpp input_file.cpp model_file.cpp run.cpp sweep.cpp studies.cpp tune.cpp sweep_mpi.cpp cli.cpp
             ${FCHPS_VERSION_CPP})
 add_dependencies(fchps_app fchps_version)
 # The bundled scenario and model files are found in the source tree.

@@ -4,16 +4,19 @@
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <csignal>
 #include <filesystem>
 #include <iostream>
 #include <mpi.h>
 
+#include "app/files.hpp"
 #include "app/run.hpp"
 #include "app/studies.hpp"
 #include "app/sweep.hpp"
 #include "app/sweep_mpi.hpp"
 #include "app/tune.hpp"
 #include "components/library.hpp"
+#include "framework/interrupt.hpp"
 #include "framework/text.hpp"
 #include "systems/addons.hpp"
 #include "systems/library.hpp"
@@ -145,12 +148,9 @@ int cmd_run(std::ostream& out, std::ostream& err, const RunRequest& request) {
       << r.stats.residual_evals << " residuals, " << r.stats.jacobian_evals << " Jacobians, "
       << r.stats.wall_time_s * 1e3 << " ms; wrote " << (dir / "results.csv").string() << " and "
       << (dir / "summary.json").string() << "\n";
-  if (r.status != "ok") {
-    err << "fchps: simulation failed: " << r.message << "\n";
-    return 1;
-  }
-  if (!r.message.empty()) err << "fchps: " << r.message << "\n";
-  return 0;
+  if (r.status == "failed") err << "fchps: simulation failed: " << r.message << "\n";
+  else if (!r.message.empty()) err << "fchps: " << r.message << "\n";
+  return exit_status(r);
 }
 
 KeyValues parsed_sets(const std::vector<std::string>& texts) {
@@ -326,6 +326,9 @@ int fchps_main(int argc, char** argv, std::ostream& out, std::ostream& err) {
     return 2;
   }
   // Help of a nested verb: CLI11 reports it through the exception of the innermost app.
+  // SIGINT and SIGTERM end a run at its next step, with its rows and a summary that says so.
+  std::signal(SIGINT, [](int) { request_stop(); });
+  std::signal(SIGTERM, [](int) { request_stop(); });
   try {
     if (list->parsed()) return cmd_list(out, settings);
     if (types->parsed()) return cmd_types(out, type);
@@ -366,6 +369,9 @@ int fchps_main(int argc, char** argv, std::ostream& out, std::ostream& err) {
   } catch (const UsageError& e) {
     err << "fchps: " << e.what() << "\n";
     return 2;
+  } catch (const OutputError& e) {
+    err << "fchps: " << e.what() << "\n";
+    return 1;
   } catch (const std::exception& e) {
     err << "fchps: " << e.what() << "\n";
     return 2;

@@ -24,23 +24,55 @@ namespace {
 // backslash and the first character after a line-ending backslash. TOML only
 // allows non-ASCII in strings and comments anyway, so rejecting those
 // positions before parsing costs valid documents (nearly) nothing.
+//
+// The same pass bounds what could make the parser recurse without limit (a
+// header with tens of thousands of dotted parts overflows toml++'s stack):
+// at most kMaxKeyParts dotted parts in a key or header, at most kMaxNesting
+// nested arrays and inline tables. Files are read up to kMaxFileBytes.
+constexpr int kMaxKeyParts = 64, kMaxNesting = 64;
+constexpr std::size_t kMaxFileBytes = 8u << 20;
+
 class AsciiCheck {
  public:
   AsciiCheck(std::string_view text, const std::string& source) : s_(text), source_(source) {}
 
   void run() {
     if (s_.starts_with("\xEF\xBB\xBF")) i_ = 3;  // a UTF-8 byte-order mark is allowed
+    // Where keys are: from a line's start (outside any bracket), after '{',
+    // and after ',' inside an inline table, up to '='; a [header] is a key too.
+    bool key = true, header = false;
+    int dots = 0;
+    std::string open;  // the brackets around the current position, innermost last
     while (i_ < s_.size()) {
       const char c = s_[i_];
       if (c == '#') {
         while (i_ < s_.size() && s_[i_] != '\n') ++i_;
-      } else if (c == '"' || c == '\'') {
-        skip_string(c);
-      } else {
-        if (non_ascii(c)) fail("non-ASCII character outside a string or comment");
-        if (c == '\n') ++line_;
-        ++i_;
+        continue;
       }
+      if (c == '"' || c == '\'') {
+        skip_string(c);
+        continue;
+      }
+      if (non_ascii(c)) fail("non-ASCII character outside a string or comment");
+      if (c == '\n') {
+        ++line_;
+        if (open.empty()) key = true, dots = 0;
+      } else if (c == '=' && key) {
+        key = false;
+      } else if (c == '.' && key && ++dots >= kMaxKeyParts) {
+        fail("a key or table header with more than 64 dotted parts");
+      } else if (c == '[' || c == '{') {
+        if (c == '[' && key && (open.empty() || header)) header = true;  // [header] or [[header]]
+        else if (c == '{') key = true, dots = 0;
+        open.push_back(c);
+        if (open.size() > static_cast<std::size_t>(kMaxNesting)) fail("arrays or inline tables nested more than 64 deep");
+      } else if ((c == ']' || c == '}') && !open.empty()) {
+        open.pop_back();
+        if (open.empty() && header) header = false, key = false;
+      } else if (c == ',' && !open.empty() && open.back() == '{') {
+        key = true, dots = 0;
+      }
+      ++i_;
     }
   }
 
@@ -134,7 +166,12 @@ InputFile InputFile::load(const std::string& path) {
   std::string text;
   char buffer[4096];
   std::size_t n;
-  while ((n = std::fread(buffer, 1, sizeof buffer, file.get())) > 0) text.append(buffer, n);
+  while ((n = std::fread(buffer, 1, sizeof buffer, file.get())) > 0) {
+    text.append(buffer, n);
+    if (text.size() > kMaxFileBytes)
+      throw InputFileError(path + ": larger than " + std::to_string(kMaxFileBytes >> 20) +
+                           " MiB: not a scenario or model file");
+  }
   if (std::ferror(file.get()))
     throw InputFileError(path + ": cannot read scenario file: " + std::strerror(errno));
   return parse(text, path);

@@ -1,5 +1,7 @@
 #include "app/run.hpp"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
@@ -7,6 +9,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "app/files.hpp"
 #include "app/input_file.hpp"
 #include "app/model_file.hpp"
 #include "framework/recorder.hpp"
@@ -178,6 +181,54 @@ void reject_unknown(const GivenValues& given, const Component& model, const std:
   if (!message.empty()) throw SettingError(message);
 }
 
+const Fields<RunLimits>& limit_fields() {
+  static const Fields<RunLimits> fields = [] {
+    Fields<RunLimits> f;
+    f.integer("max_rows", &RunLimits::max_rows, 1, 1000000000L, "most output rows a run may write (a guard)")
+        .integer("max_events", &RunLimits::max_events, 1, 10000000000L,
+                 "most sample and time events a run may plan (a guard)");
+    return f;
+  }();
+  return fields;
+}
+
+// What the options and the components plan, against the limits: a run that
+// would write more rows or handle more events than allowed is refused now,
+// with the numbers and how to raise the limit.
+void check_limits(const PreparedRun& p) {
+  const SolverOptions& o = p.build.options;
+  const double span = o.t_end - o.t0;
+  const double rows = !o.output_times.empty() ? double(o.output_times.size())
+                      : o.output_interval > 0 ? span / o.output_interval + 1.0
+                                              : 101.0;
+  if (rows > double(p.limits.max_rows)) {
+    std::ostringstream msg;
+    msg << p.given.origin("run.output_interval_s") << ": the run would write " << number_text(std::ceil(rows))
+        << " rows (" << number_text(span) << " s every run.output_interval_s = " << number_text(o.output_interval)
+        << " s), more than run.max_rows = " << p.limits.max_rows
+        << "; choose a longer output interval, or raise the limit with --set run.max_rows=N";
+    throw UsageError(msg.str());
+  }
+  double events = 0, most = 0;
+  std::string busiest;
+  p.build.model->visit([&](const Component& c) {
+    const auto* a = dynamic_cast<const AtomicComponent*>(&c);
+    if (!a) return;
+    double n = a->time_events(o.t0, o.t_end).size();
+    if (a->sample_period() > 0) n += span / a->sample_period();
+    events += n;
+    if (n > most) most = n, busiest = a->path();
+  });
+  if (events > double(p.limits.max_events)) {
+    std::ostringstream msg;
+    msg << "the run would handle " << number_text(std::ceil(events)) << " sample and time events over "
+        << number_text(span) << " s (most from '" << busiest << "': " << number_text(std::ceil(most))
+        << "), more than run.max_events = " << p.limits.max_events
+        << "; check the sample times and run.t_end_s, or raise the limit with --set run.max_events=N";
+    throw UsageError(msg.str());
+  }
+}
+
 std::vector<SettingRow> parameter_rows(const Component& model, const GivenValues& given) {
   std::vector<SettingRow> rows;
   for (const auto& key : model.parameter_keys()) {
@@ -213,7 +264,8 @@ PreparedRun prepare_run(const RunRequest& request) {
     } else if (t.kind == Target::Kind::Model) {
       give_model_file(t.path, p.given);
     }
-    for (const auto& [key, value] : request.sets) p.given.give_text(key, value, "--set " + key);
+    for (const auto& [key, value] : request.sets)
+      p.given.give_text(key, value, "--set " + (key.size() > 100 ? key.substr(0, 100) + "..." : key));
 
     std::vector<std::string> known;
     if (t.kind == Target::Kind::Model) {
@@ -227,6 +279,7 @@ PreparedRun prepare_run(const RunRequest& request) {
     }
     attach_addons(p.build, p.given);
     read_solver_settings(p.given, p.build.options);
+    limit_fields().read(p.given, p.limits, "run.");
 
     // What is left are parameters by key, or mistakes.
     Component& model = *p.build.model;
@@ -237,6 +290,7 @@ PreparedRun prepare_run(const RunRequest& request) {
       }
     for (const auto& k : model.parameter_keys()) known.push_back(k);
     for (const auto& s : solver_fields().specs("run.")) known.push_back(s.key);
+    for (const auto& s : limit_fields().specs("run.")) known.push_back(s.key);
     for (const auto& s : addon_specs()) known.push_back(s.key);
     reject_unknown(p.given, model, known, owner);
   } catch (const SettingError& e) {
@@ -250,6 +304,9 @@ PreparedRun prepare_run(const RunRequest& request) {
       p.settings.push_back(row);
   const auto run = solver_fields().rows(p.build.options, p.given, "run.");
   p.settings.insert(p.settings.end(), run.begin(), run.end());
+  const auto limits = limit_fields().rows(p.limits, p.given, "run.");
+  p.settings.insert(p.settings.end(), limits.begin(), limits.end());
+  check_limits(p);
 
   p.record = request.record.empty() ? p.build.record : request.record;
   for (const auto& need : p.build.needs)
@@ -288,27 +345,49 @@ void check_run(const RunRequest& request) {
   }
 }
 
+namespace {
+
+std::string running_summary(const PreparedRun& p) {
+  nlohmann::ordered_json j = {{"scenario", p.target.name},
+                              {"system", p.target.kind == Target::Kind::Model ? p.target.path : p.target.system},
+                              {"status", "running"},
+                              {"message", "the run has not ended (or was killed): results.csv may be incomplete"},
+                              {"version", code_version()},
+                              {"pid", static_cast<long>(getpid())}};
+  return j.dump(2) + "\n";
+}
+
+}  // namespace
+
 RunOutcome run_scenario(const RunRequest& request) {
+  // Every check first: a refused run leaves an earlier run's files as they were.
   PreparedRun p = prepare_run(request);
-  std::string csv;
-  if (!request.out_dir.empty()) {
-    std::error_code ec;
-    fs::create_directories(request.out_dir, ec);
-    if (ec) throw ModelError("--out: cannot create '" + request.out_dir + "': " + ec.message());
-    csv = (fs::path(request.out_dir) / "results.csv").string();
-  }
   Assembly assembly = assemble(p);
-  const auto recorder_ptr = make_recorder(p, assembly, csv);
+  const auto recorder_ptr = make_recorder(p, assembly, "");
   Recorder& recorder = *recorder_ptr;
   Simulation sim(assembly, p.build.options);
   sim.add_observer(&recorder);
 
+  std::unique_ptr<FolderLock> lock;
+  const fs::path dir(request.out_dir);
   RunOutcome out;
   out.scenario = p.target.name;
   out.system = p.target.kind == Target::Kind::Model ? p.target.path : p.target.system;
   out.roles = p.build.roles;
   try {
+    if (!request.out_dir.empty()) {
+      try {
+        lock = std::make_unique<FolderLock>(request.out_dir);
+      } catch (const FolderBusy& e) {
+        throw UsageError(e.what());
+      }
+      write_file_atomically((dir / "summary.json").string(), running_summary(p));
+      recorder.write_csv((dir / "results.csv").string());
+    }
     sim.run();
+    recorder.close();
+  } catch (const UsageError&) {
+    throw;
   } catch (const std::exception& e) {
     out.status = "failed";
     out.message = e.what();
@@ -317,6 +396,13 @@ RunOutcome run_scenario(const RunRequest& request) {
   out.stop_reason = sim.stop_reason();
   out.t_end = p.build.options.t_end;
   out.t_reached = sim.time();
+  if (out.status == "ok" && sim.interrupted()) {
+    out.status = "interrupted";
+    out.message = "interrupted by a signal at t = " + number_text(sim.time()) + " s; the rows up to there are kept";
+  } else if (out.status == "ok" && !out.stop_reason.empty() && !p.build.stop_ends_run) {
+    out.status = "stopped";
+    out.message = "stopped before the end of the run: " + out.stop_reason;
+  }
   out.unknowns = assembly.size();
   out.differential = assembly.differential_count();
   out.jacobian_nonzeros = assembly.pattern().nnz();
@@ -329,8 +415,14 @@ RunOutcome run_scenario(const RunRequest& request) {
       if (out.message.empty()) out.message = std::string("summary figures unavailable: ") + e.what();
     }
   }
-  if (!request.out_dir.empty()) std::ofstream(fs::path(request.out_dir) / "summary.json") << summary_json(out);
+  if (!request.out_dir.empty()) write_file_atomically((dir / "summary.json").string(), summary_json(out));
   return out;
+}
+
+int exit_status(const RunOutcome& o) {
+  if (o.status == "ok") return 0;
+  if (o.status == "interrupted") return 130;
+  return 1;
 }
 
 // ---------------------------------------------------------------- text

@@ -55,13 +55,22 @@ struct RunRequest {
 };
 
 struct RunOutcome {
-  std::string scenario, status = "ok", message, stop_reason;  // status: ok | failed
+  // status: ok | stopped (a component's protective stop before t_end) |
+  // interrupted (SIGINT, SIGTERM) | failed (the solver, or a write)
+  std::string scenario, status = "ok", message, stop_reason;
   std::string system;  // the system the target built
   double t_end = 0, t_reached = 0;
   SolverStats stats;
   long unknowns = 0, differential = 0, jacobian_nonzeros = 0, components = 0, recorded = 0;
   Figures figures;  // the system's summary figures
   Roles roles;      // what its signals are (for plots)
+};
+
+// Bounds on what one run may produce, so that a typo (an output interval of
+// 1e-12 s) is refused instead of filling the disk: run.max_rows, run.max_events.
+struct RunLimits {
+  long max_rows = 1000000;
+  long max_events = 10000000;
 };
 
 // A target's model and options with every given value applied and checked.
@@ -71,6 +80,7 @@ struct PreparedRun {
   SystemBuild build;                // the model, its options (run.* applied), record, roles, figures
   std::vector<SettingRow> settings; // the system's settings, the parameters and the run settings, with values
   std::vector<std::string> record;  // what is recorded: the request's or the default, plus what figures need
+  RunLimits limits;
 };
 PreparedRun prepare_run(const RunRequest& request);
 // Its assembly (a model file's structure errors name the file) and its
@@ -86,9 +96,15 @@ std::unique_ptr<Recorder> make_recorder(const PreparedRun& prepared, const Assem
 void check_run(const RunRequest& request);
 
 // Runs one target. Bad input throws UsageError or ModelError before anything
-// runs; a solver failure is an outcome with status "failed" and its message
-// (results up to it are kept).
+// runs (and before an earlier run's files in out_dir are touched); a solver
+// failure is an outcome with status "failed" and its message (results up to
+// it are kept). With out_dir, the folder is locked for the run, summary.json
+// says "running" until the run ends, then is replaced whole; a failed write
+// of results.csv ends the run as failed, of summary.json throws OutputError.
 RunOutcome run_scenario(const RunRequest& request);
+
+// The exit status of an outcome: 0 ok, 1 failed or stopped, 130 interrupted.
+int exit_status(const RunOutcome& outcome);
 
 // Command-line numbers: the whole text must be the number, else a
 // UsageError naming the flag ("--seeds: 'abc' is not a number").

@@ -1,5 +1,7 @@
 #include "app/studies.hpp"
 
+#include "app/files.hpp"
+
 #include "components/battery/spm.hpp"
 #include "framework/text.hpp"
 
@@ -200,14 +202,15 @@ void write_robustness_report(const std::string& manifest_path, const Manifest& m
   const auto table = robustness_table(m, merged, &combinations);
   const std::string stem = sweep_stem(manifest_path);
   {
-    std::ofstream csv(stem + "-table.csv");
+    std::ostringstream csv;
     csv << "parameter,variation,e_pct2,paper_e_pct2,ratio_to_paper,integral_s,max_difference,first_order_pct2,status\n";
     for (const auto& r : table)
       csv << r.parameter << "," << r.variation << "," << json_number(r.e_pct2) << "," << json_number(r.paper_e_pct2)
           << "," << json_number(r.e_pct2 / r.paper_e_pct2) << "," << json_number(r.integral_s) << ","
           << json_number(r.max_difference) << "," << json_number(r.first_order_pct2) << "," << r.status << "\n";
+    write_file_atomically(stem + "-table.csv", csv.str());
   }
-  std::ofstream md(stem + "-table.md");
+  std::ostringstream md;
   md << "# Robustness of the SOC filter (Table 2)\n\n"
      << "Scenario `" << m.meta.value("scenario", "?") << "`, code " << m.version << ". "
      << "The perturbed filter runs in the loop; a nominal filter runs beside it on the same measurements. "
@@ -226,7 +229,7 @@ void write_robustness_report(const std::string& manifest_path, const Manifest& m
      << "| c_smax,p / c_smax,n | ē% ours | first order (AD) |\n|---|---|---|\n";
   for (const auto& r : combinations)
     md << "| " << r.variation << " | " << sci(r.e_pct2) << " | " << sci(r.first_order_pct2) << " |\n";
-  md.close();
+  write_file_atomically(stem + "-table.md", md.str());
   log << "wrote " << stem << "-table.csv and " << stem << "-table.md\n";
   // The plot: Debian's python3 with matplotlib (the python3 on PATH may lack it).
   const std::string script = std::string(FCHPS_SOURCE_DIR) + "/scripts/plot_robustness.py";

@@ -1,5 +1,7 @@
 #include "app/sweep.hpp"
 
+#include "app/files.hpp"
+
 #include <unistd.h>
 
 #include <algorithm>
@@ -34,29 +36,6 @@ std::string host_name() {
   char host[256] = "";
   gethostname(host, sizeof host - 1);
   return host;
-}
-
-// Writes text to path atomically: a temporary beside it (named after this
-// host and process, so requeued shards on a shared file system never
-// collide), then a rename, which on one file system is all or nothing.
-void write_atomically(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp." + host_name() + "." + std::to_string(getpid());
-  {
-    std::ofstream out(tmp);
-    out << text;
-    out.flush();
-    if (!out) {
-      std::error_code ec;
-      fs::remove(tmp, ec);
-      throw std::runtime_error("cannot write '" + tmp + "' (disk full or no permission?)");
-    }
-  }
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) {
-    fs::remove(tmp, ec);
-    throw std::runtime_error("cannot rename '" + tmp + "' to '" + path + "': " + ec.message());
-  }
 }
 
 }  // namespace
@@ -124,7 +103,7 @@ void write_manifest(const Manifest& m, const std::string& path) {
   for (const SweepItem& it : m.items) j["items"].push_back(item_json(it));
   const fs::path p(path);
   if (!p.parent_path().empty()) fs::create_directories(p.parent_path());
-  write_atomically(path, j.dump(1) + "\n");
+  write_file_atomically(path, j.dump(1) + "\n");
 }
 
 Manifest read_manifest(const std::string& path) {
@@ -135,8 +114,30 @@ Manifest read_manifest(const std::string& path) {
   return manifest_from_text(text.str(), path);
 }
 
+// JSON nested deeper than any manifest or row is: refused before the
+// (recursive) parser sees it, so a hand-made file cannot overflow the stack.
+static bool shallow_json(const std::string& text, int max_depth = 64) {
+  int depth = 0;
+  bool in_string = false;
+  for (std::size_t k = 0; k < text.size(); ++k) {
+    const char c = text[k];
+    if (in_string) {
+      if (c == '\\') ++k;
+      else if (c == '"') in_string = false;
+    } else if (c == '"') {
+      in_string = true;
+    } else if (c == '[' || c == '{') {
+      if (++depth > max_depth) return false;
+    } else if (c == ']' || c == '}') {
+      --depth;
+    }
+  }
+  return true;
+}
+
 Manifest manifest_from_text(const std::string& text, const std::string& path) {
   json j;
+  if (!shallow_json(text)) bad_manifest(path, "nested deeper than 64 levels: not a manifest");
   try {
     j = json::parse(text);
   } catch (const json::parse_error& e) {
@@ -200,14 +201,17 @@ void write_row(const std::string& manifest_path, const json& row) {
   const std::string id = row.at("id").get<std::string>();
   fs::create_directories(rows_dir(manifest_path));
   // Invalid UTF-8 in a message must not lose the row: replace it.
-  write_atomically(row_path(manifest_path, id), row.dump(1, ' ', false, json::error_handler_t::replace) + "\n");
+  write_file_atomically(row_path(manifest_path, id), row.dump(1, ' ', false, json::error_handler_t::replace) + "\n");
 }
 
 json read_row(const std::string& manifest_path, const std::string& id) {
   std::ifstream in(row_path(manifest_path, id));
   if (!in) return nullptr;
+  std::stringstream text;
+  text << in.rdbuf();
+  if (!shallow_json(text.str())) return nullptr;  // not a row of ours: run again
   try {
-    json j = json::parse(in);
+    json j = json::parse(text.str());
     if (j.is_object() && j.value("id", "") == id && j.contains("status") && j["status"].is_string() &&
         j.value("figures", json::object()).is_object())
       return j;
@@ -315,8 +319,7 @@ MergeReport merge_sweep(const std::string& manifest_path, const Manifest& m) {
     add_keys(stats, r.value("stats", json::object()));
     add_keys(figures, r.value("figures", json::object()));
   }
-  std::ofstream out(merged_csv_path(manifest_path));
-  if (!out) throw UsageError("cannot write '" + merged_csv_path(manifest_path) + "'");
+  std::ostringstream out;
   out << "id,scenario,status,seed,version,host";
   for (const auto& k : tags) out << ",tag." << k;
   for (const auto& k : sets) out << ",set." << k;
@@ -337,6 +340,7 @@ MergeReport merge_sweep(const std::string& manifest_path, const Manifest& m) {
     put("figures", figures);
     out << "," << csv_cell(r.value("message", json(""))) << "\n";
   }
+  write_file_atomically(merged_csv_path(manifest_path), out.str());
   return rep;
 }
 

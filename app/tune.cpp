@@ -1,5 +1,7 @@
 #include "app/tune.hpp"
 
+#include "app/files.hpp"
+
 #include <unistd.h>
 
 #include <algorithm>
@@ -13,6 +15,7 @@
 #include <limits>
 #include <memory>
 #include <set>
+#include <sstream>
 #include <tuple>
 
 #include <nlohmann/json.hpp>
@@ -263,18 +266,17 @@ class Progress {
 };
 
 void write_history(const std::string& path, const std::vector<TuneGeneration>& history) {
-  std::ofstream out(path);
-  if (!out) throw UsageError("cannot write '" + path + "'");
+  std::ostringstream out;
   out << std::setprecision(12)
       << "generation,evaluations,best_cost,best_log10_q_I_conv,best_log10_q_soc,population_mean_cost\n";
   for (const auto& g : history)
     out << g.generation << "," << g.evaluations << "," << g.best.cost << "," << g.best.log10_q_I << ","
         << g.best.log10_q_soc << "," << g.mean_cost << "\n";
+  write_file_atomically(path, out.str());
 }
 
 void write_trace(const std::string& path, const std::vector<Evaluator::Trace>& trace) {
-  std::ofstream out(path);
-  if (!out) throw UsageError("cannot write '" + path + "'");
+  std::ostringstream out;
   out << std::setprecision(12)
       << "evaluation,generation,log10_q_I_conv,log10_q_soc,q_I_conv_per_A2,q_soc,cost,status,simulated,id\n";
   for (std::size_t k = 0; k < trace.size(); ++k) {
@@ -282,6 +284,7 @@ void write_trace(const std::string& path, const std::vector<Evaluator::Trace>& t
     out << k + 1 << "," << t.generation << "," << t.log10_q_I << "," << t.log10_q_soc << "," << t.q_I << ","
         << t.q_soc << "," << t.cost << "," << t.status << "," << (t.simulated ? 1 : 0) << "," << t.id << "\n";
   }
+  write_file_atomically(path, out.str());
 }
 
 void write_best(const std::string& path, const TuneOptions& o, const TuneResult& r) {
@@ -313,9 +316,7 @@ void write_best(const std::string& path, const TuneOptions& o, const TuneResult&
       {"penalty", o.penalty},
       {"wall_time_s", r.wall_time_s},
       {"evaluation_time_s", r.evaluation_time_s}};
-  std::ofstream out(path);
-  if (!out) throw UsageError("cannot write '" + path + "'");
-  out << j.dump(1) << "\n";
+  write_file_atomically(path, j.dump(1) + "\n");
 }
 
 // Debian's python has matplotlib; a failed plot is reported, never fatal.

@@ -14,6 +14,7 @@ add_library(fchps_framework
   solver_settings.cpp
   registry.cpp
   connectivity.cpp
+  interrupt.cpp
 )
 target_include_directories(fchps_framework PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(fchps_framework SYSTEM PUBLIC ${KLU_INCLUDE_DIR})

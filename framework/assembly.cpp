@@ -134,7 +134,7 @@ void Assembly::number_unknowns(Connections& c) {
   struct PendingInput { std::size_t leaf; int local; int64_t key; std::string name; };
   std::vector<PendingInput> inputs;
   auto new_unknown = [&](const std::string& name, const VarOptions& o) {
-    unknowns_.push_back(Unknown{name, {}, o.unit, o.nominal, o.abs_tol, o.sign, false});
+    unknowns_.push_back(Unknown{name, {}, o.unit, o.nominal, o.abs_tol, o.sign, false, o.min, o.max});
     return static_cast<int>(unknowns_.size() - 1);
   };
 

@@ -12,6 +12,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <unordered_map>
 #include <vector>
@@ -28,6 +29,8 @@ struct Unknown {
   double abs_tol = 0.0;
   Sign sign = Sign::None;
   bool differential = false;  // its derivative appears in some equation
+  double min = -std::numeric_limits<double>::infinity();  // the physical range (VarOptions::min, max)
+  double max = std::numeric_limits<double>::infinity();
 };
 
 struct SparsityPattern {

@@ -56,6 +56,11 @@ struct VarOptions {
   double start_der = 0.0; // guess of the time derivative
   double abs_tol = 0.0;   // > 0 overrides atol * nominal for this variable
   Sign sign = Sign::None;
+  // The physical range (a mass >= 0): a run whose state leaves it fails,
+  // naming the variable. Checked after initialisation and at every output,
+  // not handed to the integrator (unlike `sign`).
+  double min = -std::numeric_limits<double>::infinity();
+  double max = std::numeric_limits<double>::infinity();
   std::string description;
 };
 

@@ -1,7 +1,10 @@
 #include "framework/recorder.hpp"
 
 #include <algorithm>
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
+#include <stdexcept>
 
 #include "framework/text.hpp"
 
@@ -51,35 +54,56 @@ Recorder::Recorder(const Assembly& assembly, const std::vector<std::string>& pat
       throw ModelError("record: derived column '" + d.name + "' repeats a recorded name");
     names_.push_back(d.name);
   }
-  if (!csv_path.empty()) {
-    csv_.open(csv_path);
-    if (!csv_) throw ModelError("cannot write '" + csv_path + "'");
-    csv_ << "time [s]";
-    for (std::size_t c = 0, o = 0; c < index_.size(); ++c)
-      csv_ << "," << names_[c] << " ["
-           << (index_[c] >= 0 ? u[index_[c]].unit : assembly.observables()[observed_[o++]].observable->unit) << "]";
-    for (const auto& d : derived_) csv_ << "," << d.name << " [" << d.unit << "]";
-    csv_ << "\n";
-    csv_.flush();
+  if (!csv_path.empty()) write_csv(csv_path);
+}
+
+void Recorder::write(const std::string& text) {
+  errno = 0;
+  if (std::fwrite(text.data(), 1, text.size(), csv_.get()) != text.size() || std::fflush(csv_.get()) != 0)
+    throw std::runtime_error("cannot write '" + csv_path_ + "': " + std::strerror(errno ? errno : EIO));
+}
+
+void Recorder::write_csv(const std::string& path) {
+  errno = 0;
+  csv_.reset(std::fopen(path.c_str(), "w"));
+  if (!csv_) throw std::runtime_error("cannot write '" + path + "': " + std::strerror(errno ? errno : EIO));
+  csv_path_ = path;
+  const auto& u = assembly_.unknowns();
+  std::string header = "time [s]";
+  for (std::size_t c = 0, o = 0; c < index_.size(); ++c)
+    header += "," + names_[c] + " [" +
+              (index_[c] >= 0 ? u[index_[c]].unit : assembly_.observables()[observed_[o++]].observable->unit) + "]";
+  for (const auto& d : derived_) header += "," + d.name + " [" + d.unit + "]";
+  write(header + "\n");
+  for (std::size_t r = 0; r < rows_.size(); ++r) write_row(times_[r], rows_[r]);
+}
+
+void Recorder::write_row(double t, const std::vector<double>& row) {
+  char buffer[32];
+  line_.clear();
+  std::snprintf(buffer, sizeof buffer, "%.10g", t);
+  line_ += buffer;
+  for (double v : row) {
+    std::snprintf(buffer, sizeof buffer, ",%.10g", v);
+    line_ += buffer;
   }
+  line_ += '\n';
+  write(line_);
+}
+
+void Recorder::close() {
+  if (!csv_) return;
+  errno = 0;
+  std::FILE* f = csv_.release();
+  if (std::fflush(f) != 0 || std::fclose(f) != 0)
+    throw std::runtime_error("cannot write '" + csv_path_ + "': " + std::strerror(errno ? errno : EIO));
 }
 
 void Recorder::output(double t, const double* y, const double*) {
   times_.push_back(t);
   rows_.emplace_back(names_.size());
-  auto& row = rows_.back();
-  fill(y, row.data());
-  if (csv_.is_open()) {
-    char buffer[32];
-    std::snprintf(buffer, sizeof buffer, "%.10g", t);
-    csv_ << buffer;
-    for (double v : row) {
-      std::snprintf(buffer, sizeof buffer, ",%.10g", v);
-      csv_ << buffer;
-    }
-    csv_ << "\n";
-    csv_.flush();
-  }
+  fill(y, rows_.back().data());
+  if (csv_) write_row(t, rows_.back());
 }
 
 void Recorder::event(double t, const std::string& description, const double* y) {

@@ -1,10 +1,13 @@
 // Writes chosen variables at the output times into a CSV file as they are
 // produced (each row is flushed), so a failed run keeps all rows before the
-// failure. Also keeps the rows in memory for callers that want them.
+// failure. Also keeps the rows in memory for callers that want them. A
+// write that fails (a full disk) throws at once, with the path and the
+// operating system's reason: results are never lost silently.
 #pragma once
 
-#include <fstream>
+#include <cstdio>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -27,6 +30,12 @@ class Recorder : public Observer {
   // columns follow the recorded variables.
   Recorder(const Assembly& assembly, const std::vector<std::string>& patterns, const std::string& csv_path = "",
            std::vector<Derived> derived = {});
+  // Starts the CSV file (header, then any rows recorded so far); a run opens
+  // it only when every check has passed, so a refused run leaves an earlier
+  // file untouched.
+  void write_csv(const std::string& path);
+  // Flushes and closes the file, checking that every byte reached it.
+  void close();
 
   void output(double t, const double* y, const double* yp) override;
   void event(double t, const std::string& description, const double* y) override;
@@ -54,7 +63,10 @@ class Recorder : public Observer {
   std::vector<double> times_;
   std::vector<std::vector<double>> rows_;
   std::vector<Event> events_;
-  std::ofstream csv_;
+  void write(const std::string& text);
+  void write_row(double t, const std::vector<double>& row);
+  std::unique_ptr<std::FILE, int (*)(std::FILE*)> csv_{nullptr, &std::fclose};
+  std::string csv_path_, line_;  // line_: a row's text, reused
 };
 
 }  // namespace fchps

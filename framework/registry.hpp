@@ -95,6 +95,10 @@ struct SystemBuild {
   Roles roles;
   std::vector<std::string> needs;    // columns the figures read: recorded whatever the user asks for
   std::vector<FigureRule> figures;   // summary figures, after the run
+  // True for a test bench whose stop request is its intended end (a
+  // discharge to its cut-off); otherwise a stop before t_end is a
+  // protective stop, reported as such.
+  bool stop_ends_run = false;
   std::vector<SettingRow> settings;  // the system's settings with the values used
 };
 

@@ -19,6 +19,7 @@
 #include <numeric>
 #include <sstream>
 
+#include "framework/interrupt.hpp"
 #include "framework/serial_vector_ops.hpp"
 #include "framework/solver_impl.hpp"
 
@@ -51,6 +52,7 @@ SolverStats& SolverStats::operator+=(const SolverStats& o) {
 namespace {
 
 int ida_residual(sunrealtype t, N_Vector y, N_Vector yp, N_Vector r, void* user) {
+  if (stop_requested()) return -1;  // unrecoverable: IDASolve returns at once (advance_to says why)
   auto* im = static_cast<Simulation::Impl*>(user);
   const auto start = Clock::now();
   double* out = N_VGetArrayPointer(r);
@@ -197,7 +199,20 @@ void Simulation::initialize() {
   }
   initialized_ = true;
   impl_->own.wall_time_s += seconds_since(wall);
+  check_physical_range("after the initialisation");
   emit_output(t_);
+}
+
+void Simulation::check_physical_range(const char* when) const {
+  const auto& u = assembly_.unknowns();
+  for (std::size_t k = 0; k < u.size(); ++k) {
+    const double v = y_[k];
+    if (v >= u[k].min && v <= u[k].max) continue;
+    std::ostringstream msg;
+    msg << "'" << u[k].name << "' = " << v << " " << u[k].unit << " left its physical range [" << u[k].min << ", "
+        << u[k].max << "] at t = " << t_ << " s (" << when << ")";
+    throw SolverError(msg.str(), t_);
+  }
 }
 
 void Simulation::setup_ida() {
@@ -323,6 +338,10 @@ void Simulation::advance_to(double target) {
   target = std::min(target, options_.t_end);
   const double eps = 1e-12 * std::max(1.0, std::abs(options_.t_end));
   while (t_ < target - eps) {
+    if (stop_requested()) {
+      interrupted_ = true;
+      break;
+    }
     double t_stop = target;
     if (next_time_event_ < time_events_.size()) t_stop = std::min(t_stop, time_events_[next_time_event_]);
     for (double s : next_sample_) t_stop = std::min(t_stop, s);
@@ -330,6 +349,10 @@ void Simulation::advance_to(double target) {
     const double tout = next_output_ < outputs_.size() ? std::min(outputs_[next_output_], t_stop) : t_stop;
     double t_reached = t_;
     const int flag = IDASolve(im.ida, tout, &t_reached, im.y, im.yp, IDA_NORMAL);
+    if (flag < 0 && stop_requested()) {
+      interrupted_ = true;  // the state stays at the last output: nothing half-written
+      break;
+    }
     if (flag < 0) {
       im.own.wall_time_s += seconds_since(wall);
       fail("IDASolve failed", flag);
@@ -363,6 +386,7 @@ void Simulation::advance_to(double target) {
 }
 
 void Simulation::emit_output(double t) {
+  if (initialized_) check_physical_range("at an output");
   for (Observer* o : observers_) o->output(t, y_.data(), yp_.data());
 }
 

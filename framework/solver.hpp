@@ -92,6 +92,8 @@ class Simulation {
   double time() const { return t_; }
   // Why the run ended before t_end (an event's stop request), or empty.
   const std::string& stop_reason() const { return stop_reason_; }
+  // True if a stop was requested from outside (framework/interrupt.hpp) and the run ended there.
+  bool interrupted() const { return interrupted_; }
   const std::vector<double>& y() const { return y_; }
   const std::vector<double>& yp() const { return yp_; }
   SolverStats stats() const;
@@ -109,6 +111,8 @@ class Simulation {
   void newton(const std::vector<char>& unknown_is_y, const char* purpose);
   void consistent_start(const char* purpose);
   void emit_output(double t);
+  // A state outside its physical range (VarOptions::min, max) is a failure naming it.
+  void check_physical_range(const char* when) const;
   [[noreturn]] void fail(const std::string& what, int flag);
   // solver_events.cpp: the event scheduler.
   void schedule();  // output times, time events and sample instants from t0
@@ -130,6 +134,7 @@ class Simulation {
   std::size_t next_time_event_ = 0;
   std::vector<double> next_sample_;  // per leaf, +inf if not sampled
   std::string stop_reason_;
+  bool interrupted_ = false;
   std::unique_ptr<Impl> impl_;
 };
 

@@ -23,6 +23,7 @@ static std::size_t edit_distance(const std::string& a, const std::string& b) {
 std::vector<std::string> close_matches(const std::string& name,
                                        const std::vector<std::string>& candidates,
                                        std::size_t limit) {
+  if (name.size() > 200) return {};  // no key is that long: a mistake, and the distance would cost seconds
   std::vector<std::pair<std::size_t, std::string>> scored;
   for (const auto& c : candidates) {
     std::size_t d = edit_distance(name, c);

@@ -138,6 +138,7 @@ SystemBuild discharge(std::unique_ptr<Component> model, SolverOptions options, s
   b.model = std::move(model);
   b.options = std::move(options);
   b.record = std::move(record);
+  b.stop_ends_run = true;  // the cut-off is how a discharge ends
   b.roles = {{"discharge.current", {current}}};
   if (!voltage.empty()) b.roles.push_back({"discharge.voltage", {voltage}});
   add_role_figures(b);

@@ -39,6 +39,7 @@ add_executable(fchps_tests
   systems/topologies_test.cpp
   app/input_file_test.cpp
   app/model_file_test.cpp
+  app/reliability_test.cpp
 )
 target_link_libraries(fchps_tests PRIVATE fchps_app GTest::gtest_main)
 target_include_directories(fchps_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

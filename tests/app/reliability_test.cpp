@@ -1,0 +1,248 @@
+// Reliability: no silent data loss, no crash on any input file, every
+// unphysical value refused by name. Each test reproduces a defect found by a
+// mutation campaign or by injected faults (docs/reliability.md).
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Result {
+  int status;
+  std::string output;
+};
+
+Result fchps(const std::string& args) {
+  const std::string cmd = std::string(FCHPS_CLI) + " " + args + " 2>&1";
+  FILE* pipe = popen(cmd.c_str(), "r");
+  std::string out;
+  char buffer[4096];
+  while (std::fgets(buffer, sizeof buffer, pipe)) out += buffer;
+  const int status = pclose(pipe);
+  return {WEXITSTATUS(status), out};
+}
+
+fs::path scratch(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / ("fchps_reliability_" + name);
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+std::string read(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+nlohmann::json summary(const fs::path& dir) { return nlohmann::json::parse(read(dir / "summary.json")); }
+
+// Starts `fchps args...` as a child process (stdout and stderr to /dev/null).
+pid_t spawn(const std::vector<std::string>& args) {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    std::vector<char*> argv{const_cast<char*>(FCHPS_CLI)};
+    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    std::freopen("/dev/null", "w", stdout);
+    std::freopen("/dev/null", "w", stderr);
+    execv(FCHPS_CLI, argv.data());
+    _exit(127);
+  }
+  return pid;
+}
+
+// Waits until `file` exists (or a few seconds have passed).
+void wait_for(const fs::path& file) {
+  for (int k = 0; k < 400 && !fs::exists(file); ++k) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+}
+
+TEST(Reliability, AFullDiskIsAFailureWithThePathAndTheReasonNotASilentOk) {
+  const fs::path dir = scratch("full");
+  fs::create_symlink("/dev/full", dir / "results.csv");
+  const auto r = fchps("run rc --out " + dir.string());
+  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_NE(r.output.find("cannot write '" + (dir / "results.csv").string() + "': No space left on device"),
+            std::string::npos)
+      << r.output;
+  EXPECT_EQ(summary(dir)["status"], "failed");
+  // A summary that cannot be written is an error too (and the device is not replaced by the rename).
+  const fs::path dir2 = scratch("full_summary");
+  fs::create_symlink("/dev/full", dir2 / "summary.json");
+  const auto r2 = fchps("run rc --out " + dir2.string());
+  EXPECT_EQ(r2.status, 1) << r2.output;
+  EXPECT_NE(r2.output.find("is not a regular file"), std::string::npos) << r2.output;
+  EXPECT_TRUE(fs::is_symlink(dir2 / "summary.json"));
+}
+
+TEST(Reliability, AKilledRunLeavesASummaryThatSaysItDidNotFinish) {
+  const fs::path dir = scratch("killed");
+  ASSERT_EQ(fchps("run sim1 --set run.t_end_s=5 --out " + dir.string()).status, 0);
+  EXPECT_EQ(summary(dir)["status"], "ok");
+  const pid_t pid = spawn({"run", "sim2", "--out", dir.string()});
+  // Killed while it runs: after its summary says "running" and its first rows are out.
+  for (int k = 0; k < 400 && read(dir / "summary.json").find("\"running\"") == std::string::npos; ++k)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  kill(pid, SIGKILL);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  const auto s = summary(dir);
+  EXPECT_EQ(s["scenario"], "sim2");
+  EXPECT_EQ(s["status"], "running");  // not the earlier sim1's "ok"
+}
+
+TEST(Reliability, AnInterruptFinishesTheRowAndWritesAnInterruptedSummary) {
+  const fs::path dir = scratch("interrupted");
+  const pid_t pid = spawn({"run", "sim2", "--out", dir.string()});
+  for (int k = 0; k < 400 && read(dir / "summary.json").find("\"running\"") == std::string::npos; ++k)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  kill(pid, SIGINT);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 130);
+  const auto s = summary(dir);
+  EXPECT_EQ(s["status"], "interrupted");
+  EXPECT_GT(s["t_reached"].get<double>(), 0.0);
+  EXPECT_LT(s["t_reached"].get<double>(), 500.0);
+  // Every row of results.csv is whole: as many cells as the header.
+  std::istringstream csv(read(dir / "results.csv"));
+  std::string line;
+  std::getline(csv, line);
+  const auto cells = std::count(line.begin(), line.end(), ',');
+  int rows = 0;
+  while (std::getline(csv, line)) {
+    ++rows;
+    EXPECT_EQ(std::count(line.begin(), line.end(), ','), cells) << "row " << rows;
+  }
+  EXPECT_GT(rows, 1);
+}
+
+TEST(Reliability, ARefusedRunLeavesTheFolderAsItWasAndTwoRunsCannotShareOne) {
+  const fs::path dir = scratch("refused");
+  ASSERT_EQ(fchps("run rc --out " + dir.string()).status, 0);
+  const std::string csv = read(dir / "results.csv"), before = read(dir / "summary.json");
+  auto r = fchps("run rc --set run.atol=-1 --out " + dir.string());
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("'run.atol' = -1 is outside [0, 1e+06]"), std::string::npos) << r.output;
+  EXPECT_EQ(read(dir / "results.csv"), csv);
+  EXPECT_EQ(read(dir / "summary.json"), before);
+  // A second run into a folder another run is writing is refused, not interleaved.
+  const fs::path busy = scratch("busy");
+  const pid_t pid = spawn({"run", "sim2", "--out", busy.string()});
+  wait_for(busy / "results.csv");
+  r = fchps("run rc --out " + busy.string());
+  kill(pid, SIGKILL);
+  waitpid(pid, nullptr, 0);
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("another fchps run is writing into"), std::string::npos) << r.output;
+}
+
+TEST(Reliability, AFileThatWouldOverflowTheParserIsRefusedWithItsLine) {
+  const fs::path dir = scratch("deep");
+  std::string header = "[a";
+  for (int k = 0; k < 50000; ++k) header += ".a";
+  std::ofstream(dir / "dotted.toml") << "[model]\n" << header << "]\nx = 1\n";
+  auto r = fchps("info " + (dir / "dotted.toml").string());
+  EXPECT_EQ(r.status, 2) << r.output.substr(0, 300);
+  EXPECT_NE(r.output.find("dotted.toml:2: a key or table header with more than 64 dotted parts"), std::string::npos)
+      << r.output.substr(0, 300);
+  std::ofstream(dir / "nested.toml") << "[model]\nx = " << std::string(20000, '[') << std::string(20000, ']') << "\n";
+  r = fchps("info " + (dir / "nested.toml").string());
+  EXPECT_EQ(r.status, 2) << r.output.substr(0, 300);
+  EXPECT_NE(r.output.find("nested.toml:2: arrays or inline tables nested more than 64 deep"), std::string::npos)
+      << r.output.substr(0, 300);
+  // The same for a sweep manifest.
+  std::ofstream(dir / "deep.json") << "{\"study\": \"grid\", \"items\": " << std::string(100000, '[')
+                                   << std::string(100000, ']') << "}";
+  r = fchps("sweep run " + (dir / "deep.json").string());
+  EXPECT_EQ(r.status, 2) << r.output.substr(0, 300);
+  EXPECT_NE(r.output.find("nested deeper than 64 levels"), std::string::npos) << r.output.substr(0, 300);
+  // A 100 kB key is named (shortened) at once, without a search for near names.
+  r = fchps("info rc --set " + std::string(100000, 'k') + "=1");  // (an argument may hold 128 KiB)
+  EXPECT_EQ(r.status, 2);
+  EXPECT_LT(r.output.size(), 2000u);
+}
+
+TEST(Reliability, UnboundedOutputAndUnphysicalValuesAreRefusedByName) {
+  auto r = fchps("run rc --set run.output_interval_s=1e-12 --out " + scratch("rows").string());
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("the run would write 5000000000001 rows"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("--set run.max_rows=N"), std::string::npos) << r.output;
+  const std::pair<const char*, const char*> refused[] = {
+      {"run.rtol=inf", "'run.rtol' = inf is outside [0, 1]"},
+      {"run.t_end_s=inf", "'run.t_end_s' = inf s is outside"},
+      {"run.t0_s=-inf", "'run.t0_s' = -inf s is outside"},
+      {"ekf.sample_time_s=1e-300", "'ekf.sample_time_s' = 1e-300 s is outside [0.001, 3600] s"},
+      {"noise.voltage_V=1e30", "'noise.voltage_V' = 1e+30 V is outside [0, 100] V"},
+      {"noise.flow_kg_s=1e308", "'noise.flow_kg_s' = 1e+308 kg/s is outside [0, 1] kg/s"},
+      {"noise.sample_time_s=1e-9", "'noise.sample_time_s' = 1e-09 s is outside"},
+      {"converter.L_H=4294967296", "'converter.L_H' = 4294967296 H is outside (0, 1000] H"},
+      {"power_ctrl.soc_ref=nan", "'power_ctrl.soc_ref' = nan is outside (0, 1)"},
+      {"battery.n_r=2.5", "'battery.n_r' = 2.5 is not a whole number"},
+      {"battery.n_r=nan", "'battery.n_r' = nan is not a whole number"},
+      {"noise.seed=1e300", "'noise.seed' = 1e+300 is outside"},
+      {"run.max_steps=1e300", "'run.max_steps' = 1e+300 is outside"},
+      {"ekf.sample_time_s=1e-308", "'ekf.sample_time_s' = 1e-308 s is outside"},
+  };
+  for (const auto& [set, message] : refused) {
+    r = fchps("info sim1 --set " + std::string(set));
+    EXPECT_EQ(r.status, 2) << set << ": " << r.output;
+    EXPECT_NE(r.output.find("--set " + std::string(set).substr(0, std::string(set).find('=')) + ": " + message),
+              std::string::npos)
+        << set << ": " << r.output;
+  }
+}
+
+TEST(Reliability, TheSummaryHasItsFiguresWhateverIsRecorded) {
+  const fs::path dir = scratch("record");
+  const auto r = fchps("run sim1 --set run.t_end_s=10 --record fc.v_st --out " + dir.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  const auto s = summary(dir);
+  EXPECT_EQ(s["status"], "ok");
+  EXPECT_EQ(s["message"], "");
+  for (const char* figure : {"lambda_O2_min", "soc_final", "ekf_soc_final", "riccati_solves"})
+    EXPECT_TRUE(s.contains(figure)) << figure;
+  EXPECT_NE(read(dir / "results.csv").rfind("time [s],fc.v_st [V],", 0), std::string::npos);
+}
+
+TEST(Reliability, AProtectiveStopIsNotOk) {
+  // The battery's cut-off reached in the FCHPS: an 80 kW step drains the pack.
+  const fs::path dir = scratch("stop");
+  const auto r = fchps("run sim1 --set load.time_s=0,20 --set load.power_W=20e3,80e3 --set run.t_end_s=200 --out " +
+                       dir.string());
+  EXPECT_EQ(r.status, 1) << r.output;
+  const auto s = summary(dir);
+  EXPECT_EQ(s["status"], "stopped") << s.dump();
+  EXPECT_FALSE(s["stop_reason"].get<std::string>().empty());
+  // A discharge bench ends at its cut-off by design: that is its "ok".
+  const auto d = fchps("run cell-discharge --set c_rate=10 --out " + scratch("discharge").string());
+  EXPECT_EQ(d.status, 0) << d.output;
+}
+
+TEST(Reliability, ReplacingOnlyRegularFiles) {
+  const auto r = fchps("sweep plan grid --scenario rc --vary r.R_Ohm=1,2 -o /dev/full");
+  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_NE(r.output.find("'/dev/full': it exists and is not a regular file"), std::string::npos) << r.output;
+  struct stat st {};
+  ASSERT_EQ(lstat("/dev/full", &st), 0);
+  EXPECT_TRUE(S_ISCHR(st.st_mode));
+}
+
+}  // namespace
