@@ -10,12 +10,6 @@
 
 namespace fchps {
 
-int64_t SparsityPattern::slot(int64_t row, int64_t col) const {
-  const auto first = rowind.begin() + colptr[col], last = rowind.begin() + colptr[col + 1];
-  const auto it = std::lower_bound(first, last, row);
-  return (it != last && *it == row) ? it - rowind.begin() : -1;
-}
-
 namespace {
 
 std::string prefixed(const AtomicComponent& c, const std::string& local) {

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "framework/model.hpp"
+#include "framework/sparsity.hpp"
 
 namespace fchps {
 
@@ -28,14 +29,6 @@ struct Unknown {
   double abs_tol = 0.0;
   Sign sign = Sign::None;
   bool differential = false;  // its derivative appears in some equation
-};
-
-struct SparsityPattern {
-  int64_t rows = 0, cols = 0;
-  std::vector<int64_t> colptr;  // size cols + 1
-  std::vector<int64_t> rowind;  // size nnz, sorted within each column
-  int64_t nnz() const { return static_cast<int64_t>(rowind.size()); }
-  int64_t slot(int64_t row, int64_t col) const;  // -1 if structurally zero
 };
 
 class Assembly {

@@ -25,6 +25,17 @@ class ModelError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// A failure a component finds while the model runs, at time t (an event
+// handler that sees the voltage of a constant-power load collapse, a
+// controller left without a gain): not a modelling mistake, but the run
+// cannot go on. Components throw it without knowing the solver; the solver
+// reports it as its own failure (SolverError) with the same message and time.
+class ComponentError : public std::runtime_error {
+ public:
+  ComponentError(const std::string& what, double t) : std::runtime_error(what), time(t) {}
+  double time;
+};
+
 class Component;
 class AtomicComponent;
 class Composite;
@@ -274,7 +285,7 @@ class Component {
 };
 
 // A component with its own equations. Derive through Atomic<Derived> and
-// write `template <class T> void residual(Local<T>&) const` once.
+// write `template <class T> void equations(Local<T>&) const` once.
 class AtomicComponent : public Component {
  public:
   using Component::Component;
@@ -310,6 +321,7 @@ class AtomicComponent : public Component {
   virtual double sample_offset() const { return 0.0; }
   virtual int root_count() const { return 0; }
   virtual void roots(const Local<double>& e, double* g) const { (void)e; (void)g; }
+  // Throws ComponentError when the run cannot go on.
   virtual void on_event(EventContext& ctx) const { (void)ctx; }
   // True if this component's events keep its outputs continuous and change
   // slopes only slightly (a ramped hold, interpolated noise): when all the

@@ -14,7 +14,8 @@
 namespace fchps {
 
 // A solver failure, with the time, the IDA/KLU flag and the variables or
-// equations that were worst, by name.
+// equations that were worst, by name; or a component's ComponentError,
+// with its message and time.
 class SolverError : public std::runtime_error {
  public:
   SolverError(const std::string& what, double t) : std::runtime_error(what), time(t) {}

@@ -11,6 +11,19 @@
 
 namespace fchps {
 
+namespace {
+
+// A component's event handler; the failure it reports becomes the solver's.
+void handle(const AtomicComponent& component, EventContext& ctx) {
+  try {
+    component.on_event(ctx);
+  } catch (const ComponentError& e) {
+    throw SolverError(e.what(), e.time);
+  }
+}
+
+}  // namespace
+
 void Simulation::schedule() {
   outputs_.clear();
   if (!options_.output_times.empty()) {
@@ -55,7 +68,7 @@ void Simulation::fire_roots(const std::vector<int>& found) {
       if (!found[L.root0 + k]) continue;
       EventContext ctx(t_, EventKind::Root, k, y_.data(), yp_.data(), assembly_.discrete().data() + L.discrete0,
                        L.global.data(), &stop_reason_);
-      L.component->on_event(ctx);
+      handle(*L.component, ctx);
       ++impl_->own.events;
       for (Observer* o : observers_)
         o->event(t_, "root " + std::to_string(k) + " of '" + L.component->path() + "' (" +
@@ -86,7 +99,7 @@ bool Simulation::handle_events_at(double t, bool initial) {
       if (std::none_of(mine.begin(), mine.end(), [&](double te) { return std::abs(te - t) <= eps; })) continue;
       EventContext ctx(t, EventKind::Time, 0, y_.data(), yp_.data(), assembly_.discrete().data() + L.discrete0,
                        L.global.data(), &stop_reason_);
-      L.component->on_event(ctx);
+      handle(*L.component, ctx);
       ++impl_->own.events;
       notify(*L.component, "time event");
     }
@@ -95,7 +108,7 @@ bool Simulation::handle_events_at(double t, bool initial) {
     const auto& L = leaves[k];
     EventContext ctx(t, EventKind::Sample, 0, y_.data(), yp_.data(), assembly_.discrete().data() + L.discrete0,
                      L.global.data(), &stop_reason_);
-    L.component->on_event(ctx);
+    handle(*L.component, ctx);
     ++impl_->own.events;
     const double period = L.component->sample_period();
     const double n_samples = std::round((next_sample_[k] - L.component->sample_offset()) / period) + 1;

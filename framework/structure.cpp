@@ -4,6 +4,12 @@
 
 namespace fchps {
 
+int64_t SparsityPattern::slot(int64_t row, int64_t col) const {
+  const auto first = rowind.begin() + colptr[col], last = rowind.begin() + colptr[col + 1];
+  const auto it = std::lower_bound(first, last, row);
+  return (it != last && *it == row) ? it - rowind.begin() : -1;
+}
+
 std::vector<int32_t> greedy_column_coloring(int rows, const std::vector<std::vector<int32_t>>& rows_of,
                                             int32_t* color_count) {
   const int cols = static_cast<int>(rows_of.size());

@@ -5,7 +5,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "framework/assembly.hpp"
+#include "framework/sparsity.hpp"
 
 namespace fchps {
 

@@ -26,7 +26,6 @@
 
 #include "components/control/care.hpp"
 #include "framework/model.hpp"
-#include "framework/solver.hpp"
 
 namespace fchps::control {
 
@@ -183,7 +182,7 @@ class LQRBlock : public Atomic<LQRBlock<Model>> {
     } catch (const CareError& e) {
       last_failure_ = e.what();
       if (!have_gain)
-        throw SolverError("LQR '" + this->path() + "': no gain at t = " + std::to_string(ctx.t) + " s: " + e.what(),
+        throw ComponentError("LQR '" + this->path() + "': no gain at t = " + std::to_string(ctx.t) + " s: " + e.what(),
                           ctx.t);
       ctx.set(failed_, ctx(failed_) + 1.0);  // keep the previous gain and equilibrium
       for (int k = 0; k < ns; ++k) ctx.set(s_last_[k], s[k]);

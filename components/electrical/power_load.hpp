@@ -8,7 +8,6 @@
 #include <sstream>
 
 #include "components/electrical/pin.hpp"
-#include "framework/solver.hpp"
 
 namespace fchps::electrical {
 
@@ -37,7 +36,7 @@ class PowerLoad : public Atomic<PowerLoad> {
     std::ostringstream msg;
     msg << "power load '" << path() << "': its voltage collapsed below v_min = " << v_min() << " V at t = " << ctx.t
         << " s while drawing " << ctx(P.u) << " W (the source cannot deliver this power)";
-    throw SolverError(msg.str(), ctx.t);
+    throw ComponentError(msg.str(), ctx.t);
   }
 
  private:

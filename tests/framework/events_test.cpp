@@ -97,5 +97,30 @@ TEST(TimeEvents, StepSwitchesExactlyAtItsTime) {
   EXPECT_DOUBLE_EQ(ev[0].t, 1e-3);
 }
 
+// x' = 1 from x = 0; at x = 0.25 the component finds that it cannot go on.
+class GivesUp : public Atomic<GivesUp> {
+ public:
+  explicit GivesUp(std::string name) : Atomic(std::move(name)) {}
+  std::string type_name() const override { return "test.GivesUp"; }
+  Var x = variable("x");
+  template <class T> void equations(Local<T>& e) const { e[rate] = e.der(x) - 1.0; }
+  int root_count() const override { return 1; }
+  void roots(const Local<double>& e, double* g) const override { g[0] = e(x) - 0.25; }
+  void on_event(EventContext& ctx) const override {
+    throw ComponentError("'" + path() + "' gave up at x = " + std::to_string(ctx(x)), ctx.t);
+  }
+  Eq rate = equation("rate");
+};
+
+TEST(StateEvents, AComponentErrorIsReportedAsASolverFailureWithItsTime) {
+  try {
+    testing::simulate(std::make_unique<GivesUp>("quitter"), tight(1.0, 0.1), {"x"});
+    FAIL() << "the component's error should end the run";
+  } catch (const SolverError& e) {
+    EXPECT_NE(std::string(e.what()).find("gave up at x = 0.25"), std::string::npos) << e.what();
+    EXPECT_NEAR(e.time, 0.25, 1e-8);
+  }
+}
+
 }  // namespace
 }  // namespace fchps
