@@ -4,12 +4,12 @@
 // the LQ controller linearises, v_oc(SOC) and dv_oc/dSOC.
 //
 // Which anode stoichiometry belongs to a cathode SOC is a choice, because the
-// Smith windows do not conserve lithium (battery.md 1.2: 6.02 Ah cathode vs
+// Smith windows do not conserve lithium (docs/references/battery.md §1.2: 6.02 Ah cathode vs
 // 7.19 Ah anode window):
 //  * OcvPath::Windows (default): both electrodes at the same SOC in their own
 //    windows, x = x0 + s (x100 - x0), y = y0 + s (y100 - y0). This is exactly
 //    the open-circuit voltage of a P2DCell started uniform at soc0 = s
-//    (ocv_at_soc; battery.md table 1.1), and what a pack model started at
+//    (ocv_at_soc; docs/references/battery.md §1.1), and what a pack model started at
 //    the LQ operating point shows.
 //  * OcvPath::LithiumConserving: both electrodes in their windows at an
 //    anchor SOC (default 100 %), then the anode follows the lithium the

@@ -28,7 +28,7 @@
 // current), soc (cathode bulk), soc_n (anode bulk).
 //
 // SOC = (theta_0% - mean theta_p) / (theta_0% - theta_100%) from the cathode:
-// the Smith windows do not conserve lithium (battery.md 1.2: 6.02 Ah cathode
+// the Smith windows do not conserve lithium (docs/references/battery.md §1.2: 6.02 Ah cathode
 // vs 7.19 Ah anode window), so the two electrodes' SOCs drift apart at
 // I (1/Q_n - 1/Q_p); the cathode window is the cell's rated capacity and
 // the electrode the Di Domenico EKF estimates. soc_n is the anode's, for

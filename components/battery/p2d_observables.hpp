@@ -10,7 +10,7 @@
 //   <cell>.n_Li_electrolyte      lithium ions in the electrolyte [mol]
 //                                = A sum_k eps_e,k dx_k c_e,k
 // Both inventories are constant to round-off in a conservative scheme
-// (battery.md 5.1), which the tests check.
+// (docs/references/battery.md §5.1), which the tests check.
 #pragma once
 
 #include <algorithm>

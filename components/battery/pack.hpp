@@ -162,7 +162,7 @@ inline std::vector<CellParams> spread_cells(const CellParams& base, int count, d
 // Di Domenico et al. 2010: "nominal voltage of 120 V", 50 A maximum, 10 Ah;
 // the LQ controller uses v_batt = 103.9 V at SOC = 80 %. With the Smith OCV
 // (3.7649 V at 80 %, 3.6244 V at 50 %) no integer series count meets both:
-// 103.9 / 3.7649 = 27.6 cells, 120 / 3.6244 = 33.1 cells (battery.md).
+// 103.9 / 3.7649 = 27.6 cells, 120 / 3.6244 = 33.1 cells (docs/references/battery.md §4).
 // Choice: 28 cells in series, 1 string, each cell the Smith cell (all four
 // corrections) with the plate area scaled so that its cathode window holds
 // exactly 10 Ah: A = 1.0452 m^2 x 10 / 6.0195 = 1.7364 m^2 (every other

@@ -3,7 +3,7 @@
 // parameter set of Di Domenico et al. 2010, Table 1, in SI units throughout.
 //
 // smith_cell() is the default: Table 1 with the four corrections of
-// /work/shared/reference/battery.md:
+// docs/references/battery.md §1.6:
 //   1. a_s = 3 eps_s / R_s (Table 1 prints eps_e: 43 % too small, and it
 //      breaks the lithium balance between solid and electrolyte);
 //   2. kappa = 0.0158 c exp(-0.85 c^1.4) S/cm, c in mol/L (Table 1 drops the
@@ -27,7 +27,7 @@
 
 namespace fchps::battery {
 
-inline constexpr double kFaraday = 96487.0;  // C/mol, as Dualfoil and [TOOFAB] (battery.md 1.4)
+inline constexpr double kFaraday = 96487.0;  // C/mol, as Dualfoil (docs/references/battery.md §1.4)
 inline constexpr double kGas = 8.314;        // J/(mol K)
 
 // One porous electrode. theta = c_s / c_s_max is the stoichiometry.
@@ -61,7 +61,7 @@ struct CellParams {
   double nominal_capacity_Ah;   // Ah, 1C current = nominal_capacity_Ah A
 };
 
-// Default: Table 1 with the four corrections of battery.md.
+// Default: Table 1 with the four corrections of docs/references/battery.md §1.6.
 inline CellParams smith_cell() {
   CellParams p{};
   //        L        R_s    eps_s  eps_e  sigma  D_s       c_s_max  k          theta_0 theta_100
@@ -102,7 +102,7 @@ inline double specific_area(const ElectrodeParams& e, bool from_eps_e) {
 
 // Capacity [Ah] of an electrode's stoichiometry window:
 // eps_s L A F c_s_max |theta_0 - theta_100|. The cathode gives 6.02 Ah, the
-// anode 7.19 Ah: the windows of battery.md 1.2 do not conserve lithium.
+// anode 7.19 Ah: the windows of docs/references/battery.md §1.2 do not conserve lithium.
 inline double window_capacity_Ah(const ElectrodeParams& e, double area) {
   const double d = e.theta_0 > e.theta_100 ? e.theta_0 - e.theta_100 : e.theta_100 - e.theta_0;
   return e.eps_s * e.L * area * kFaraday * e.c_s_max * d / 3600.0;
@@ -120,8 +120,8 @@ T limited_exp(const T& z) {
 
 // ---------------------------------------------------------------- OCPs
 // Templated on the scalar (double, Dual, Tracer): exp/pow/sqrt unqualified so
-// the fchps overloads are found. Coefficients as battery.md 1.1 (identical in
-// [TOOFAB], [GBL], [LIIONDB]). Valid for theta in (0, 1]; U_n needs x > 0
+// the fchps overloads are found. Coefficients of Smith & Wang 2006
+// (docs/references/battery.md §1.1). Valid for theta in (0, 1]; U_n needs x > 0
 // (the caller keeps it positive).
 
 // Negative electrode (Li_x C6), x = theta_n. Volts vs Li/Li+.
@@ -151,7 +151,7 @@ T kappa(const T& c_e, double b) {
 }
 
 // Open-circuit voltage [V] at a state of charge, both electrodes placed in
-// their windows at that SOC (battery.md table 1.1: 3.8922 V at 100 %,
+// their windows at that SOC (docs/references/battery.md §1.1: 3.8922 V at 100 %,
 // 3.3792 V at 0 %).
 inline double ocv_at_soc(const CellParams& p, double soc) {
   const double x = p.neg.theta_0 + soc * (p.neg.theta_100 - p.neg.theta_0);

@@ -1,6 +1,6 @@
 // Single-particle model (SPM) of the Smith cell, sharing CellParams with the
 // P2D cell, in the form of Di Domenico/Speltino's 4th-order EKF model
-// (battery.md 2.2): one averaged cathode particle discretised in r, the anode
+// (docs/references/battery.md §2.2): one averaged cathode particle discretised in r, the anode
 // tied to it by lithium conservation.
 //
 // States (nx = Nr, default 4 = the paper's filter order): the cathode

@@ -1,5 +1,6 @@
 // The 9-state PEM fuel cell reactant-flow system of Pukrushpan, Peng and
-// Stefanopoulou (fuel-cell.md §1), composed from gas-domain parts:
+// Stefanopoulou (docs/references/fuel-cell.md §1; the § below are its
+// sections), composed from gas-domain parts:
 //
 //   ambient -> compressor -> supply manifold -> orifice k_sm,out -> cooler
 //     -> humidifier (at p_sm, tap on the manifold) -> flow sensor ca_in

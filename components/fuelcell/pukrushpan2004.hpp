@@ -1,5 +1,5 @@
 // Parameter set "pukrushpan2004": configuration B1 of
-// /work/shared/reference/fuel-cell.md (section numbers below refer to it).
+// docs/references/fuel-cell.md (section numbers below refer to it).
 // This is the one home of every constant of the 9-state reactant-flow model;
 // components take these as constructor defaults and then own them as
 // Parameters (settable by path, e.g. "fc.ca_out.k"). The items the

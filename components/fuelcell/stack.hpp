@@ -1,5 +1,6 @@
 // The PEM stack (membrane electrode assemblies of n cells in series) between
-// the lumped cathode and anode volumes (fuel-cell.md §1.7, §1.9-§1.11).
+// the lumped cathode and anode volumes (docs/references/fuel-cell.md §1.7,
+// §1.9-§1.11; the § below are its sections).
 // Electrically: pins p (+) and n (-), v_st = p.v - n.v = n v_fc(I_st), where
 // I_st = n.i is the current the stack delivers (out of p, back into n).
 // Gas side: its flows at the cathode and anode ports are the reactions and

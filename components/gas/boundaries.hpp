@@ -1,5 +1,6 @@
 // Boundary conditions: infinite reservoirs that fix the gas state at their
-// port and take whatever flow the network delivers.
+// port and take whatever flow the network delivers. § are sections of
+// docs/references/fuel-cell.md.
 #pragma once
 
 #include "components/fuelcell/pukrushpan2004.hpp"

@@ -1,4 +1,5 @@
-// Centrifugal compressor, Jensen & Kristensen static map (§1.3), on a
+// Centrifugal compressor, Jensen & Kristensen static map
+// (docs/references/fuel-cell.md §1.3), on a
 // rotational flange: it takes the load torque tau_cp from the shaft whose
 // speed w is the flange's (the shaft inertia and the DC motor of §1.4 are
 // separate components on the same flange).
@@ -23,7 +24,7 @@ struct CompressorPoint {
   U tau;    // load torque [N m]
 };
 
-// §1.3 regression coefficients [P], highest power first.
+// §1.3 regression coefficients, highest power first.
 inline constexpr double kMapA[5] = {-3.69906e-5, 2.70399e-4, -5.36235e-4, -4.63685e-5, 2.21195e-3};  // Phi_max(M)
 inline constexpr double kMapB[3] = {1.76567, -1.34837, 2.44419};                                      // beta(M)
 inline constexpr double kMapC[6] = {-9.78755e-3, 0.10581, -0.42937, 0.80121, -0.68344, 0.43331};     // Psi_max(M)

@@ -1,5 +1,5 @@
 // Static (zero-volume, zero-pressure-drop) stream conditioners of the
-// cathode inlet (§1.6): the gas state is the same at a and b, species flows
+// cathode inlet (docs/references/fuel-cell.md §1.6): the gas state is the same at a and b, species flows
 // pass through, and the outlet stream leaves at the temperature T_out.
 #pragma once
 

@@ -1,4 +1,5 @@
-// The gas connector for the reactant-flow model (fuel-cell.md §1).
+// The gas connector for the reactant-flow model (docs/references/fuel-cell.md
+// §1; the § in components/gas/ are its sections).
 //
 //   across : T [K] and the partial pressures p_O2, p_N2, p_H2, p_v [Pa] of
 //            the gas phase (total pressure p = sum of the four; p_v is water
@@ -116,7 +117,7 @@ T p_sat_nguyen_white(const T& temperature_K) {
   const T log10_atm = -2.1794 + 0.02953 * t - 9.1837e-5 * t * t + 1.4454e-7 * t * t * t;
   return 101325.0 * exp(2.302585092994046 * log10_atm);
 }
-// The book's polynomial as printed [M]: log10(p/kPa) = -1.69e-10 T^4 +
+// The book's polynomial as printed: log10(p/kPa) = -1.69e-10 T^4 +
 // 3.85e-7 T^3 - 3.39e-4 T^2 + 0.143 T - 20.92, T in K (42.67 kPa at 80 C).
 template <class T>
 T p_sat_book_polynomial(const T& temperature_K) {
@@ -125,7 +126,7 @@ T p_sat_book_polynomial(const T& temperature_K) {
   return 1000.0 * exp(2.302585092994046 * log10_kPa);
 }
 // Laboratory-CCPS hard-codes p_sat at the two temperatures the model uses
-// [P]: 47373 Pa at 80 C (T_st) and 3173.95 Pa at 25 C (T_atm). Between and
+// (§1.13): 47373 Pa at 80 C (T_st) and 3173.95 Pa at 25 C (T_atm). Between and
 // around them, ln p linear in 1/T (Clausius-Clapeyron) through both values,
 // so that the variant also answers at other temperatures (within 2 % of
 // Nguyen-White over 20-90 C; CCPS's own 25 C value is 1.7 % below it).

@@ -1,6 +1,7 @@
 // Flow elements between two volumes: they own the port flows (10 rows each)
 // and carry the composition and temperature of the upstream port
-// (gas::transport, a select on the flow sign).
+// (gas::transport, a select on the flow sign). § are sections of
+// docs/references/fuel-cell.md.
 //  - LinearOrifice:     W = k (p_a - p_b)                         (§1.5, §1.7)
 //  - Nozzle:            compressible throttle, subcritical/choked (§1.8)
 //  - ProportionalValve: W = K1 (K2 p_ref - p_b), humidified       (§1.9)

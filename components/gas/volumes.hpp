@@ -1,5 +1,6 @@
 // Lumped gas volumes: they own the across variables of their one port (any
 // number of flow elements connect to it; their flows add up at the port).
+// § are sections of docs/references/fuel-cell.md.
 //  - IsothermalVolume: total pressure state, fixed composition (return manifold, §1.8)
 //  - ManifoldVolume:   mass and pressure states with the energy balance (supply manifold, §1.5)
 //  - MoistVolume:      species masses, water capped at saturation (cathode §1.7, anode §1.9)

@@ -38,7 +38,7 @@ TEST(OcvTable, NodesMatchTheP2DCellOpenCircuitVoltage) {
     auto run = testing::simulate(build_cell_discharge(0.0, soc), options(10.0, 10.0, 1e-10, 1e-12), {"cell.v"});
     for (double v : run.column("cell.v")) EXPECT_NEAR(table.voltage(soc), v, 1e-6);
   }
-  // battery.md table 1.1.
+  // docs/references/battery.md §1.1.
   EXPECT_NEAR(table.voltage(1.0), 3.8922, 0.5e-4);
   EXPECT_NEAR(table.voltage(0.8), 3.7649, 0.5e-4);
   EXPECT_NEAR(table.voltage(0.0), 3.3792, 0.5e-4);

@@ -1,5 +1,5 @@
 // The P2D (Doyle-Fuller-Newman) cell of components/battery against the
-// checks of /work/shared/reference/battery.md section 5: open-circuit
+// checks of docs/references/battery.md §5: open-circuit
 // limit, lithium and charge conservation to round-off, Coulomb counting,
 // low-rate OCV tracking, the instantaneous resistance against Newman's
 // analytic porous-electrode formula, and the 1C capacity of the reference
@@ -43,7 +43,7 @@ TEST(SmithCell, ParametersInSIWithTheFourCorrections) {
   EXPECT_NEAR(p.neg.k, 1.317e-4, 1e-12);                                       // 13.17 A cm^-2 (mol cm^-3)^-1.5
   EXPECT_NEAR(p.pos.k, 6.784e-5, 1e-12);
   EXPECT_NEAR(p.R_f / p.area, 1.91e-3, 0.005e-3);                              // 20 Ohm cm^2 / 10452 cm^2
-  EXPECT_NEAR(battery::window_capacity_Ah(p.pos, p.area), 6.02, 0.005);        // battery.md 1.2
+  EXPECT_NEAR(battery::window_capacity_Ah(p.pos, p.area), 6.02, 0.005);        // docs/references/battery.md §1.2
   EXPECT_NEAR(battery::window_capacity_Ah(p.neg, p.area), 7.19, 0.005);
   // Smith's i0 at 50 % SOC (x = 0.401, y = 0.689), c_e = 1.2e3: 3.6e-3 and 2.6e-3 A/cm^2.
   auto i0 = [](const battery::ElectrodeParams& e, double th) {
@@ -59,7 +59,7 @@ TEST(SmithCell, ParametersInSIWithTheFourCorrections) {
 }
 
 TEST(SmithCell, OpenCircuitPotentialsOfTheTable) {
-  // battery.md table 1.1 (printed to 4 decimals).
+  // docs/references/battery.md §1.1 (4 decimals).
   struct Row { double soc, x, y, un, up, ocv; };
   const Row rows[] = {{1.0, 0.676, 0.442, 0.0809, 3.9731, 3.8922},
                       {0.8, 0.566, 0.5408, 0.0945, 3.8595, 3.7649},
@@ -130,7 +130,7 @@ TEST(P2DCell, OneCDischargeConservesLithiumAndChargeAndCountsCoulombs) {
   const Probe y0{a, sim.y()};
   const Inventory inv0 = lithium(c, y0);
   const double I = 6.0, Qp = c.capacity_cathode_Ah() * 3600, Qn = c.capacity_anode_Ah() * 3600;
-  EXPECT_NEAR(inv0.solid_n + inv0.solid_p, 0.5308, 0.5e-4);  // cyclable Li at 100 % (battery.md 1.2)
+  EXPECT_NEAR(inv0.solid_n + inv0.solid_p, 0.5308, 0.5e-4);  // cyclable Li at 100 % (docs/references/battery.md §1.2)
   double worst_total = 0, worst_faraday = 0;
   for (int step = 1; step <= 12; ++step) {
     const double t = 301.0 * step;  // the last output is t = 3612 s
@@ -152,7 +152,7 @@ TEST(P2DCell, OneCDischargeConservesLithiumAndChargeAndCountsCoulombs) {
     EXPECT_NEAR(y("soc"), 1.0 - I * t / Qp, 1e-9) << "t = " << t;
     EXPECT_NEAR(y("soc_n"), 1.0 - I * t / Qn, 1e-9) << "t = " << t;
     if (step == 12) {
-      // Cathode window exhausted (6.02 Ah); the anode is not (battery.md 1.2:
+      // Cathode window exhausted (6.02 Ah); the anode is not (docs/references/battery.md §1.2:
       // Dualfoil has x = 0.2158 at t = 3612 s).
       EXPECT_NEAR(y("soc"), 0.0, 2e-3);
       double xbar = 0;
@@ -212,7 +212,7 @@ TEST(P2DCell, InstantaneousDropMatchesThePorousElectrodeTheory) {
   const double drop_electrochemical = ocv - v0 - I * p.R_f / p.area;
   const double analytic = I / p.area * (R_n + R_sep + R_p);
   EXPECT_NEAR(drop_electrochemical / analytic, 1.0, 0.02);  // 12/12/12 cells resolve the reaction front
-  // R_f in series costs exactly I R_f / A = 11.5 mV at 1C (battery.md 1.4).
+  // R_f in series costs exactly I R_f / A = 11.5 mV at 1C (docs/references/battery.md §1.4).
   auto no_rf = build_cell_discharge(1.0, 1.0);
   no_rf->set_parameter("cell.R_f", 0.0);
   Assembly b(*no_rf);
@@ -242,7 +242,7 @@ TEST(P2DCell, OneCDischargeDeliversTheReferenceCapacityAndStopsAtTheCutOff) {
   ASSERT_LT(t_cut, 4500.0) << "the 1C discharge did not reach 2.8 V";
   const double capacity = 6.0 * t_cut / 3600.0;
   // Dualfoil on the same cell: 6.32 Ah to 2.8 V at 1C; the cathode passes
-  // its window (y = 0.936) and ends near 0.961 (battery.md 1.4).
+  // its window (y = 0.936) and ends near 0.961 (docs/references/battery.md §1.4).
   EXPECT_NEAR(capacity, 6.32, 0.02);
   const double soc_end = sim.y()[a.find("cell.soc")];
   const double y_end = 0.936 - soc_end * 0.494;  // cathode bulk at the cut-off
@@ -257,7 +257,7 @@ TEST(P2DCell, OneCDischargeDeliversTheReferenceCapacityAndStopsAtTheCutOff) {
   EXPECT_LT(seconds, 5.0);
 }
 
-// Smith & Wang 2006 (battery.md, qualitative check): at high rate the
+// Smith & Wang 2006 (docs/references/battery.md §5, qualitative check): at high rate the
 // discharge ends with the negative electrode's surface approaching
 // depletion: diffusion-limited, with its bulk and most of the cathode window
 // unused. (Here the cathode surface also nears saturation, 0.98, and U_p's

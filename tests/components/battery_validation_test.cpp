@@ -1,6 +1,6 @@
 // Validation of the P2D cell (components/battery/p2d_cell.hpp) beyond the
-// checks of battery_test.cpp, following /work/shared/reference/battery.md
-// section 5: observed order of spatial convergence at 10C (check 5), the
+// checks of battery_test.cpp, following docs/references/battery.md
+// §5: observed order of spatial convergence at 10C (check 5), the
 // end of a 40C discharge (Smith & Wang 2006, qualitative), the DFN -> SPM
 // limit as the conductivities grow (check 4, "consistency"), relaxation to
 // the bulk OCV after a pulse read from a CSV current profile (check 4,
@@ -44,7 +44,7 @@ double at_time(const std::vector<double>& t, const std::vector<double>& v, doubl
 }
 
 // ---------------------------------------------------------------- 1. mesh convergence
-// battery.md 5.5: the Smith cell is a weak convergence test at 1C (Dualfoil
+// docs/references/battery.md §5.5: the Smith cell is a weak convergence test at 1C (Dualfoil
 // moves <= 10 uV between 10/5/10 and 80/40/80), so refine at 10C. Three
 // meshes, every spacing halved at once: x cells 6/3/6 -> 12/6/12 -> 24/12/24
 // and radial nodes 6 -> 11 -> 21 (dr = R / (n_r - 1) halves). The observed
@@ -97,7 +97,7 @@ TEST(P2DValidation, TenCMeshRefinementShowsSecondOrderConvergence) {
 }
 
 // ---------------------------------------------------------------- 2. 40C
-// battery.md (Smith & Wang 2006, qualitative): at rates up to 40C the
+// docs/references/battery.md §5 (Smith & Wang 2006, qualitative): at rates up to 40C the
 // discharge ends as the negative electrode's surface approaches depletion.
 // What this parameter set shows at 40C (240 A), measured on the 24/12/24 x
 // 21 mesh (12/6/12 x 11 stops 20 % later, at 20.0 s: 40C needs the fine

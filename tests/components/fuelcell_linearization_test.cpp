@@ -1,7 +1,7 @@
 // Linearisation of the fuel cell system at the B1 reference point, from the
 // framework's own Jacobians: the generalised eigenvalues of
 // (dF/dy + lambda dF/dy') v = 0 are the poles of the 9-state model
-// (the algebraic unknowns give infinite ones). fuel-cell.md 1.14: stable,
+// (the algebraic unknowns give infinite ones). docs/references/fuel-cell.md §1.14: stable,
 // from about -227 to -1.4 1/s; the cathode liquid water is a pure integrator
 // (no equilibrium), so one pole sits at 0.
 #include <gtest/gtest.h>
@@ -60,7 +60,7 @@ TEST(FuelCellLinearization, PolesAtTheReferencePointAreStableAndInTheDocumentedR
   }
   EXPECT_NEAR(poles.front().real(), -227.0, 0.1 * 227.0) << listing;          // fastest
   EXPECT_NEAR(poles[poles.size() - 2].real(), -1.4, 0.5) << listing;           // slowest decaying
-  // fuel-cell.md erratum 1: the physically correct model has the mode at -2.67
+  // docs/references/fuel-cell.md erratum 1: the physically correct model has the mode at -2.67
   // that the published (half-column) linear model moves to -1.65.
   EXPECT_TRUE(std::any_of(poles.begin(), poles.end(), [](auto p) { return std::abs(p.real() + 2.67) < 0.05; }))
       << listing;

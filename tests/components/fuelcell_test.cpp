@@ -1,5 +1,6 @@
 // The composed 9-state PEM fuel cell system (components/fuelcell) against
-// the B1 reference point of fuel-cell.md §2, the stack's voltage and
+// the B1 reference point of docs/references/fuel-cell.md §2 (the § below
+// are its sections), the stack's voltage and
 // membrane terms by hand, and the load-step scenario.
 #include <gtest/gtest.h>
 
@@ -107,7 +108,7 @@ TEST(FuelCell, ReproducesTheB1ReferencePoint) {
 }
 
 TEST(FuelCell, FeedForwardStaticMapMatchesTheReference) {
-  // fuel-cell.md: with v_cm = 20.16 + 0.712 I_st, B1 keeps lambda_O2 between
+  // §2: with v_cm = 20.16 + 0.712 I_st, B1 keeps lambda_O2 between
   // 1.88 and 2.09 over 50-300 A, and gives about 235 V at 250 A.
   double lo = 10, hi = 0;
   for (double I : {50.0, 100.0, 150.0, 191.0, 250.0, 300.0}) {
@@ -136,7 +137,7 @@ TEST(FuelCell, UncertainItemsAreNamedChoices) {
   EXPECT_EQ(b1::choice_named<CompressorEfficiency>("max-0.8"), CompressorEfficiency::Max);
   EXPECT_EQ(b1::choice_named<CompressorEfficiency>("ccps-0.7"), CompressorEfficiency::CCPS);
   EXPECT_STREQ(b1::name_of(SaturationPressure::CCPS), "ccps");
-  // B1 is the default of every choice (fuel-cell.md §2).
+  // B1 is the default of every choice (§2).
   EXPECT_EQ(b1::Choices{}.p_sat, SaturationPressure::NguyenWhite);
   EXPECT_EQ(b1::compressor_efficiency(b1::Choices{}.eta_cp), 0.8);
   EXPECT_EQ(b1::compressor_efficiency(CompressorEfficiency::CCPS), 0.7);
@@ -165,7 +166,7 @@ TEST(FuelCell, UncertainItemsAreNamedChoices) {
 }
 
 TEST(FuelCell, SaturationPressureVariantsAtTheReferenceTemperatures) {
-  // fuel-cell.md §1.13: the book polynomial as printed gives 42.67 / 2.81 kPa;
+  // §1.13: the book polynomial as printed gives 42.67 / 2.81 kPa;
   // Laboratory-CCPS hard-codes 47.373 / 3.17395 kPa (exact at both by construction).
   EXPECT_NEAR(gas::p_sat_book_polynomial(353.15), 42670.0, 10.0);
   EXPECT_NEAR(gas::p_sat_book_polynomial(298.15), 2810.0, 5.0);
@@ -180,8 +181,8 @@ TEST(FuelCell, SaturationPressureVariantsAtTheReferenceTemperatures) {
 }
 
 // Each choice moves the B1 point (191 A, 164 V) the way its equations say:
-//  - eta_cp = 0.7 (B3): the same shaft power does less compression work, so
-//    the shaft settles slower with less air: fuel-cell.md §4 erratum 3 gives
+//  - eta_cp = 0.7: the same shaft power does less compression work, so
+//    the shaft settles slower with less air: erratum 3 gives about
 //    lambda_O2 = 2.04 at 164 V; the delivered air leaves at the §1.3
 //    temperature with eta = 0.7.
 //  - a lower p_sat (book polynomial, 10 % low): the saturated cathode holds
@@ -214,8 +215,8 @@ TEST(FuelCell, SwitchingTheUncertainItemsMovesTheB1Point) {
   const Figures both = at({C::BookPolynomial, E::CCPS});
   // The default is B1 exactly (§2).
   EXPECT_NEAR(base.lambda, 2.122, 0.005 * 2.122);
-  // eta_cp = 0.7: B3's lambda_O2 = 2.04 (erratum 3; here 2.052: B3 may differ
-  // from B1 in more than eta_cp); slower shaft, less air, lower p_sm.
+  // eta_cp = 0.7: lambda_O2 about 2.04 (§2, erratum 3; here 2.052); slower
+  // shaft, less air, lower p_sm.
   EXPECT_NEAR(eta.lambda, 2.04, 0.01 * 2.04);
   EXPECT_LT(eta.omega, base.omega);
   EXPECT_LT(eta.W_cp, base.W_cp);
@@ -333,7 +334,7 @@ TEST(FuelCell, FeedForwardLoadStepsKeepTheOxygenExcessRatioNearTwo) {
     const bool settled = std::fmod(t[k], 5.0) == 4.75;  // end of each 5 s level
     if (!settled) continue;
     EXPECT_NEAR(I[k], kFcStepCurrents[std::min<std::size_t>(3, static_cast<std::size_t>(t[k] / 5.0))], 1e-9);
-    // fuel-cell.md: in B1 the feed-forward keeps lambda_O2 in 1.88-2.09 at steady state.
+    // §2: in B1 the feed-forward keeps lambda_O2 in 1.88-2.09 at steady state.
     EXPECT_GT(lambda[k], 1.88) << "t = " << t[k];
     EXPECT_LT(lambda[k], 2.09) << "t = " << t[k];
     EXPECT_GT(P_net[k], 0.0);

@@ -1,4 +1,5 @@
-// Gas-domain components against hand computations from fuel-cell.md (§1.3,
+// Gas-domain components against hand computations from
+// docs/references/fuel-cell.md (§1.3,
 // §1.5-§1.9, §1.13), their AD Jacobians against finite differences, and
 // exact species conservation of a small network over a transient.
 #include <gtest/gtest.h>
@@ -117,7 +118,7 @@ TEST(Gas, LinearOrificeCarriesTheUpstreamComposition) {
     total += Wa;
   }
   EXPECT_NEAR(total, W, 1e-12 * W);
-  // §1.6 [L]: the O2 inflow is the dry-air fraction with the ambient humidity ratio.
+  // §1.6 (checked against the linearisation): the O2 inflow is the dry-air fraction with the ambient humidity ratio.
   EXPECT_NEAR(t.explicit_value("flow[0]"), 0.2330 / (1 + 0.0101) * W, 2e-4 * W);
   EXPECT_NEAR(t.explicit_value("flow[4]"), W * 394.5, 1e-12);  // WT = W T_upstream
   // Reverse flow carries the downstream (cathode) composition.
@@ -236,7 +237,7 @@ TEST(Gas, CoolerPassesTheStreamAtItsOutletTemperature) {
 TEST(Gas, MoistVolumeCapsTheVapourAtSaturation) {
   MoistVolume ca("ca");  // B1 cathode: V = 0.01 m3, T = 353.15 K
   const double cap = ca.vapour_capacity();
-  EXPECT_NEAR(cap, 2.904e-3, 0.002 * 2.904e-3);  // p_sat V M_v/(R T); fuel-cell.md §1.14 prints 0.29 g
+  EXPECT_NEAR(cap, 2.904e-3, 0.002 * 2.904e-3);  // p_sat V M_v/(R T); §1.14
   Probe t(ca);
   t.set("m_O2", 2.2026e-3);
   t.set("m_N2", 13.712e-3);
