@@ -12,7 +12,7 @@
 //
 // Why a Composite and not one atomic wrapper: an atomic component owns its
 // unknowns and equations, and P2DCell's residual is final (Atomic CRTP), so
-// an atomic ScaledPack would have to duplicate the 600-line cell. A separate
+// an atomic ScaledPack would have to duplicate the whole cell. A separate
 // scaling two-port keeps the cell untouched and reuses it exactly: the pack's
 // DAE contains the very same cell equations with the cell current.
 //
