@@ -22,7 +22,7 @@
 
 #include "framework/initial_newton.hpp"
 #include "framework/solver.hpp"
-#include "systems/run.hpp"
+#include "app/run.hpp"
 
 namespace fchps {
 namespace {
@@ -254,9 +254,9 @@ int main(int argc, char** argv) {
   double farthest = 0.0;  // between KINSOL's solutions and ours, in tolerance units
   for (const auto& [scenario, variant] : cases) {
     PreparedRun run = prepare_run(RunRequest{scenario, {}, {}, ""});
-    Assembly a(*run.model);
-    if (variant == "cold" && scenario == "sim1") run.options.start_values.clear();
-    std::vector<Problem> list = problems_of(variant.empty() ? scenario : scenario + " (" + variant + ")", a, run.options);
+    Assembly a(*run.build.model);
+    if (variant == "cold" && scenario == "sim1") run.build.options.start_values.clear();
+    std::vector<Problem> list = problems_of(variant.empty() ? scenario : scenario + " (" + variant + ")", a, run.build.options);
     if (variant == "cold" && scenario == "robertson") {
       Problem& p = list.front();
       p.y = {0.5, 1e-5, 0.0};
