@@ -56,24 +56,26 @@ class FuelCellSystem : public Composite {
     // take their start guesses from the volume states next to them
     // (gas::start_same_state, gas::start_explicit).
     auto& amb_in = add<gas::Ambient>("amb_in", b1::p_atm, b1::T_atm, b1::phi_atm, b1::y_O2_atm, p_sat);  // §1.3 inlet
-    auto& sm = add<gas::ManifoldVolume>("sm", b1::V_sm, rs::p_sm, rs::m_sm, -1.0, p_sat);  // §1.5, ambient air
+    auto& sm = add<gas::ManifoldVolume>("sm", b1::V_sm, rs::p_sm, rs::m_sm, b1::gamma, b1::R_a, b1::y_O2_atm,
+                                        amb_in.vapour_fraction());  // §1.5, ambient air
     auto& ca = add<gas::MoistVolume>("ca", std::array<bool, 3>{true, true, false}, b1::V_ca, T_st,
                                      std::array<double, 4>{rs::m_O2, rs::m_N2, 0.0, rs::m_w_ca}, p_sat);  // §1.7
     auto& ca_in = add<gas::MassFlowSensor>("ca_in");                // cathode inlet flows (lambda_O2)
     auto& hum = add<gas::Humidifier>("hum", b1::phi_des, T_st, p_sat);  // §1.6
     auto& cooler = add<gas::Cooler>("cooler", T_st);                // §1.6
-    auto& rm = add<gas::IsothermalVolume>("rm", b1::V_rm, T_st);    // §1.8, T_rm = T_st
+    auto& rm = add<gas::IsothermalVolume>("rm", b1::V_rm, T_st, rs::p_rm, b1::R_a, b1::y_O2_atm, 0.0);  // §1.8, T_rm = T_st
     auto& ca_exh = add<gas::MassFlowSensor>("ca_exh");              // cathode outlet flows (balances)
     auto& amb_out = add<gas::Ambient>("amb_out", b1::p_atm, b1::T_atm, b1::phi_atm, b1::y_O2_atm, p_sat);
     auto& tank = add<gas::HydrogenTank>("tank", b1::p_H2_tank, T_st);  // §1.9, humidified at T_st
     auto& an = add<gas::MoistVolume>("an", std::array<bool, 3>{false, false, true}, b1::V_an, T_st,
                                      std::array<double, 4>{0.0, 0.0, rs::m_H2, rs::m_w_an}, p_sat);  // §1.9
     auto& shaft = add<rotational::Inertia>("shaft", b1::J_cp, rs::omega_cp);                   // §1.4
-    auto& comp = add<gas::Compressor>("comp", b1::d_c, b1::compressor_efficiency(choices.eta_cp));  // §1.3
+    auto& comp = add<gas::Compressor>("comp", b1::compressor_constants(choices.eta_cp), b1::compressor_map,
+                                      rs::omega_cp);  // §1.3
     auto& psm = add<gas::PressureSensor>("psm");                    // p_sm
     auto& sm_out = add<gas::LinearOrifice>("sm_out", b1::k_sm_out);  // §1.5 W_sm,out
     auto& ca_out = add<gas::LinearOrifice>("ca_out", b1::k_ca_out);  // §1.7 W_ca,out
-    auto& rm_out = add<gas::Nozzle>("rm_out");                      // §1.8 W_rm,out
+    auto& rm_out = add<gas::Nozzle>("rm_out", b1::C_D_rm, b1::A_T_rm, b1::gamma, b1::R_nozzle);  // §1.8 W_rm,out
     auto& valve = add<gas::ProportionalValve>("valve", b1::K1, b1::K2, b1::phi_an_in, p_sat);  // §1.9 W_an,in
     auto& an_in = add<gas::MassFlowSensor>("an_in");                // anode inlet flows (balances)
     // Air path: ambient -> compressor -> supply manifold -> orifice -> cooler

@@ -1,8 +1,8 @@
 // Parameter set "pukrushpan2004": configuration B1 of
 // docs/references/fuel-cell.md (section numbers below refer to it).
 // This is the one home of every constant of the 9-state reactant-flow model;
-// components take these as constructor defaults and then own them as
-// Parameters (settable by path, e.g. "fc.ca_out.k"). The items the
+// FuelCellSystem passes them to the generic gas parts, which then own them
+// as Parameters (settable by path, e.g. "fc.ca_out.k"). The items the
 // reference leaves uncertain are named choices (end of this file).
 #pragma once
 
@@ -11,6 +11,8 @@
 #include <sstream>
 #include <string>
 
+#include "components/gas/compressor_map.hpp"
+#include "components/gas/medium.hpp"
 #include "framework/model.hpp"
 
 namespace fchps::fuelcell::pukrushpan2004 {
@@ -60,6 +62,15 @@ inline constexpr double rho_a = 1.23;     // air density of the normalised compr
 inline constexpr double phi_des = 1.0;    // cathode humidifier set-point (§1.6)
 inline constexpr double phi_an_in = 1.0;  // anode inlet relative humidity at T_st and p_an (§1.9)
 inline constexpr double p_H2_tank = 5e5;  // H2 supply pressure [Pa]: names the gas only, the valve law ignores it (§1.9)
+// The gas constant inside the return-manifold nozzle's sqrt(R T): the
+// universal one, not the air's R_a (§1.8, erratum 6).
+inline constexpr double R_nozzle = gas::R_universal;  // [J/(mol K)]
+
+// §1.3 the compressor map's regression coefficients, highest power first.
+inline constexpr gas::CompressorMap compressor_map = {
+    {-3.69906e-5, 2.70399e-4, -5.36235e-4, -4.63685e-5, 2.21195e-3},           // Phi_max(M)
+    {1.76567, -1.34837, 2.44419},                                               // beta(M)
+    {-9.78755e-3, 0.10581, -0.42937, 0.80121, -0.68344, 0.43331}};              // Psi_max(M)
 
 // §2: states at the B1 reference point (191 A, 164 V), used as start values so
 // that the steady-state Newton starts close to its solution.
@@ -76,12 +87,9 @@ inline constexpr double p_rm = 184732;    // [Pa]
 // The uncertain items (§1.13, §4 errata 3-4) as named alternatives; the
 // defaults of Choices are B1, so every part built without a choice is B1.
 //
-// Water saturation pressure p_sat(T) (§1.13; gas::p_sat evaluates them):
-enum class SaturationPressure {
-  NguyenWhite,     // "nguyen-white": B1; 47.31 kPa at 80 C, 3.23 kPa at 25 C
-  BookPolynomial,  // "book-polynomial": the book's log10 polynomial as printed; 42.67 / 2.81 kPa (~10 % low)
-  CCPS,            // "ccps": Laboratory-CCPS's hard-coded 47.373 / 3.17395 kPa at 80 / 25 C
-};
+// Water saturation pressure p_sat(T) (§1.13): the gas medium's correlations
+// (components/gas/medium.hpp); B1 takes Nguyen-White.
+using SaturationPressure = gas::SaturationPressure;
 // Compressor isentropic efficiency (§1.3, erratum 3). The book's map eta(W, PR)
 // was not recovered, so the alternatives are the ports' constants:
 enum class CompressorEfficiency {
@@ -95,6 +103,10 @@ struct Choices {
 
 constexpr double compressor_efficiency(CompressorEfficiency c) {
   return c == CompressorEfficiency::CCPS ? eta_cp_ccps : eta_cp;
+}
+// The compressor's constants (§1.2, §1.3) with the efficiency chosen.
+constexpr gas::CompressorConstants compressor_constants(CompressorEfficiency c = Choices{}.eta_cp) {
+  return {d_c, compressor_efficiency(c), C_p, gamma, R_a, rho_a};
 }
 
 // Names for the command line and for errors, in enum order; the first is B1's.

@@ -3,20 +3,17 @@
 // docs/references/fuel-cell.md.
 #pragma once
 
-#include "components/fuelcell/pukrushpan2004.hpp"
 #include "components/gas/gas_port.hpp"
 
 namespace fchps::gas {
-
-namespace b1 = fuelcell::pukrushpan2004;
 
 // Ambient humid air (§1.2, §1.6): p_v = phi p_sat(T), p_O2 = y_O2 (p - p_v),
 // p_N2 = (1 - y_O2)(p - p_v). Source for the compressor, sink for the
 // return-manifold throttle.
 class Ambient : public Atomic<Ambient> {
  public:
-  Ambient(std::string name, double p = b1::p_atm, double T = b1::T_atm, double phi = b1::phi_atm,
-          double y_O2_dry = b1::y_O2_atm, b1::SaturationPressure p_sat_correlation = b1::Choices{}.p_sat)
+  // p [Pa], T [K], relative humidity phi, O2 mole fraction of the dry air.
+  Ambient(std::string name, double p, double T, double phi, double y_O2_dry, SaturationPressure p_sat_correlation)
       : Atomic(std::move(name)),
         p_sat_correlation(p_sat_correlation),
         p(*this, "p", p, "Pa", "pressure", Bounds::positive()),
@@ -26,9 +23,8 @@ class Ambient : public Atomic<Ambient> {
   std::string type_name() const override { return "gas.Ambient"; }
   GasPort port{*this, "port"};
 
-  std::array<double, kSpecies> partial_pressures() const {
-    return humid_air(p(), y_O2_dry(), phi() * gas::p_sat(p_sat_correlation, T()) / p());
-  }
+  double vapour_fraction() const { return phi() * gas::p_sat(p_sat_correlation, T()) / p(); }  // y_v = p_v / p
+  std::array<double, kSpecies> partial_pressures() const { return humid_air(p(), y_O2_dry(), vapour_fraction()); }
   template <class U> void equations(Local<U>& e) const {
     const auto pp = partial_pressures();
     set_state(e, state, port, U(T()), {U(pp[0]), U(pp[1]), U(pp[2]), U(pp[3])});
@@ -38,7 +34,7 @@ class Ambient : public Atomic<Ambient> {
  private:
   EqArray state = equation_array("state", 5);
  public:
-  const b1::SaturationPressure p_sat_correlation;  // of the ambient vapour
+  const SaturationPressure p_sat_correlation;  // of the ambient vapour
   Parameter p, T, phi, y_O2_dry;
 };
 
@@ -47,7 +43,7 @@ class Ambient : public Atomic<Ambient> {
 // supplied gas (its composition and temperature).
 class HydrogenTank : public Atomic<HydrogenTank> {
  public:
-  HydrogenTank(std::string name, double p = b1::p_H2_tank, ParameterSource T = b1::T_st)
+  HydrogenTank(std::string name, double p, ParameterSource T)  // [Pa], [K]
       : Atomic(std::move(name)),
         p(*this, "p", p, "Pa", "tank pressure", Bounds::positive()),
         T(*this, "T", T, "K", "supply temperature", Bounds::positive()) {}

@@ -3,18 +3,15 @@
 // pass through, and the outlet stream leaves at the temperature T_out.
 #pragma once
 
-#include "components/fuelcell/pukrushpan2004.hpp"
 #include "components/gas/gas_port.hpp"
 
 namespace fchps::gas {
-
-namespace b1 = fuelcell::pukrushpan2004;
 
 // Cooler: T_cl = T_out, humidity ratio unchanged (§1.6). It removes the heat
 // c_p (a.WT + b.WT); the downstream volume sees the stream at T_out.
 class Cooler : public Atomic<Cooler> {
  public:
-  Cooler(std::string name, ParameterSource T_out = b1::T_st)
+  Cooler(std::string name, ParameterSource T_out)  // [K]
       : Atomic(std::move(name)), T_out(*this, "T_out", T_out, "K", "outlet temperature", Bounds::positive()) {}
   std::string type_name() const override { return "gas.Cooler"; }
   GasPort a{*this, "a"}, b{*this, "b"};
@@ -45,8 +42,7 @@ class Cooler : public Atomic<Cooler> {
 // The tap takes no flow. The injected water comes from outside the model.
 class Humidifier : public Atomic<Humidifier> {
  public:
-  Humidifier(std::string name, double phi_des = b1::phi_des, ParameterSource T_out = b1::T_st,
-             b1::SaturationPressure p_sat_correlation = b1::Choices{}.p_sat)
+  Humidifier(std::string name, double phi_des, ParameterSource T_out, SaturationPressure p_sat_correlation)
       : Atomic(std::move(name)),
         p_sat_correlation(p_sat_correlation),
         phi_des(*this, "phi_des", phi_des, "1", "relative humidity set-point", Bounds::range(0, 1.5)),
@@ -81,7 +77,7 @@ class Humidifier : public Atomic<Humidifier> {
   EqArray tap_rows = equation_array("tap", 5), state = equation_array("state", 5), pass = equation_array("pass", 4);
   Eq heat = equation("outlet_temperature");
  public:
-  const b1::SaturationPressure p_sat_correlation;
+  const SaturationPressure p_sat_correlation;
   Parameter phi_des;
   SharedParameter T_out;
 };

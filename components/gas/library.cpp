@@ -32,12 +32,17 @@ void register_types(ComponentRegistry& r) {
         [](const std::string& name, const PsatArgs& a) {
           return std::make_unique<Ambient>(name, b1::p_atm, b1::T_atm, b1::phi_atm, b1::y_O2_atm, a.p_sat);
         });
-  r.add("gas.HydrogenTank", "hydrogen supply at fixed pressure and temperature (port)", make_as<HydrogenTank>());
-  r.add("gas.IsothermalVolume", "isothermal volume of moist air: one pressure state (port)", make_as<IsothermalVolume>());
+  // The gas parts take no defaults: they are built here with the values of
+  // the fuel cell's parameter set (pukrushpan2004.hpp), as FuelCellSystem builds them.
+  r.add("gas.HydrogenTank", "hydrogen supply at fixed pressure and temperature (port)",
+        make_as<HydrogenTank>(b1::p_H2_tank, b1::T_st));
+  r.add("gas.IsothermalVolume", "isothermal volume of moist air: one pressure state (port)",
+        make_as<IsothermalVolume>(b1::V_rm, b1::T_st, b1::reference_state::p_rm, b1::R_a, b1::y_O2_atm, 0.0));
   r.add("gas.ManifoldVolume", "adiabatic manifold: pressure and mass states (port)", p_sat_fields(),
         [](const std::string& name, const PsatArgs& a) {
+          const double y_v = b1::phi_atm * p_sat(a.p_sat, b1::T_atm) / b1::p_atm;  // ambient air's vapour
           return std::make_unique<ManifoldVolume>(name, b1::V_sm, b1::reference_state::p_sm, b1::reference_state::m_sm,
-                                                  -1.0, a.p_sat);
+                                                  b1::gamma, b1::R_a, b1::y_O2_atm, y_v);
         });
   Fields<MoistArgs> moist;
   moist.flag("holds_O2", &MoistArgs::holds_O2, "the volume holds oxygen")
@@ -54,18 +59,20 @@ void register_types(ComponentRegistry& r) {
                                                a.p_sat);
         })
       .examples = {{{"holds_O2", "false"}, {"holds_N2", "false"}, {"holds_H2", "true"}}};
-  r.add("gas.LinearOrifice", "flow k (p_a - p_b) (ports a, b)", make_as<LinearOrifice>());
-  r.add("gas.Nozzle", "compressible nozzle, choked or not (ports a, b)", make_as<Nozzle>());
+  r.add("gas.LinearOrifice", "flow k (p_a - p_b) (ports a, b)", make_as<LinearOrifice>(b1::k_ca_out));
+  r.add("gas.Nozzle", "compressible nozzle, choked or not (ports a, b)",
+        make_as<Nozzle>(b1::C_D_rm, b1::A_T_rm, b1::gamma, b1::R_nozzle));
   r.add("gas.ProportionalValve", "anode supply valve: flow K1 (K2 p_ref - p_b) (ports a, b; input p_ref)", p_sat_fields(),
         [](const std::string& name, const PsatArgs& a) {
           return std::make_unique<ProportionalValve>(name, b1::K1, b1::K2, b1::phi_an_in, a.p_sat);
         });
-  r.add("gas.Cooler", "ideal cooler to T_out (ports a, b)", make_as<Cooler>());
+  r.add("gas.Cooler", "ideal cooler to T_out (ports a, b)", make_as<Cooler>(b1::T_st));
   r.add("gas.Humidifier", "ideal humidifier to phi_des at T_out (ports a, b)", p_sat_fields(),
         [](const std::string& name, const PsatArgs& a) {
           return std::make_unique<Humidifier>(name, b1::phi_des, b1::T_st, a.p_sat);
         });
-  r.add("gas.Compressor", "centrifugal compressor (ports a, b; flange)", make_as<Compressor>());
+  r.add("gas.Compressor", "centrifugal compressor (ports a, b; flange)",
+        make_as<Compressor>(b1::compressor_constants(), b1::compressor_map, b1::reference_state::omega_cp));
   r.add("gas.PressureSensor", "signal p = the port's total pressure", make_as<PressureSensor>());
   r.add("gas.MassFlowSensor", "signals of the mass flows through the sensor (ports a, b)", make_as<MassFlowSensor>());
 }

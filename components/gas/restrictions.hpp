@@ -7,17 +7,14 @@
 //  - ProportionalValve: W = K1 (K2 p_ref - p_b), humidified       (§1.9)
 #pragma once
 
-#include "components/fuelcell/pukrushpan2004.hpp"
 #include "components/gas/gas_port.hpp"
 
 namespace fchps::gas {
 
-namespace b1 = fuelcell::pukrushpan2004;
-
 // Linearised nozzle W = k (p_a - p_b), p the total pressures.
 class LinearOrifice : public Atomic<LinearOrifice> {
  public:
-  LinearOrifice(std::string name, double k = b1::k_ca_out)
+  LinearOrifice(std::string name, double k)  // [kg/(s Pa)]
       : Atomic(std::move(name)), k(*this, "k", k, "kg/(s.Pa)", "flow coefficient", Bounds::positive()) {}
   std::string type_name() const override { return "gas.LinearOrifice"; }
   GasPort a{*this, "a"}, b{*this, "b"};
@@ -42,8 +39,9 @@ class LinearOrifice : public Atomic<LinearOrifice> {
 // (the subcritical law has its maximum there). The root near pr = 1 is
 // regularised (gas::regularized_sqrt, width sqrt_delta) so that dW/dp stays
 // finite at zero flow (1/sqrt(sqrt_delta) there); bias sqrt_delta^2/(4 x^2),
-// 1e-11 at the B1 point.
-// R is the universal 8.314 as the model requires (§1.8, erratum 6).
+// 1e-11 at the fuel cell's reference point (§2).
+// R is whatever the model puts inside sqrt(R T): the reactant-flow model of
+// §1.8 puts the universal 8.314 there (erratum 6).
 template <class U>
 U nozzle_flow(const U& p_up, const U& p_down, const U& T_up, double C_D, double A_T, double gamma, double R,
               double sqrt_delta = 1e-6) {
@@ -62,12 +60,13 @@ U nozzle_flow(const U& p_up, const U& p_down, const U& T_up, double C_D, double 
 // The throttle between a and b, either direction (upstream = higher pressure).
 class Nozzle : public Atomic<Nozzle> {
  public:
-  Nozzle(std::string name, double C_D = b1::C_D_rm, double A_T = b1::A_T_rm)
+  // C_D [1], A_T [m^2], gamma [1], R: the gas constant inside sqrt(R T).
+  Nozzle(std::string name, double C_D, double A_T, double gamma, double R)
       : Atomic(std::move(name)),
         C_D(*this, "C_D", C_D, "1", "discharge coefficient", Bounds::positive()),
         A_T(*this, "A_T", A_T, "m2", "throat area", Bounds::positive()),
-        gamma(*this, "gamma", b1::gamma, "1", "ratio of specific heats", {1.0, 2.0, true}),
-        R(*this, "R", R_universal, "J/(mol.K)", "gas constant inside sqrt(R T) (universal, §1.8)", Bounds::positive()),
+        gamma(*this, "gamma", gamma, "1", "ratio of specific heats", {1.0, 2.0, true}),
+        R(*this, "R", R, "J/(mol.K)", "gas constant inside sqrt(R T) (§1.8)", Bounds::positive()),
         sqrt_delta(*this, "sqrt_delta", 1e-6, "1", "regularisation of the root at zero flow", Bounds::positive()) {}
   std::string type_name() const override { return "gas.Nozzle"; }
   GasPort a{*this, "a"}, b{*this, "b"};
@@ -96,8 +95,8 @@ class Nozzle : public Atomic<Nozzle> {
 // the outlet volume's composition back.
 class ProportionalValve : public Atomic<ProportionalValve> {
  public:
-  ProportionalValve(std::string name, double K1 = b1::K1, double K2 = b1::K2, double phi_out = b1::phi_an_in,
-                    b1::SaturationPressure p_sat_correlation = b1::Choices{}.p_sat)
+  // K1 [kg/(s Pa)], K2 [1], phi_out [1].
+  ProportionalValve(std::string name, double K1, double K2, double phi_out, SaturationPressure p_sat_correlation)
       : Atomic(std::move(name)),
         p_sat_correlation(p_sat_correlation),
         K1(*this, "K1", K1, "kg/(s.Pa)", "proportional gain", Bounds::positive()),
@@ -137,7 +136,7 @@ class ProportionalValve : public Atomic<ProportionalValve> {
  private:
   EqArray flows = equation_array("flow", 10);
  public:
-  const b1::SaturationPressure p_sat_correlation;  // of the delivered humidity
+  const SaturationPressure p_sat_correlation;  // of the delivered humidity
   Parameter K1, K2, phi_out;
 };
 

@@ -8,12 +8,9 @@
 
 #include <memory>
 
-#include "components/fuelcell/pukrushpan2004.hpp"
 #include "components/gas/gas_port.hpp"
 
 namespace fchps::gas {
-
-namespace b1 = fuelcell::pukrushpan2004;
 
 // dp/dt = (R T / V) sum_i W_i (§1.8), T constant; the composition (dry O2
 // mole fraction y_O2_dry, vapour mole fraction y_v) is a fixed parameter,
@@ -22,9 +19,9 @@ namespace b1 = fuelcell::pukrushpan2004;
 // needed downstream (it leaves to ambient).
 class IsothermalVolume : public Atomic<IsothermalVolume> {
  public:
-  IsothermalVolume(std::string name, double V = b1::V_rm, ParameterSource T = b1::T_st,
-                   double p0 = b1::reference_state::p_rm, double R_gas = b1::R_a, double y_O2_dry = b1::y_O2_atm,
-                   double y_v = 0.0)
+  // V [m^3], T [K], p0 [Pa], R_gas [J/(kg K)], mole fractions y_O2_dry and y_v.
+  IsothermalVolume(std::string name, double V, ParameterSource T, double p0, double R_gas, double y_O2_dry,
+                   double y_v)
       : Atomic(std::move(name)),
         V(*this, "V", V, "m3", "volume", Bounds::positive()),
         T(*this, "T", T, "K", "temperature (isothermal)", Bounds::positive()),
@@ -59,31 +56,25 @@ class IsothermalVolume : public Atomic<IsothermalVolume> {
 // Filling/emptying with the energy balance (§1.5):
 //   dm/dt = sum_i W_i,  dp/dt = (gamma R_a / V) WT,  T = p V/(R_a m),
 // where WT = W_in T_in - W_out T is the port's temperature-weighted flow.
-// Fixed composition (the air it receives; by default ambient humid air with
-// the vapour of the p_sat correlation chosen).
+// Fixed composition: the air it receives (dry O2 mole fraction y_O2_dry,
+// vapour mole fraction y_v; ambient air's is Ambient::vapour_fraction()).
 class ManifoldVolume : public Atomic<ManifoldVolume> {
  public:
-  ManifoldVolume(std::string name, double V = b1::V_sm, double p0 = b1::reference_state::p_sm,
-                 double m0 = b1::reference_state::m_sm, double y_v = -1.0,
-                 b1::SaturationPressure p_sat_correlation = b1::Choices{}.p_sat)
+  // V [m^3], p0 [Pa], m0 [kg], gamma [1], R_gas [J/(kg K)], mole fractions y_O2_dry and y_v.
+  ManifoldVolume(std::string name, double V, double p0, double m0, double gamma, double R_gas, double y_O2_dry,
+                 double y_v)
       : Atomic(std::move(name)),
         V(*this, "V", V, "m3", "volume", Bounds::positive()),
-        gamma(*this, "gamma", b1::gamma, "1", "ratio of specific heats", {1.0, 2.0, true}),
-        R_gas(*this, "R_gas", b1::R_a, "J/(kg.K)", "air gas constant", Bounds::positive()),
-        y_O2_dry(*this, "y_O2_dry", b1::y_O2_atm, "1", "O2 mole fraction of the dry air", Bounds::range(0, 1)),
-        y_v(*this, "y_v", y_v >= 0 ? y_v : ambient_vapour_fraction(p_sat_correlation), "1",
-            "vapour mole fraction (ambient by default)", Bounds::range(0, 1)),
+        gamma(*this, "gamma", gamma, "1", "ratio of specific heats", {1.0, 2.0, true}),
+        R_gas(*this, "R_gas", R_gas, "J/(kg.K)", "air gas constant", Bounds::positive()),
+        y_O2_dry(*this, "y_O2_dry", y_O2_dry, "1", "O2 mole fraction of the dry air", Bounds::range(0, 1)),
+        y_v(*this, "y_v", y_v, "1", "vapour mole fraction", Bounds::range(0, 1)),
         p_start(*this, "p_start", p0, "Pa", "initial pressure", Bounds::positive()),
         m_start(*this, "m_start", m0, "kg", "initial air mass", Bounds::positive()) {}
   std::string type_name() const override { return "gas.ManifoldVolume"; }
   GasPort port{*this, "port"};
   Var p = variable("p", {.unit = "Pa", .nominal = 1e5, .description = "pressure"});
   Var m = variable("m", {.unit = "kg", .nominal = 1e-2, .description = "gas mass"});
-
-  // Vapour mole fraction of ambient air (§1.6): phi_atm p_sat(T_atm) / p_atm.
-  static double ambient_vapour_fraction(b1::SaturationPressure c = b1::Choices{}.p_sat) {
-    return b1::phi_atm * p_sat(c, b1::T_atm) / b1::p_atm;
-  }
 
   template <class U> void equations(Local<U>& e) const {
     const U temperature = e(p) * V() / (R_gas() * e(m));
@@ -113,17 +104,15 @@ class ManifoldVolume : public Atomic<ManifoldVolume> {
 // The min is a smooth min (gas::smooth_min) of width delta_rel m_v,max
 // (default 1e-2): no kink for the Jacobian, and wide enough that finite
 // differences agree with AD near the cap. Its bias is delta^2/(4 |m_w - m_v,max|):
-// 1.5e-7 kg (1.4e-4 of m_v) in the B1 anode, 3 Pa of p_v in the B1 cathode.
+// 1.5e-7 kg (1.4e-4 of m_v) in the anode, 3 Pa of p_v in the cathode of the
+// fuel cell's reference point (§2).
 // Species the volume does not hold have zero partial pressure; their port
 // flow is ignored (nothing upstream carries them in the intended wiring).
 class MoistVolume : public Atomic<MoistVolume> {
  public:
-  // holds: O2, N2, H2; m0: initial masses of O2, N2, H2 and water [kg].
-  MoistVolume(std::string name, std::array<bool, 3> holds = {true, true, false}, double V = b1::V_ca,
-              ParameterSource T = b1::T_st,
-              std::array<double, 4> m0 = {b1::reference_state::m_O2, b1::reference_state::m_N2, 0.0,
-                                          b1::reference_state::m_w_ca},
-              b1::SaturationPressure p_sat_correlation = b1::Choices{}.p_sat)
+  // holds: O2, N2, H2; V [m^3]; T [K]; m0: initial masses of O2, N2, H2 and water [kg].
+  MoistVolume(std::string name, std::array<bool, 3> holds, double V, ParameterSource T, std::array<double, 4> m0,
+              SaturationPressure p_sat_correlation)
       : Atomic(std::move(name)),
         p_sat_correlation(p_sat_correlation),
         V(*this, "V", V, "m3", "volume", Bounds::positive()),
@@ -173,7 +162,7 @@ class MoistVolume : public Atomic<MoistVolume> {
   std::array<Eq, kSpecies> balance;
 
  public:
-  const b1::SaturationPressure p_sat_correlation;  // of the vapour cap
+  const SaturationPressure p_sat_correlation;  // of the vapour cap
   Parameter V;
   SharedParameter T;
   Parameter delta_rel;

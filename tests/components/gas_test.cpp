@@ -1,7 +1,8 @@
 // Gas-domain components against hand computations from
-// docs/references/fuel-cell.md (§1.3,
-// §1.5-§1.9, §1.13), their AD Jacobians against finite differences, and
-// exact species conservation of a small network over a transient.
+// docs/references/fuel-cell.md (§1.3, §1.5-§1.9, §1.13), their AD Jacobians
+// against finite differences, and exact species conservation of a small
+// network over a transient. The parts are built with the fuel cell's values
+// (pukrushpan2004.hpp), as FuelCellSystem builds them.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -10,6 +11,7 @@
 #include <random>
 
 #include "components/control/continuous.hpp"
+#include "components/fuelcell/pukrushpan2004.hpp"
 #include "components/gas/boundaries.hpp"
 #include "components/gas/compressor.hpp"
 #include "components/gas/conditioning.hpp"
@@ -52,7 +54,52 @@ struct Probe {
   std::vector<double> y, yp, r;
 };
 
-std::array<double, kSpecies> sm_air(double p) { return humid_air(p, b1::y_O2_atm, ManifoldVolume::ambient_vapour_fraction()); }
+// The parts with the values FuelCellSystem gives them (B1, pukrushpan2004.hpp):
+// the gas parts have no defaults of their own.
+namespace rs = b1::reference_state;
+constexpr auto kNguyenWhite = SaturationPressure::NguyenWhite;
+const double kAmbientVapour = b1::phi_atm * p_sat_nguyen_white(b1::T_atm) / b1::p_atm;  // y_v of ambient air (§1.6)
+struct B1 {
+  static std::unique_ptr<Ambient> ambient(SaturationPressure c = kNguyenWhite) {
+    return std::make_unique<Ambient>("x", b1::p_atm, b1::T_atm, b1::phi_atm, b1::y_O2_atm, c);
+  }
+  static std::unique_ptr<MoistVolume> cathode() {
+    return std::make_unique<MoistVolume>("x", std::array<bool, 3>{true, true, false}, b1::V_ca, b1::T_st,
+                                         std::array<double, 4>{rs::m_O2, rs::m_N2, 0.0, rs::m_w_ca}, kNguyenWhite);
+  }
+  static std::unique_ptr<MoistVolume> anode() {
+    return std::make_unique<MoistVolume>("x", std::array<bool, 3>{false, false, true}, b1::V_an, b1::T_st,
+                                         std::array<double, 4>{0.0, 0.0, rs::m_H2, rs::m_w_an}, kNguyenWhite);
+  }
+  static std::unique_ptr<Nozzle> nozzle() {
+    return std::make_unique<Nozzle>("x", b1::C_D_rm, b1::A_T_rm, b1::gamma, b1::R_nozzle);
+  }
+  static std::unique_ptr<Humidifier> humidifier() {
+    return std::make_unique<Humidifier>("x", b1::phi_des, b1::T_st, kNguyenWhite);
+  }
+  static std::unique_ptr<ProportionalValve> valve() {
+    return std::make_unique<ProportionalValve>("x", b1::K1, b1::K2, b1::phi_an_in, kNguyenWhite);
+  }
+  static std::unique_ptr<HydrogenTank> tank() { return std::make_unique<HydrogenTank>("x", b1::p_H2_tank, b1::T_st); }
+  static std::unique_ptr<Cooler> cooler() { return std::make_unique<Cooler>("x", b1::T_st); }
+  static std::unique_ptr<LinearOrifice> orifice() { return std::make_unique<LinearOrifice>("x", b1::k_ca_out); }
+  static std::unique_ptr<IsothermalVolume> return_manifold() {
+    return std::make_unique<IsothermalVolume>("x", b1::V_rm, b1::T_st, rs::p_rm, b1::R_a, b1::y_O2_atm, 0.0);
+  }
+  static std::unique_ptr<ManifoldVolume> supply_manifold() {
+    return std::make_unique<ManifoldVolume>("x", b1::V_sm, rs::p_sm, rs::m_sm, b1::gamma, b1::R_a, b1::y_O2_atm,
+                                            kAmbientVapour);
+  }
+  static std::unique_ptr<Compressor> compressor() {
+    return std::make_unique<Compressor>("x", b1::compressor_constants(), b1::compressor_map, rs::omega_cp);
+  }
+};
+template <class U>
+CompressorPoint<U> b1_compressor_map(const U& w, const U& p_in, const U& T_in, const U& p_out) {
+  return compressor_map(w, p_in, T_in, p_out, b1::compressor_constants(), b1::compressor_map);
+}
+
+std::array<double, kSpecies> sm_air(double p) { return humid_air(p, b1::y_O2_atm, kAmbientVapour); }
 const std::array<double, kSpecies> kCathode = {20209.5, 143784.0, 0.0, 47311.2};  // §2 point [Pa]
 
 TEST(Gas, SaturationPressureIsNguyenWhite) {
@@ -82,17 +129,15 @@ TEST(Gas, PartsReadASharedParameterAndTheChosenSaturationPressure) {
   EXPECT_EQ(cooler.T_out(), 333.15);
   EXPECT_NEAR(v.vapour_capacity(), p_sat_book_polynomial(333.15) * 0.01 * kMolarMass[H2O] / (R_universal * 333.15),
               1e-15);
-  // Boundaries and the manifold's ambient vapour follow the choice too.
-  Ambient amb("amb", b1::p_atm, b1::T_atm, b1::phi_atm, b1::y_O2_atm, C::CCPS);
-  EXPECT_NEAR(amb.partial_pressures()[H2O], b1::phi_atm * 3173.95, 1e-6);
-  EXPECT_NEAR(ManifoldVolume::ambient_vapour_fraction(C::BookPolynomial),
+  // Boundaries and the ambient vapour follow the choice too.
+  EXPECT_NEAR(B1::ambient(C::CCPS)->partial_pressures()[H2O], b1::phi_atm * 3173.95, 1e-6);
+  EXPECT_NEAR(B1::ambient(C::BookPolynomial)->vapour_fraction(),
               b1::phi_atm * p_sat_book_polynomial(b1::T_atm) / b1::p_atm, 1e-15);
-  EXPECT_EQ(ManifoldVolume::ambient_vapour_fraction(), b1::phi_atm * p_sat_nguyen_white(b1::T_atm) / b1::p_atm);
+  EXPECT_EQ(B1::ambient()->vapour_fraction(), kAmbientVapour);
 }
 
 TEST(Gas, AmbientAirHasTheReferenceHumidityAndOxygenFraction) {
-  Ambient amb("amb");
-  const auto p = amb.partial_pressures();
+  const auto p = B1::ambient()->partial_pressures();
   const double dry = p[O2] * kMolarMass[O2] + p[N2] * kMolarMass[N2];
   EXPECT_NEAR(p[O2] + p[N2] + p[H2O], b1::p_atm, 1e-9);
   EXPECT_NEAR(kMolarMass[H2O] * p[H2O] / dry, 0.0101, 1e-4);            // omega_atm (§1.6)
@@ -157,11 +202,10 @@ TEST(Gas, NozzleSubcriticalChokedAndContinuousAtTheCriticalRatio) {
   const double slope_sub = (W(pr_c * p_up + 2 * h) - W(pr_c * p_up + h)) / h;  // subcritical side
   EXPECT_LT(std::abs(slope_sub) * p_up / below, 1e-4);  // the subcritical law is flat at pr_crit
   // The component: forward and reverse, species carried from upstream.
-  Nozzle nz("nz");
-  Probe t(nz);
+  const auto nz = B1::nozzle();
+  Probe t(*nz);
   t.set_state("a", T, {0.2 * 184732, 0.8 * 184732, 0, 0});
-  Ambient amb("amb");
-  t.set_state("b", b1::T_atm, amb.partial_pressures());
+  t.set_state("b", b1::T_atm, B1::ambient()->partial_pressures());
   double Wc = 0;
   for (int i = 0; i < kSpecies; ++i) Wc += t.explicit_value("flow[" + std::to_string(i) + "]");
   EXPECT_NEAR(Wc, W_sub, 1e-10 * W_sub);
@@ -172,7 +216,7 @@ TEST(Gas, NozzleSubcriticalChokedAndContinuousAtTheCriticalRatio) {
 TEST(Gas, CompressorMapReproducesTheReferencePoint) {
   // §2: omega_cp = 8446.6 rad/s, p_sm = 226596 Pa -> W_cp = 55.51 g/s, T_cp = 394.5 K.
   const double w = 8446.6, p_sm = 226596.0;
-  const auto op = compressor_map(w, b1::p_atm, b1::T_atm, p_sm);
+  const auto op = b1_compressor_map(w, b1::p_atm, b1::T_atm, p_sm);
   EXPECT_NEAR(op.W, 55.51e-3, 0.005 * 55.51e-3);
   const double head = std::pow(p_sm / b1::p_atm, 0.4 / 1.4) - 1;
   EXPECT_NEAR(op.T_out, b1::T_atm + b1::T_atm / 0.8 * head, 1e-9);  // §1.3
@@ -183,15 +227,15 @@ TEST(Gas, CompressorMapReproducesTheReferencePoint) {
   const double tau_cm = b1::eta_cm * b1::k_t / b1::R_cm * (164.0 - b1::k_v * w);
   EXPECT_NEAR(op.tau, tau_cm, 0.005 * tau_cm);
   // Beyond surge (low speed, high pressure ratio) the flow is clipped at ~0, finitely.
-  const auto surge = compressor_map(1000.0, b1::p_atm, b1::T_atm, 3e5);
+  const auto surge = b1_compressor_map(1000.0, b1::p_atm, b1::T_atm, 3e5);
   EXPECT_GE(surge.W, 0.0);
   EXPECT_LT(surge.W, 1e-5);
-  EXPECT_TRUE(std::isfinite(compressor_map(0.0, b1::p_atm, b1::T_atm, 3e5).tau));
+  EXPECT_TRUE(std::isfinite(b1_compressor_map(0.0, b1::p_atm, b1::T_atm, 3e5).tau));
 }
 
 TEST(Gas, HumidifierReachesTheSetRelativeHumidity) {
-  Humidifier hum("hum");
-  Probe t(hum);
+  const auto hum = B1::humidifier();
+  Probe t(*hum);
   const double p_sm = 226596.0;
   const auto sm = sm_air(p_sm);
   t.set_state("tap", 394.5, sm);
@@ -224,8 +268,8 @@ TEST(Gas, HumidifierReachesTheSetRelativeHumidity) {
 }
 
 TEST(Gas, CoolerPassesTheStreamAtItsOutletTemperature) {
-  Cooler c("c");
-  Probe t(c);
+  const auto c = B1::cooler();
+  Probe t(*c);
   t.set("a.W_O2", 0.01);
   t.set("a.W_N2", 0.03);
   t.set("b.W_O2", -0.01);
@@ -235,10 +279,10 @@ TEST(Gas, CoolerPassesTheStreamAtItsOutletTemperature) {
 }
 
 TEST(Gas, MoistVolumeCapsTheVapourAtSaturation) {
-  MoistVolume ca("ca");  // B1 cathode: V = 0.01 m3, T = 353.15 K
-  const double cap = ca.vapour_capacity();
+  const auto ca = B1::cathode();  // V = 0.01 m3, T = 353.15 K
+  const double cap = ca->vapour_capacity();
   EXPECT_NEAR(cap, 2.904e-3, 0.002 * 2.904e-3);  // p_sat V M_v/(R T); §1.14
-  Probe t(ca);
+  Probe t(*ca);
   t.set("m_O2", 2.2026e-3);
   t.set("m_N2", 13.712e-3);
   t.set_state("port", 0.0, {0.0, 0.0, 0.0, 0.0});  // rows state[k] = port value - f(masses)
@@ -255,10 +299,9 @@ TEST(Gas, MoistVolumeCapsTheVapourAtSaturation) {
 }
 
 TEST(Gas, ValveDeliversHumidifiedHydrogenProportionalToThePressureError) {
-  ProportionalValve v("v");
-  Probe t(v);
-  HydrogenTank tank("tank");
-  t.set_state("a", b1::T_st, {0, 0, tank.p(), 0});
+  const auto v = B1::valve();
+  Probe t(*v);
+  t.set_state("a", b1::T_st, {0, 0, B1::tank()->p(), 0});
   const double p_an = 211706.0, p_sm = 226596.0, p_sat = p_sat_nguyen_white(b1::T_st);
   t.set_state("b", b1::T_st, {0, 0, p_an - 36194.0, 36194.0});
   t.set("p_ref", p_sm);
@@ -277,18 +320,18 @@ using testing::expect_jacobian_matches;
 
 TEST(Gas, ADJacobiansMatchFiniteDifferencesAndThePatternIsComplete) {
   std::vector<std::unique_ptr<AtomicComponent>> parts;
-  parts.push_back(std::make_unique<Ambient>("x"));
-  parts.push_back(std::make_unique<HydrogenTank>("x"));
-  parts.push_back(std::make_unique<IsothermalVolume>("x"));
-  parts.push_back(std::make_unique<ManifoldVolume>("x"));
-  parts.push_back(std::make_unique<MoistVolume>("x"));
-  parts.push_back(std::make_unique<MoistVolume>("x", std::array<bool, 3>{false, false, true}));
-  parts.push_back(std::make_unique<LinearOrifice>("x"));
-  parts.push_back(std::make_unique<Nozzle>("x"));
-  parts.push_back(std::make_unique<ProportionalValve>("x"));
-  parts.push_back(std::make_unique<Cooler>("x"));
-  parts.push_back(std::make_unique<Humidifier>("x"));
-  parts.push_back(std::make_unique<Compressor>("x"));
+  parts.push_back(B1::ambient());
+  parts.push_back(B1::tank());
+  parts.push_back(B1::return_manifold());
+  parts.push_back(B1::supply_manifold());
+  parts.push_back(B1::cathode());
+  parts.push_back(B1::anode());
+  parts.push_back(B1::orifice());
+  parts.push_back(B1::nozzle());
+  parts.push_back(B1::valve());
+  parts.push_back(B1::cooler());
+  parts.push_back(B1::humidifier());
+  parts.push_back(B1::compressor());
   parts.push_back(std::make_unique<PressureSensor>("x"));
   parts.push_back(std::make_unique<MassFlowSensor>("x"));
   for (const auto& c : parts) {
@@ -304,17 +347,17 @@ TEST(Gas, ADJacobiansMatchFiniteDifferencesAndThePatternIsComplete) {
 // the Newton tolerance.
 std::unique_ptr<Component> build_two_volumes() {
   auto sys = std::make_unique<Composite>("tv");
-  auto& src = sys->add<Ambient>("src", 3e5, 330.0, 0.3);
+  auto& src = sys->add<Ambient>("src", 3e5, 330.0, 0.3, b1::y_O2_atm, kNguyenWhite);
   auto& v1 = sys->add<MoistVolume>("v1", std::array<bool, 3>{true, true, false}, 0.01, 353.15,
-                                   std::array<double, 4>{1e-3, 5e-3, 0.0, 0.2e-3});
+                                   std::array<double, 4>{1e-3, 5e-3, 0.0, 0.2e-3}, kNguyenWhite);
   auto& v2 = sys->add<MoistVolume>("v2", std::array<bool, 3>{true, true, false}, 0.005, 353.15,
-                                   std::array<double, 4>{0.2e-3, 6e-3, 0.0, 1.0e-3});
-  auto& sink = sys->add<Ambient>("sink");
+                                   std::array<double, 4>{0.2e-3, 6e-3, 0.0, 1.0e-3}, kNguyenWhite);
+  auto& sink = sys->add<Ambient>("sink", b1::p_atm, b1::T_atm, b1::phi_atm, b1::y_O2_atm, kNguyenWhite);
   auto& in = sys->add<MassFlowSensor>("in");
   auto& out = sys->add<MassFlowSensor>("out");
   auto& o1 = sys->add<LinearOrifice>("o1", 2e-7);
   auto& o2 = sys->add<LinearOrifice>("o2", 1e-7);
-  auto& nz = sys->add<Nozzle>("nz");
+  auto& nz = sys->add<Nozzle>("nz", b1::C_D_rm, b1::A_T_rm, b1::gamma, b1::R_nozzle);
   sys->connect(src.port, in.a);
   sys->connect(in.b, o1.a);
   sys->connect(o1.b, v1.port);
