@@ -23,12 +23,18 @@
 // k [A cm^-2 (mol cm^-3)^-1.5] x 1e4 x 1e-9 = k [A m^-2 (mol m^-3)^-1.5].
 #pragma once
 
+#include "components/physical_constants.hpp"
 #include "framework/scalar.hpp"
 
 namespace fchps::battery {
 
-inline constexpr double kFaraday = 96487.0;  // C/mol, as Dualfoil (docs/references/battery.md §1.4)
-inline constexpr double kGas = 8.314;        // J/(mol K)
+// The Smith cell's Faraday constant [C/mol]: Dualfoil's 96487, not the
+// physical kFaradayConstant = 96485 (physical_constants.hpp). Part of this
+// parameter set so that the cell reproduces the Dualfoil runs it is checked
+// against (capacities, lithium inventories, x = 0.2158 at 3612 s;
+// docs/references/battery.md §1.4). Every battery model uses it.
+inline constexpr double kFaraday = 96487.0;
+inline constexpr double kGas = kGasConstant;  // J/(mol K)
 
 // One porous electrode. theta = c_s / c_s_max is the stoichiometry.
 struct ElectrodeParams {

@@ -23,6 +23,7 @@
 
 #include "components/fuelcell/pukrushpan2004.hpp"
 #include "components/gas/gas_port.hpp"
+#include "components/physical_constants.hpp"
 #include "framework/model.hpp"
 
 namespace fchps::fuelcell {
@@ -37,7 +38,7 @@ inline double air_flow_per_ampere(b1::SaturationPressure p_sat_correlation = b1:
   const double M_dry = b1::y_O2_atm * kMolarMass[gas::O2] + (1.0 - b1::y_O2_atm) * kMolarMass[gas::N2];
   const double omega_atm = kMolarMass[gas::H2O] * p_v / (M_dry * (b1::p_atm - p_v));  // humidity ratio
   const double x_O2 = b1::y_O2_atm * kMolarMass[gas::O2] / M_dry;                    // O2 mass fraction of dry air
-  return b1::n_cells * kMolarMass[gas::O2] * (1.0 + omega_atm) / (4.0 * gas::F_faraday * x_O2);
+  return b1::n_cells * kMolarMass[gas::O2] * (1.0 + omega_atm) / (4.0 * kFaradayConstant * x_O2);
 }
 
 // The paper's feed-forward law (16), v_cm = 20.16 V + 0.712 V/A I_st: its one home.

@@ -64,7 +64,7 @@ inline constexpr double phi_an_in = 1.0;  // anode inlet relative humidity at T_
 inline constexpr double p_H2_tank = 5e5;  // H2 supply pressure [Pa]: names the gas only, the valve law ignores it (§1.9)
 // The gas constant inside the return-manifold nozzle's sqrt(R T): the
 // universal one, not the air's R_a (§1.8, erratum 6).
-inline constexpr double R_nozzle = gas::R_universal;  // [J/(mol K)]
+inline constexpr double R_nozzle = kGasConstant;  // [J/(mol K)]
 
 // §1.3 the compressor map's regression coefficients, highest power first.
 inline constexpr gas::CompressorMap compressor_map = {

@@ -13,6 +13,7 @@
 #include "components/electrical/pin.hpp"
 #include "components/fuelcell/pukrushpan2004.hpp"
 #include "components/gas/gas_port.hpp"
+#include "components/physical_constants.hpp"
 
 namespace fchps::fuelcell {
 
@@ -61,7 +62,7 @@ MembraneFlux<U> membrane_flux(const U& T_fc, const U& a_an, const U& a_ca, const
   const U D_w = D_lambda * exp(2416.0 * (1.0 / 303.0 - 1.0 / T_fc));
   const U c_an = k.rho_m * membrane_water_content(a_an) / k.M_m;  // [mol/cm^3]
   const U c_ca = k.rho_m * membrane_water_content(a_ca) / k.M_m;
-  const U N_v = n_d * i / gas::F_faraday - D_w * (c_ca - c_an) / k.t_m;
+  const U N_v = n_d * i / kFaradayConstant - D_w * (c_ca - c_an) / k.t_m;
   return {lambda_m, n_d, D_w, N_v};
 }
 
@@ -140,7 +141,7 @@ class Stack : public Atomic<Stack> {
     const auto v = cell_voltage(T_fc, e(cathode.p[O2]), e(anode.p[H2]), p_ca, p_sat_ca, i, k);
     const auto m = membrane_flux(T_fc, e(anode.p[H2O]) / p_sat_an, e(cathode.p[H2O]) / p_sat_ca, i, k);
     const U W_membr = m.N_v * kMolarMass[H2O] * k.A_fc * k.n;  // [kg/s] anode -> cathode
-    const double per_I = k.n / gas::F_faraday;
+    const double per_I = k.n / kFaradayConstant;
     const U W_O2 = kMolarMass[O2] * per_I / 4.0 * I, W_H2 = kMolarMass[H2] * per_I / 2.0 * I;
     const U W_gen = kMolarMass[H2O] * per_I / 2.0 * I;
     const U v_stack = k.n * v.v_fc();

@@ -29,7 +29,9 @@
 
 namespace fchps::gas {
 
-inline constexpr double F_faraday = 96485;  // [C/mol] (§1.2)
+// The Faraday constant by its former gas-domain name (systems/figures.cpp);
+// new code uses kFaradayConstant (physical_constants.hpp).
+inline constexpr double F_faraday = kFaradayConstant;
 
 inline const PortType& gas_port_type() {
   static const PortType type{"gas",

@@ -1,5 +1,6 @@
 // The gas medium of the reactant-flow parts: the four species, their molar
-// masses and the saturation pressure of water vapour (three correlations).
+// masses and the saturation pressure of water vapour (three correlations);
+// the gas constant is physical_constants.hpp's.
 // Facts of physics and of the correlations' authors, nothing of a fuel cell
 // configuration: the values of a particular model (Pukrushpan et al.'s
 // volumes, temperatures, air properties) are passed to the parts by whoever
@@ -9,6 +10,7 @@
 
 #include <cmath>
 
+#include "components/physical_constants.hpp"
 #include "framework/scalar.hpp"
 
 namespace fchps::gas {
@@ -19,7 +21,6 @@ inline constexpr const char* kSpeciesName[kSpecies] = {"O2", "N2", "H2", "v"};
 
 // Molar masses of O2, N2, H2 and water vapour [kg/mol] (§1.2).
 inline constexpr double kMolarMass[kSpecies] = {32e-3, 28e-3, 2.016e-3, 18.02e-3};
-inline constexpr double R_universal = 8.314;  // universal gas constant [J/(mol K)] (§1.2)
 
 // ---------------------------------------------------------------- water saturation pressure
 // The correlations of §1.13 (the choice is a parameter of the model built).

@@ -132,11 +132,11 @@ class MoistVolume : public Atomic<MoistVolume> {
   std::array<Var, kSpecies> m;  // index -1 for species not held; m[H2O] = total water
 
   double vapour_capacity() const {  // m_v,max [kg]
-    return p_sat(p_sat_correlation, T()) * V() * kMolarMass[H2O] / (R_universal * T());
+    return p_sat(p_sat_correlation, T()) * V() * kMolarMass[H2O] / (kGasConstant * T());
   }
   template <class U> std::array<U, kSpecies> partial_pressures(const Local<U>& e) const {
     std::array<U, kSpecies> p;
-    const double RT_V = R_universal * T() / V();
+    const double RT_V = kGasConstant * T() / V();
     for (int i = 0; i < H2O; ++i) p[i] = m[i].index >= 0 ? e(m[i]) * (RT_V / kMolarMass[i]) : U(0.0);
     const double cap = vapour_capacity();
     p[H2O] = smooth_min(e(m[H2O]), U(cap), delta_rel() * cap) * (RT_V / kMolarMass[H2O]);

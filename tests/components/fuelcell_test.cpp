@@ -421,7 +421,7 @@ TEST(FuelCell, AnodeHydrogenAndWaterAreConservedOverTheLoadSteps) {
   const auto m_H2 = run.column("fc.an.m_H2"), m_w = run.column("fc.an.m_w");
   const auto H2_in = run.column("H2_in.y"), Q = run.column("charge.y");
   const auto v_in = run.column("v_in.y"), v_membr = run.column("v_membr.y");
-  const double H2_per_C = b1::n_cells * gas::kMolarMass[gas::H2] / (2 * gas::F_faraday);  // [kg/C]
+  const double H2_per_C = b1::n_cells * gas::kMolarMass[gas::H2] / (2 * kFaradayConstant);  // [kg/C]
   double worst_H2 = 0, worst_w = 0;
   for (std::size_t k = 0; k < m_H2.size(); ++k) {
     const double H2 = m_H2[k] - m_H2[0] - (H2_in[k] - H2_per_C * Q[k]);

@@ -127,7 +127,7 @@ TEST(Gas, PartsReadASharedParameterAndTheChosenSaturationPressure) {
   T.set(333.15);  // run time: every reader follows
   EXPECT_EQ(v.T(), 333.15);
   EXPECT_EQ(cooler.T_out(), 333.15);
-  EXPECT_NEAR(v.vapour_capacity(), p_sat_book_polynomial(333.15) * 0.01 * kMolarMass[H2O] / (R_universal * 333.15),
+  EXPECT_NEAR(v.vapour_capacity(), p_sat_book_polynomial(333.15) * 0.01 * kMolarMass[H2O] / (kGasConstant * 333.15),
               1e-15);
   // Boundaries and the ambient vapour follow the choice too.
   EXPECT_NEAR(B1::ambient(C::CCPS)->partial_pressures()[H2O], b1::phi_atm * 3173.95, 1e-6);
