@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "framework/model.hpp"
+#include "framework/sparsity.hpp"
 
 namespace fchps {
 
@@ -31,14 +32,6 @@ struct Unknown {
   bool differential = false;  // its derivative appears in some equation
   double min = -std::numeric_limits<double>::infinity();  // the physical range (VarOptions::min, max)
   double max = std::numeric_limits<double>::infinity();
-};
-
-struct SparsityPattern {
-  int64_t rows = 0, cols = 0;
-  std::vector<int64_t> colptr;  // size cols + 1
-  std::vector<int64_t> rowind;  // size nnz, sorted within each column
-  int64_t nnz() const { return static_cast<int64_t>(rowind.size()); }
-  int64_t slot(int64_t row, int64_t col) const;  // -1 if structurally zero
 };
 
 class Assembly {
