@@ -296,7 +296,8 @@ TEST(FuelCell, SteadyScenarioRecordsOneRow) {
 TEST(FuelCell, VoltageTermsAtTheReferencePoint) {
   // §2 pressures; i = 191 A / 280 cm^2.
   const double p_sat = gas::p_sat_nguyen_white(b1::T_st);
-  const auto v = fuelcell::cell_voltage(b1::T_st, 20210.0, 175510.0, 211300.0, p_sat, 191.0 / 280.0);
+  const fuelcell::Stack stack("stack");  // B1
+  const auto v = stack.cell_voltage(b1::T_st, 20210.0, 175510.0, 211300.0, p_sat, 191.0 / 280.0);
   EXPECT_LT(relative_error(v.E, 1.1783), 0.001) << v.E;
   EXPECT_LT(relative_error(v.v_act, 0.4210), 0.002) << v.v_act;
   EXPECT_LT(relative_error(v.v_ohm, 0.1075), 0.002) << v.v_ohm;
@@ -308,13 +309,14 @@ TEST(FuelCell, VoltageTermsAtTheReferencePoint) {
   EXPECT_NEAR(381 * v.v_fc(), 243.57, 0.005 * 243.57);
   // The c2 blend at X = 2 is continuous (a jump would stop IDA) and exact away from it.
   const double pO2_at_X2 = (2.0 - p_sat * 1e-5) * 0.1173e5;
-  auto at = [&](double pO2) { return fuelcell::cell_voltage(b1::T_st, pO2, 175510.0, 211300.0, p_sat, 0.68).v_fc(); };
+  auto at = [&](double pO2) { return stack.cell_voltage(b1::T_st, pO2, 175510.0, 211300.0, p_sat, 0.68).v_fc(); };
   EXPECT_LT(std::abs(at(pO2_at_X2 * (1 + 1e-9)) - at(pO2_at_X2 * (1 - 1e-9))), 1e-7);
 }
 
 TEST(FuelCell, MembraneWaterFluxByHand) {
   const double T = b1::T_st, i = 191.0 / 280.0, a_an = 0.765, a_ca = 1.0;
-  const auto m = fuelcell::membrane_flux(T, a_an, a_ca, i);
+  const fuelcell::Stack stack("stack");  // B1
+  const auto m = stack.membrane_flux(T, a_an, a_ca, i);
   auto lam = [](double a) { return 0.043 + 17.81 * a - 39.85 * a * a + 36 * a * a * a; };
   const double lm = lam(0.5 * (a_an + a_ca));  // erratum 7: lambda of the mean activity
   EXPECT_NEAR(m.lambda_m, lm, 1e-12);
