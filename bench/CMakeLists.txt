@@ -3,7 +3,7 @@
 # benchmark (not part of the library).
 add_library(fchps_flat_p2d STATIC flat_p2d.cpp)
 target_include_directories(fchps_flat_p2d PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(fchps_flat_p2d PUBLIC fchps_framework)  # for smith_cell.hpp's scalar.hpp and SUNDIALS/KLU
+target_link_libraries(fchps_flat_p2d PUBLIC fchps_components)  # smith_cell.hpp's scalar.hpp, the radial grid, SUNDIALS/KLU
 
 add_executable(fchps_bench framework_bench.cpp flat_p2d_bench.cpp)
 target_link_libraries(fchps_bench PRIVATE fchps_systems fchps_flat_p2d benchmark::benchmark)

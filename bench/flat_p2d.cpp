@@ -44,12 +44,6 @@ inline double dkappa(double c_e, double b) {
   return 1e-3 * 1.58 * std::exp(b * c14) * (1.0 + 1.4 * b * c14);
 }
 
-// Vertex-centred shell volume of node k (4 pi dropped), as P2DCell::node_volume.
-double node_volume(int k, int nr, double dr) {
-  const double r0 = k == 0 ? 0.0 : (k - 0.5) * dr, r1 = k == nr - 1 ? (nr - 1) * dr : (k + 0.5) * dr;
-  return (r1 * r1 * r1 - r0 * r0 * r0) / 3.0;
-}
-
 // The two modes of jacobian_entries: record the pattern, or add values.
 struct PatternSink {
   std::vector<std::pair<int64_t, int64_t>> entries;  // (col, row) in call order
@@ -94,15 +88,17 @@ FlatP2D::FlatP2D(const battery::CellParams& c, Mesh m, double soc0, double curre
   dxn_ = c.neg.L / Nn, dxs_ = c.L_sep / Ns, dxp_ = c.pos.L / Np;
   diff_pot_ = 2.0 * kGas * c.T / kFaraday * (1.0 - c.t_plus);
   dl_ = 1e-6 * c.c_e0;
+  // P2DCell's radial grid (radial_grid.hpp), scaled to the particle: shell
+  // volume R^3/3 w_k (4 pi dropped), face coefficient D R g_k.
+  const battery::RadialGrid grid = battery::radial_grid(Nr, m.r_spacing, m.r_stretch, m.r_t_min);
   auto particle = [&](const battery::ElectrodeParams& e) {
     Particle p;
-    p.R = e.R_s, p.D = e.D_s, p.c_max = e.c_s_max, p.dr = e.R_s / (Nr - 1), p.v_total = e.R_s * e.R_s * e.R_s / 3.0;
+    p.R = e.R_s, p.D = e.D_s, p.c_max = e.c_s_max, p.v_total = e.R_s * e.R_s * e.R_s / 3.0;
     p.vol.resize(Nr), p.inv_vol.resize(Nr), p.g.assign(Nr, 0.0);
     for (int k = 0; k < Nr; ++k) {
-      p.vol[k] = node_volume(k, Nr, p.dr);
+      p.vol[k] = p.v_total * grid.weight[k];
       p.inv_vol[k] = 1.0 / p.vol[k];
-      const double rf = (k - 0.5) * p.dr;
-      if (k > 0) p.g[k] = p.D * rf * rf / p.dr;
+      p.g[k] = p.D * p.R * grid.conductance[k];
     }
     return p;
   };

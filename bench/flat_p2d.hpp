@@ -2,7 +2,8 @@
 // components/battery/p2d_cell.hpp written once more by hand as one flat
 // residual F(t, y, y') and one hand-written analytic sparse Jacobian
 // dF/dy + cj dF/dy' in CSC, driven by IDA + KLU directly. No framework:
-// only the parameter values (smith_cell.hpp) and the closed-form OCP,
+// only the parameter values (smith_cell.hpp), the radial grid
+// (radial_grid.hpp) and the closed-form OCP,
 // conductivity and limited exponential are shared, so that both sides
 // compute the same numbers.
 //
@@ -21,12 +22,17 @@
 #include <string>
 #include <vector>
 
+#include "components/battery/radial_grid.hpp"
 #include "components/battery/smith_cell.hpp"
 
 namespace fchps::flat {
 
 struct Mesh {
   int n_neg = 12, n_sep = 12, n_pos = 12, n_r = 11;  // P2DMesh's default: 300 differential states
+  // P2DMesh's default radial grid (flat_p2d_check fails if the two differ).
+  battery::RadialSpacing r_spacing = battery::RadialSpacing::Uniform;
+  double r_stretch = 1.0;
+  double r_t_min = 1e-5;
 };
 
 class FlatP2D {
@@ -87,8 +93,8 @@ class FlatP2D {
   double I_, soc0_, f_, a_s_n_, a_s_p_, dxn_, dxs_, dxp_, diff_pot_, dl_;
   double v_min_ = 2.8, v_max_ = 4.3, theta_margin_ = 1e-4, c_e_min_ = 1.0;
   struct Particle {  // per electrode: radial finite volumes
-    double R, D, c_max, dr, v_total;
-    std::vector<double> inv_vol, vol, g;  // g[k] = D r_{k-1/2}^2 / dr, face between k-1 and k
+    double R, D, c_max, v_total;
+    std::vector<double> inv_vol, vol, g;  // g[k] = D R conductance[k], face between k-1 and k
   } pn_, pp_;
   struct XCell {  // per x cell
     int region, local;

@@ -28,6 +28,7 @@ add_executable(fchps_tests
   components/battery_spm_test.cpp
   components/battery_validation_test.cpp
   components/battery_observables_test.cpp
+  components/battery_radial_grid_test.cpp
   components/gas_test.cpp
   components/fuelcell_test.cpp
   components/fuelcell_linearization_test.cpp
@@ -49,3 +50,9 @@ if(NOT FCHPS_SANITIZE)
   target_link_libraries(fchps_allocation_tests PRIVATE fchps_systems GTest::gtest_main)
   gtest_discover_tests(fchps_allocation_tests DISCOVERY_TIMEOUT 60)
 endif()
+
+# Discharge curves of the P2D cell on any mesh (scripts/p2d_reference.sh makes
+# the converged reference of tests/data/ with it; docs/battery-accuracy.md).
+add_executable(fchps_p2d_curves tools/p2d_curves.cpp)
+target_link_libraries(fchps_p2d_curves PRIVATE fchps_systems)
+target_include_directories(fchps_p2d_curves PRIVATE ${PROJECT_SOURCE_DIR})

@@ -48,6 +48,7 @@
 #include <sstream>
 #include <string>
 
+#include "components/battery/radial_grid.hpp"
 #include "components/battery/smith_cell.hpp"
 #include "components/electrical/pin.hpp"
 #include "framework/solver.hpp"
@@ -59,6 +60,12 @@ namespace fchps::battery {
 // by the paper: (N_n + N_p) N_r + (N_n + N_s + N_p) = 24 * 11 + 36 = 300.
 struct P2DMesh {
   int n_neg = 12, n_sep = 12, n_pos = 12, n_r = 11;
+  // Radial node spacing (radial_grid.hpp); for Geometric the ratio of the
+  // centre interval to the surface one, for Matched the start of the
+  // matched window in R^2/D.
+  RadialSpacing r_spacing = RadialSpacing::Uniform;
+  double r_stretch = 1.0;
+  double r_t_min = 1e-5;
   int cells() const { return n_neg + n_sep + n_pos; }
   int differential_states() const { return (n_neg + n_pos) * n_r + cells(); }
 };
@@ -120,14 +127,18 @@ class P2DCell : public Atomic<P2DCell> {
 
   std::string type_name() const override { return "battery.P2DCell"; }
   const P2DMesh& mesh() const { return mesh_; }
+  // The particles' radial grid for R = 1 (both electrodes share its shape).
+  const RadialGrid& radial() const { return grid_; }
 
   electrical::Pin p{*this, "p"}, n{*this, "n"};
 
  private:
   P2DMesh mesh_;
+  RadialGrid grid_ = radial_grid(mesh_.n_r, mesh_.r_spacing, mesh_.r_stretch, mesh_.r_t_min);
   static P2DMesh check(P2DMesh m) {
     if (m.n_neg < 1 || m.n_sep < 1 || m.n_pos < 1 || m.n_r < 2)
       throw ModelError("P2DCell: every region needs >= 1 cell and a particle >= 2 radial nodes");
+    if (!(m.r_stretch >= 1.0)) throw ModelError("P2DCell: r_stretch must be >= 1");
     return m;
   }
   const int Nn = mesh_.n_neg, Ns = mesh_.n_sep, Np = mesh_.n_pos, Nr = mesh_.n_r, Nx = Nn + Ns + Np;
@@ -335,41 +346,34 @@ class P2DCell : public Atomic<P2DCell> {
     return {2, k - Nn - Ns, L_p() / Np, eps_e_p(), a_s_p()};
   }
 
-  // Eq. (8) in conservative form, vertex-centred: N_r nodes r_k = k dr,
-  // dr = R_s / (N_r - 1), node 0 at the centre, node N_r - 1 on the surface;
-  // node k owns the shell between the midpoints (clipped to [0, R_s]), of
-  // volume V_k (4 pi dropped). d/dt (V_k c_k) = r_in^2 N_in - r_out^2 N_out,
-  // N = -D_s dc/dr at midpoints, N(R_s) = j = i_int / F. The surface node is c_se itself,
-  // so a current step does not move c_se at t = 0+ (a cell-centred outer
-  // shell extrapolated with j dr / 2D would, by ~10 mV at 1C).
-  // theta_bulk = sum V_k c_k / (R^3 / 3) / c_max.
-  static double node_volume(int k, int nr, double dr) {
-    const double r0 = k == 0 ? 0.0 : (k - 0.5) * dr, r1 = k == nr - 1 ? (nr - 1) * dr : (k + 0.5) * dr;
-    return (r1 * r1 * r1 - r0 * r0 * r0) / 3.0;
-  }
+  // Eq. (8) in conservative form on the radial grid (radial_grid.hpp):
+  // vertex-centred shells, node 0 at the centre, node N_r - 1 on the
+  // surface; R^3/3 w_k dc_k/dt = D R [g_{k+1} (c_{k+1} - c_k) - g_k (c_k - c_{k-1})]
+  // - [surface] R^2 j, j = i_int / F. The surface node is c_se itself, so a
+  // current step does not move c_se at t = 0+ (a cell-centred outer shell
+  // extrapolated with j dr / 2D would, by ~10 mV at 1C).
+  // theta_bulk = sum w_k c_k / c_max.
   template <class S>
   void particles(Local<S>& e, VarArray cs, VarArray j, VarArray th_se, VarArray th_bulk, EqArray rows, EqArray surf,
                  EqArray bulk, int cells, double R, double D, double c_max) const {
-    const double dr = R / (Nr - 1), v_total = R * R * R / 3.0;
+    const double* w = grid_.weight.data();
+    const double* g = grid_.conductance.data();
+    const double k_diff = 3.0 * D / (R * R), k_flux = 3.0 / (R * kFaraday * w[Nr - 1]);
     for (int q = 0; q < cells; ++q) {
       const int o = q * Nr;
       S mass{};
-      double vol_prev = 0.0;
       for (int k = 0; k < Nr; ++k) {
-        const double vol = node_volume(k, Nr, dr);
         e[rows[o + k]] = e.der(cs[o + k]);
-        if (k > 0) {  // face at the midpoint between nodes k-1 and k
-          const double rf = (k - 0.5) * dr;
-          const S Q = -D * rf * rf * (e(cs[o + k]) - e(cs[o + k - 1])) / dr;
-          e[rows[o + k - 1]] += Q / vol_prev;
-          e[rows[o + k]] -= Q / vol;
+        if (k > 0) {  // face between nodes k-1 and k: outward flux (per k_diff)
+          const S Q = g[k] * (e(cs[o + k]) - e(cs[o + k - 1]));
+          e[rows[o + k - 1]] -= k_diff / w[k - 1] * Q;
+          e[rows[o + k]] += k_diff / w[k] * Q;
         }
-        mass += vol * e(cs[o + k]);
-        vol_prev = vol;
+        mass += w[k] * e(cs[o + k]);
       }
-      e[rows[o + Nr - 1]] += R * R * e(j[q]) / (kFaraday * vol_prev);
+      e[rows[o + Nr - 1]] += k_flux * e(j[q]);
       e[surf[q]] = e(th_se[q]) - e(cs[o + Nr - 1]) / c_max;
-      e[bulk[q]] = e(th_bulk[q]) - mass / (v_total * c_max);
+      e[bulk[q]] = e(th_bulk[q]) - mass / c_max;
     }
   }
 

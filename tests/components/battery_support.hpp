@@ -40,8 +40,10 @@ struct Probe {
   double operator()(const std::string& array, int k) const { return (*this)(array + "[" + std::to_string(k) + "]"); }
 };
 
-// Lithium inventories [mol], computed here from the unknowns (vertex-centred
-// radial control volumes as documented in p2d_cell.hpp).
+// Lithium inventories [mol], computed here from the unknowns: each
+// particle's mean is sum_k w_k c_k with the shell weights of the cell's
+// radial grid (radial_grid.hpp; battery_test.cpp checks them against the
+// shell volumes).
 struct Inventory {
   double solid_n = 0, solid_p = 0, electrolyte = 0;
   double total() const { return solid_n + solid_p + electrolyte; }
@@ -49,20 +51,17 @@ struct Inventory {
 inline Inventory lithium(const P2DCell& c, const Probe& y) {
   const auto& m = c.mesh();
   const int nr = m.n_r;
-  auto particle = [&](const std::string& name, int cell, double R) {
-    const double dr = R / (nr - 1);
+  const auto& w = c.radial().weight;
+  auto particle = [&](const std::string& name, int cell) {
     double s = 0;
-    for (int k = 0; k < nr; ++k) {
-      const double r0 = k == 0 ? 0.0 : (k - 0.5) * dr, r1 = k == nr - 1 ? R : (k + 0.5) * dr;
-      s += (r1 * r1 * r1 - r0 * r0 * r0) / 3.0 * y(name, cell * nr + k);
-    }
-    return s / (R * R * R / 3.0);  // particle mean concentration
+    for (int k = 0; k < nr; ++k) s += w[k] * y(name, cell * nr + k);
+    return s;  // particle mean concentration
   };
   Inventory inv;
   for (int i = 0; i < m.n_neg; ++i)
-    inv.solid_n += c.A() * c.eps_s_n() * c.L_n() / m.n_neg * particle("c_s_n", i, c.R_s_n());
+    inv.solid_n += c.A() * c.eps_s_n() * c.L_n() / m.n_neg * particle("c_s_n", i);
   for (int i = 0; i < m.n_pos; ++i)
-    inv.solid_p += c.A() * c.eps_s_p() * c.L_p() / m.n_pos * particle("c_s_p", i, c.R_s_p());
+    inv.solid_p += c.A() * c.eps_s_p() * c.L_p() / m.n_pos * particle("c_s_p", i);
   for (int i = 0; i < m.cells(); ++i) {
     const bool neg = i < m.n_neg, sep = !neg && i < m.n_neg + m.n_sep;
     const double dx = neg ? c.L_n() / m.n_neg : sep ? c.L_s() / m.n_sep : c.L_p() / m.n_pos;

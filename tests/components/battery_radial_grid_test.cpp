@@ -1,0 +1,155 @@
+// The particle's radial grids (components/battery/radial_grid.hpp) on their
+// own: shell volumes and face coefficients, the exact sphere response they
+// are measured against, and each grid's surface error under a constant
+// flux from a uniform start (the particle of a constant-current discharge),
+// solved exactly (eigen-decomposition of the linear shell system).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <iostream>
+#include <vector>
+
+#include <Eigen/Dense>
+
+#include "components/battery/radial_grid.hpp"
+
+namespace fchps {
+namespace {
+
+using battery::RadialGrid;
+using battery::RadialSpacing;
+using battery::radial_grid;
+
+constexpr double kPi = 3.14159265358979323846;
+
+// Surface-to-mean difference of the shell system under a unit outward flux
+// (R = D = 1, uniform start), at the times t: exact in time. With weights w
+// (sum 1) the mean is sum w_k c_k and falls at 3, whatever the grid.
+std::vector<double> grid_surface_to_mean(const RadialGrid& g, const std::vector<double>& t) {
+  const int n = g.size();
+  // w_k / 3 dc_k/dt = g_{k+1} (c_{k+1} - c_k) - g_k (c_k - c_{k-1}) - [k = n-1] 1.
+  Eigen::MatrixXd L = Eigen::MatrixXd::Zero(n, n);
+  for (int k = 1; k < n; ++k) {
+    const double c = g.conductance[k];
+    L(k, k) += c, L(k - 1, k - 1) += c, L(k, k - 1) -= c, L(k - 1, k) -= c;
+  }
+  Eigen::VectorXd s(n);  // sqrt of the shell volumes w / 3
+  for (int k = 0; k < n; ++k) s[k] = std::sqrt(g.weight[k] / 3.0);
+  const Eigen::MatrixXd M = s.cwiseInverse().asDiagonal() * L * s.cwiseInverse().asDiagonal();
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(M);
+  Eigen::VectorXd b = Eigen::VectorXd::Zero(n);
+  b[n - 1] = -1.0 / s[n - 1];  // the flux, in the scaled variables
+  const Eigen::VectorXd beta = eig.eigenvectors().transpose() * b;
+  std::vector<double> out;
+  for (double tt : t) {
+    Eigen::VectorXd f(n);  // integral_0^t exp(-mu (t - tau)) dtau
+    for (int i = 0; i < n; ++i) {
+      const double mu = eig.eigenvalues()[i];
+      f[i] = std::abs(mu) < 1e-9 ? tt : -std::expm1(-mu * tt) / mu;
+    }
+    const Eigen::VectorXd x = eig.eigenvectors() * f.cwiseProduct(beta);
+    const double surface = x[n - 1] / s[n - 1];
+    out.push_back(-3.0 * tt - surface);  // mean - surface = -3 t - c_se
+  }
+  return out;
+}
+
+std::vector<double> log_times(double t0, double t1, int count) {
+  std::vector<double> t;
+  for (int i = 0; i < count; ++i) t.push_back(t0 * std::pow(t1 / t0, double(i) / (count - 1)));
+  return t;
+}
+
+// Largest relative error of the surface-to-mean difference over t.
+double worst_relative_error(const RadialGrid& g, const std::vector<double>& t) {
+  const auto d = grid_surface_to_mean(g, t);
+  double worst = 0;
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    const double exact = battery::sphere_surface_to_mean(t[i]);
+    worst = std::max(worst, std::abs(d[i] - exact) / exact);
+  }
+  return worst;
+}
+
+TEST(RadialGrid, ExactSphereResponseHasItsShortAndLongTimeLimits) {
+  // Long times: the pseudo-steady parabola, surface - mean = R j / (5 D).
+  EXPECT_NEAR(battery::sphere_surface_to_mean(3.0), 0.2, 1e-14);
+  // Short times (Laplace inversion of tanh/(tanh - sqrt s) at large s):
+  // 2 sqrt(t/pi) - 2 t + 4 t^1.5 / (3 sqrt(pi)) + O(t^2).
+  for (double t : {1e-6, 1e-5, 1e-4}) {
+    const double series = 2 * std::sqrt(t / kPi) - 2 * t + 4 * std::pow(t, 1.5) / (3 * std::sqrt(kPi));
+    EXPECT_NEAR(battery::sphere_surface_to_mean(t) / series, 1.0, 10 * t) << t;
+  }
+}
+
+TEST(RadialGrid, ShellsFillTheSphereWithPositiveCoefficients) {
+  for (RadialSpacing sp : {RadialSpacing::Uniform, RadialSpacing::Geometric, RadialSpacing::Matched}) {
+    for (int n : {2, 4, 11, 16}) {
+      const RadialGrid g = radial_grid(n, sp, 30.0, 1e-5);
+      SCOPED_TRACE(n);
+      double sum = 0;
+      for (double w : g.weight) {
+        EXPECT_GT(w, 0.0);
+        sum += w;
+      }
+      EXPECT_NEAR(sum, 1.0, 1e-13);
+      for (int k = 1; k < n; ++k) EXPECT_GT(g.conductance[k], 0.0);
+      EXPECT_EQ(g.r.back(), 1.0);
+      for (int k = 1; k < n; ++k) EXPECT_GT(g.r[k], g.r[k - 1]);
+    }
+  }
+  // Uniform is the original vertex-centred scheme: shells between midpoints, dr = 1/(n-1).
+  const RadialGrid u = radial_grid(11, RadialSpacing::Uniform);
+  for (int k = 0; k < 11; ++k) {
+    const double r0 = k == 0 ? 0.0 : (k - 0.5) / 10, r1 = k == 10 ? 1.0 : (k + 0.5) / 10;
+    EXPECT_NEAR(u.weight[k], r1 * r1 * r1 - r0 * r0 * r0, 1e-15);
+    if (k > 0) {
+      EXPECT_NEAR(u.conductance[k], std::pow((k - 0.5) / 10, 2) * 10, 1e-12);
+    }
+  }
+  // Geometric: the centre interval is `stretch` times the surface one.
+  const RadialGrid geo = radial_grid(11, RadialSpacing::Geometric, 30.0);
+  EXPECT_NEAR((geo.r[1] - geo.r[0]) / geo.surface_interval(), 30.0, 1e-9);
+  EXPECT_THROW(radial_grid(40, RadialSpacing::Matched, 1.0, 1e-5), ModelError);  // no positive fit: a clear error
+  EXPECT_THROW(radial_grid(11, RadialSpacing::Geometric, 0.5), ModelError);
+}
+
+// What separates the grids is the transient: over the window 1e-5 ... 3
+// R^2/D (0.03 s ... 2.3 h for the Smith cathode), 11 nodes give the
+// relative errors of the surface-to-mean difference printed below
+// (measured: uniform 95 %, geometric(30) 52 %, matched 0.033 %).
+TEST(RadialGrid, MatchedGridFollowsTheExactSurfaceResponseOverItsWindow) {
+  const auto t = log_times(1e-5, 3.0, 120);
+  const double uniform = worst_relative_error(radial_grid(11, RadialSpacing::Uniform), t);
+  const double geometric = worst_relative_error(radial_grid(11, RadialSpacing::Geometric, 30.0), t);
+  const RadialGrid matched_grid = radial_grid(11, RadialSpacing::Matched, 1.0, 1e-5);
+  const double matched = worst_relative_error(matched_grid, t);
+  std::cout << "11 nodes, worst relative error of (surface - mean) over t in [1e-5, 3] R^2/D: uniform " << uniform
+            << ", geometric(30) " << geometric << ", matched " << matched << " (fit " << matched_grid.fit_error
+            << ")\n";
+  EXPECT_LT(matched, 1e-3);
+  EXPECT_NEAR(matched, matched_grid.fit_error, 0.2 * matched_grid.fit_error);  // the fit is what the ladder does
+  EXPECT_GT(uniform, 100 * matched);
+  EXPECT_GT(geometric, 100 * matched);
+  // Fewer nodes, same window: still better than 11 uniform nodes by far.
+  EXPECT_LT(worst_relative_error(radial_grid(6, RadialSpacing::Matched, 1.0, 1e-5), t), 0.05);
+}
+
+// The geometric family with its stretch fixed is one smooth map refined:
+// second order. Surface-to-mean difference at t = 0.01 R^2/D (a diffusion
+// layer 0.1 R deep) for n = 11, 21, 41.
+TEST(RadialGrid, GeometricGridConvergesAtSecondOrder) {
+  const std::vector<double> t = {0.01};
+  const double exact = battery::sphere_surface_to_mean(0.01);
+  double e[3];
+  const int n[3] = {11, 21, 41};
+  for (int k = 0; k < 3; ++k) e[k] = grid_surface_to_mean(radial_grid(n[k], RadialSpacing::Geometric, 30.0), t)[0] - exact;
+  const double p1 = std::log2(std::abs(e[0] / e[1])), p2 = std::log2(std::abs(e[1] / e[2]));
+  std::cout << "geometric(30) errors at t = 0.01: " << e[0] << " / " << e[1] << " / " << e[2] << ", orders " << p1
+            << ", " << p2 << "\n";
+  EXPECT_NEAR(p2, 2.0, 0.3);
+  EXPECT_GT(p1, 1.5);
+}
+
+}  // namespace
+}  // namespace fchps
