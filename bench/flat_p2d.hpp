@@ -30,8 +30,8 @@ namespace fchps::flat {
 struct Mesh {
   int n_neg = 12, n_sep = 12, n_pos = 12, n_r = 11;  // P2DMesh's default: 300 differential states
   // P2DMesh's default radial grid (flat_p2d_check fails if the two differ).
-  battery::RadialSpacing r_spacing = battery::RadialSpacing::Uniform;
-  double r_stretch = 1.0;
+  battery::RadialSpacing r_spacing = battery::RadialSpacing::Matched;
+  double r_stretch = 30.0;
   double r_t_min = 1e-5;
 };
 

@@ -130,10 +130,18 @@ const std::vector<Scenario>& scenarios() {
                     {"n_neg", 12, "1", "finite volumes in the negative electrode"},
                     {"n_sep", 12, "1", "finite volumes in the separator"},
                     {"n_pos", 12, "1", "finite volumes in the positive electrode"},
-                    {"n_r", 11, "1", "radial nodes per particle"}};
+                    {"n_r", 11, "1", "radial nodes per particle"},
+                    {"r_spacing", 2, "1", "radial grid (docs/battery-accuracy.md)", {"uniform", "geometric", "matched"}},
+                    {"r_stretch", 30, "1", "geometric grid: centre interval / surface interval"},
+                    {"r_t_min", 1e-5, "R^2/D", "matched grid: start of the matched window"}};
       c.builder = [](const Settings& s) {
+        const double spacing = s.at("r_spacing");
+        if (spacing != 0 && spacing != 1 && spacing != 2)
+          throw ModelError("--set r_spacing: expected uniform, geometric or matched (0, 1, 2)");
         battery::P2DMesh mesh{static_cast<int>(s.at("n_neg")), static_cast<int>(s.at("n_sep")),
-                              static_cast<int>(s.at("n_pos")), static_cast<int>(s.at("n_r"))};
+                              static_cast<int>(s.at("n_pos")), static_cast<int>(s.at("n_r")),
+                              static_cast<battery::RadialSpacing>(static_cast<int>(s.at("r_spacing"))),
+                              s.at("r_stretch"), s.at("r_t_min")};
         auto model = build_cell_discharge(s.at("c_rate"), s.at("soc0"), mesh);
         model->set_parameter("cell.v_min", s.at("v_cut"));
         return model;

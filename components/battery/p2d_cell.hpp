@@ -14,7 +14,10 @@
 // Discretisation: cell-centred finite volumes in x (N_n / N_s / N_p uniform
 // cells per region) and, at every electrode cell, one spherical particle of
 // N_r radial nodes (vertex-centred control volumes, the last on the
-// surface). Every flux is computed once per face and added to the two
+// surface) on a radial grid of radial_grid.hpp: by default the matched grid,
+// whose 11 shells follow the exact surface response of the particle from
+// ~0.03 s on (docs/battery-accuracy.md: within 0.5 mV of the converged
+// cell up to 40C, where the uniform 11-node grid was 100 mV off). Every flux is computed once per face and added to the two
 // cells it separates, with harmonic
 // (series-resistance) face coefficients, so solid lithium, electrolyte
 // lithium and charge are conserved to round-off. The collector current
@@ -63,8 +66,8 @@ struct P2DMesh {
   // Radial node spacing (radial_grid.hpp); for Geometric the ratio of the
   // centre interval to the surface one, for Matched the start of the
   // matched window in R^2/D.
-  RadialSpacing r_spacing = RadialSpacing::Uniform;
-  double r_stretch = 1.0;
+  RadialSpacing r_spacing = RadialSpacing::Matched;
+  double r_stretch = 30.0;
   double r_t_min = 1e-5;
   int cells() const { return n_neg + n_sep + n_pos; }
   int differential_states() const { return (n_neg + n_pos) * n_r + cells(); }

@@ -47,7 +47,10 @@ double at_time(const std::vector<double>& t, const std::vector<double>& v, doubl
 // battery.md 5.5: the Smith cell is a weak convergence test at 1C (Dualfoil
 // moves <= 10 uV between 10/5/10 and 80/40/80), so refine at 10C. Three
 // meshes, every spacing halved at once: x cells 6/3/6 -> 12/6/12 -> 24/12/24
-// and radial nodes 6 -> 11 -> 21 (dr = R / (n_r - 1) halves). The observed
+// and radial nodes 6 -> 11 -> 21 on the uniform radial grid (dr = R / (n_r -
+// 1) halves; the default matched grid is no family of halved spacings, and
+// battery_accuracy_test.cpp measures its error against a converged
+// reference instead). The observed
 // order p = log2(|Q_h - Q_h/2| / |Q_h/2 - Q_h/4|) of the delivered capacity
 // (to the 2.8 V cut-off) and of the voltage at t = 150 s must be near the
 // scheme's 2 (cell-centred FV with harmonic face coefficients in x,
@@ -76,7 +79,8 @@ double observed_order(double coarse, double medium, double fine) {
 }
 
 TEST(P2DValidation, TenCMeshRefinementShowsSecondOrderConvergence) {
-  const P2DMesh meshes[3] = {{6, 3, 6, 6}, {12, 6, 12, 11}, {24, 12, 24, 21}};
+  const auto U = battery::RadialSpacing::Uniform;
+  const P2DMesh meshes[3] = {{6, 3, 6, 6, U}, {12, 6, 12, 11, U}, {24, 12, 24, 21, U}};
   TenCResult r[3];
   for (int k = 0; k < 3; ++k) r[k] = ten_c(meshes[k]);
   const double p_cap = observed_order(r[0].capacity_Ah, r[1].capacity_Ah, r[2].capacity_Ah);
@@ -100,19 +104,22 @@ TEST(P2DValidation, TenCMeshRefinementShowsSecondOrderConvergence) {
 // battery.md (Smith & Wang 2006, qualitative): at rates up to 40C the
 // discharge ends as the negative electrode's surface approaches depletion.
 // What this parameter set shows at 40C (240 A), measured on the 24/12/24 x
-// 21 mesh (12/6/12 x 11 stops 20 % later, at 20.0 s: 40C needs the fine
-// mesh for the reaction front):
-//  * the 2.8 V cut-off ends the run after ~17 s (1.1 Ah), with no
+// 21 mesh with the default matched radial grid (the default 12/12/12 x 11
+// stops within 0.1 % of it, at 15.51 s, and of the converged reference,
+// 15.52 s; the old uniform 11-node grid stopped 29 % late, at 20.0 s: what
+// 40C needs is the radial resolution of the surface layer,
+// docs/battery-accuracy.md):
+//  * the 2.8 V cut-off ends the run after ~15.5 s (1.03 Ah), with no
 //    concentration root: no surface leaves (1e-4, 1 - 1e-4) and c_e stays
 //    above 400 mol/m3;
 //  * the anode surface is near depletion only at the separator side
-//    (theta_se 0.075 there, 0.165 at the collector: a reaction front), while
-//    the anode bulk has hardly moved (0.57-0.61 from 0.676): the discharge
+//    (theta_se 0.072 there, 0.151 at the collector: a reaction front), while
+//    the anode bulk has hardly moved (0.60 on average, from 0.676): the discharge
 //    is limited by solid diffusion in the anode (surface - bulk ~ 0.5), and
 //    U_n at the depleted front has risen by ~0.14 V;
 //  * unlike at 10C (battery_test.cpp: cathode surface 0.98, U_p's dive
 //    crosses 2.8 V, anode surfaces uniformly ~0.05), the cathode surface is
-//    far from saturation (<= 0.945) and the cell is 80 % full: the rest of
+//    far from saturation (<= 0.94) and the cell is 83 % full: the rest of
 //    the drop is R_f I / A = 0.46 V and ~0.18 V across the polarised
 //    electrolyte (c_e from ~2000 to ~400 mol/m3).
 // So the check is asserted in its "approaches depletion" form at the front.
@@ -160,8 +167,9 @@ TEST(P2DValidation, FortyCDischargeEndsWithTheAnodeSurfaceNearDepletionAtTheSepa
 // b + ln(F) / 1.2^1.4 multiplies kappa by F exactly at c_e0 = 1.2 M, and with
 // D_e x F the electrolyte stays at c_e0 as F grows, so the scaling becomes
 // exact in the limit. The SPM (SpmCell<11>, the cathode particle discretised
-// as the P2D's 11-node particles) gets the same scaled CellParams, so its
-// lumped R_ohm shrinks as 1/F too.
+// as the P2D's 11-node particles on the uniform radial grid, which the P2D
+// side uses here) gets the same scaled CellParams, so its lumped R_ohm
+// shrinks as 1/F too.
 //
 // The SPM is not the DFN's exact limit in the anode: it has no anode
 // particle state, only the quasi-steady parabolic profile (surface = bulk -
@@ -190,7 +198,7 @@ struct Gap {
 };
 Gap dfn_spm_gap(double F, double ds_factor) {
   const battery::CellParams c = scaled(F, ds_factor);
-  auto p2d = build_cell_discharge(1.0, 1.0, {6, 3, 6, 11});
+  auto p2d = build_cell_discharge(1.0, 1.0, {6, 3, 6, 11, battery::RadialSpacing::Uniform});
   p2d->set_parameter("cell.sigma_n", c.neg.sigma);
   p2d->set_parameter("cell.sigma_p", c.pos.sigma);
   p2d->set_parameter("cell.D_e", c.D_e);
