@@ -601,6 +601,12 @@ void Assembly::jacobian_fd(double t, const double* y, const double* yp, const do
   }
 }
 
+void Assembly::check_output(const Leaf& L, double t, const double* y, const double* yp, OutputWarnings& w) const {
+  gather(L, y, yp);
+  const Local<double> e(t, xd_.data(), xpd_.data(), nullptr, discrete_.data() + L.discrete0);
+  L.component->check_output(e, w);
+}
+
 void Assembly::roots(double t, const double* y, const double* yp, double* g) const {
   for (const Leaf& L : leaves_) {
     if (L.component->root_count() == 0) continue;

@@ -105,6 +105,8 @@ class Assembly {
   const std::vector<Leaf>& leaves() const { return leaves_; }
   int root_count() const { return root_count_; }
   void roots(double t, const double* y, const double* yp, double* g) const;
+  // AtomicComponent::check_output of one leaf at (t, y, yp).
+  void check_output(const Leaf& leaf, double t, const double* y, const double* yp, OutputWarnings& w) const;
 
  private:
   Assembly() = default;

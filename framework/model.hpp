@@ -236,6 +236,18 @@ class EventContext {
   std::string* stop_;
 };
 
+// What a component's output check may report: a condition under which the
+// results at this output are doubtful (a mesh out of its accuracy). `key`
+// names the condition within the component; the Simulation keeps the first
+// message of each (component, key) and drops the rest, so ask wants(key)
+// before composing a message.
+class OutputWarnings {
+ public:
+  virtual ~OutputWarnings() = default;
+  virtual bool wants(const char* key) const = 0;
+  virtual void warn(const char* key, const std::string& message) = 0;
+};
+
 // ---------------------------------------------------------------- components
 class Component {
  public:
@@ -317,6 +329,12 @@ class AtomicComponent : public Component {
   // integrator goes on without a restart. A kink that matters (a ramp
   // profile's breakpoint) must restart: BDF's history holds the old slope.
   virtual bool continuous_events() const { return false; }
+
+  // A cheap a-posteriori check of the component's own state, called at every
+  // output the Simulation emits (not at every step) with the local values
+  // there, when checks_outputs() is true (asked once, at set-up).
+  virtual bool checks_outputs() const { return false; }
+  virtual void check_output(const Local<double>& e, OutputWarnings& w) const { (void)e; (void)w; }
 
  protected:
   Var variable(const std::string& name, VarOptions options = {});

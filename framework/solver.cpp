@@ -242,6 +242,9 @@ Simulation::Simulation(Assembly& assembly, SolverOptions options)
   yp_.assign(n, 0.0);
   impl_->ones.assign(n, 1.0);
   impl_->cj.assign(n, 0.0);
+  const auto& leaves = assembly_.leaves();
+  for (std::size_t k = 0; k < leaves.size(); ++k)
+    if (leaves[k].component->checks_outputs()) checked_leaves_.push_back(static_cast<int>(k));
 }
 
 Simulation::~Simulation() {
@@ -742,7 +745,40 @@ void Simulation::consistent_start(const char* purpose) {
       if (!u[j].differential) yp_[j] = (ya1[j] - y0[j]) / dt;
 }
 
+namespace {
+// Collects one component's output warnings into the Simulation's list, each
+// (component, key) once.
+class WarningCollector : public OutputWarnings {
+ public:
+  WarningCollector(std::vector<SimulationWarning>& list, const AtomicComponent& c, double t)
+      : list_(list), component_(c), t_(t) {}
+  bool wants(const char* key) const override {
+    for (const SimulationWarning& w : list_)
+      if (w.key == key && w.component == path()) return false;
+    return true;
+  }
+  void warn(const char* key, const std::string& message) override {
+    if (wants(key)) list_.push_back({t_, path(), key, message});
+  }
+
+ private:
+  const std::string& path() const {
+    if (path_.empty()) path_ = component_.path();
+    return path_;
+  }
+  std::vector<SimulationWarning>& list_;
+  const AtomicComponent& component_;
+  double t_;
+  mutable std::string path_;
+};
+}  // namespace
+
 void Simulation::emit_output(double t) {
+  const auto& leaves = assembly_.leaves();
+  for (int k : checked_leaves_) {
+    WarningCollector sink(warnings_, *leaves[k].component, t);
+    assembly_.check_output(leaves[k], t, y_.data(), yp_.data(), sink);
+  }
   for (Observer* o : observers_) o->output(t, y_.data(), yp_.data());
 }
 

@@ -63,6 +63,13 @@ struct SolverStats {
   SolverStats& operator+=(const SolverStats& o);
 };
 
+// A component's warning about the results (AtomicComponent::check_output):
+// the first output time it was seen at, the component's path, its key and message.
+struct SimulationWarning {
+  double t;
+  std::string component, key, message;
+};
+
 // Receives results as they are produced.
 class Observer {
  public:
@@ -92,6 +99,8 @@ class Simulation {
   double time() const { return t_; }
   // Why the run ended before t_end (an event's stop request), or empty.
   const std::string& stop_reason() const { return stop_reason_; }
+  // The components' output warnings, each (component, key) once, in the order first seen.
+  const std::vector<SimulationWarning>& warnings() const { return warnings_; }
   const std::vector<double>& y() const { return y_; }
   const std::vector<double>& yp() const { return yp_; }
   SolverStats stats() const;
@@ -129,6 +138,8 @@ class Simulation {
   std::size_t next_time_event_ = 0;
   std::vector<double> next_sample_;  // per leaf, +inf if not sampled
   std::string stop_reason_;
+  std::vector<SimulationWarning> warnings_;
+  std::vector<int> checked_leaves_;  // leaves whose checks_outputs() is true
   std::unique_ptr<Impl> impl_;
 };
 

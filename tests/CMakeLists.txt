@@ -11,6 +11,7 @@ add_executable(fchps_tests
   framework/heat2d_test.cpp
   framework/events_test.cpp
   framework/initialization_test.cpp
+  framework/output_warnings_test.cpp
   framework/scenario_file_test.cpp
   components/electrical_test.cpp
   components/cycler_test.cpp
