@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <memory>
 #include <sstream>
 
@@ -191,6 +192,10 @@ RunOutcome run_scenario(const RunRequest& request) {
   }
   out.stats = sim.stats();
   out.stop_reason = sim.stop_reason();
+  for (const SimulationWarning& w : sim.warnings()) {  // the components' output checks, each once
+    out.warnings.push_back(w.message);
+    std::cerr << "warning: " << w.message << "\n";
+  }
   out.t_end = options.t_end;
   out.t_reached = sim.time();
   out.unknowns = assembly.size();
@@ -253,6 +258,7 @@ std::string summary_json(const RunOutcome& o) {
   const nlohmann::ordered_json stats = solver_stats_json(o.stats);
   for (const auto& [key, value] : stats.items()) j[key] = value;
   for (const auto& [key, value] : o.figures) j[key] = number(value);
+  j["warnings"] = o.warnings;
   return j.dump(2, ' ', false, nlohmann::ordered_json::error_handler_t::replace) + "\n";
 }
 

@@ -37,6 +37,7 @@ struct RunOutcome {
   SolverStats stats;
   long unknowns = 0, differential = 0, jacobian_nonzeros = 0, components = 0, recorded = 0;
   std::vector<std::pair<std::string, double>> figures;  // the scenario's summary figures
+  std::vector<std::string> warnings;                     // Simulation::warnings(), each once
 };
 
 // The scenario's model and options with the request's `--set` applied (for `fchps info`).

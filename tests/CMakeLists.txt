@@ -37,6 +37,7 @@ add_executable(fchps_tests
   systems/fchps_test.cpp
   systems/tune_test.cpp
   systems/sweep_test.cpp
+  systems/run_warnings_test.cpp
 )
 target_link_libraries(fchps_tests PRIVATE fchps_systems GTest::gtest_main)
 target_include_directories(fchps_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

@@ -47,6 +47,7 @@
 // kinetics, phi_s's by the terminals (phi_s(0) = n.v).
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <string>
@@ -126,7 +127,10 @@ class P2DCell : public Atomic<P2DCell> {
         v_max(*this, "v_max", 4.3, "V", "charge cut-off: the run stops above it", Bounds::positive()),
         theta_margin(*this, "theta_margin", 1e-4, "1",
                      "the run stops when a surface stoichiometry leaves (margin, 1 - margin)", Bounds::range(0, 0.5)),
-        c_e_min(*this, "c_e_min", 1.0, "mol/m3", "the run stops when c_e falls below it", Bounds::non_negative()) {}
+        c_e_min(*this, "c_e_min", 1.0, "mol/m3", "the run stops when c_e falls below it", Bounds::non_negative()),
+        v_accuracy(*this, "v_accuracy", 5e-3, "V",
+                   "warn when the radial grid's estimated surface-potential error exceeds it (0: no check)",
+                   Bounds::non_negative()) {}
 
   std::string type_name() const override { return "battery.P2DCell"; }
   const P2DMesh& mesh() const { return mesh_; }
@@ -181,7 +185,7 @@ class P2DCell : public Atomic<P2DCell> {
  public:
   Parameter L_n, L_s, L_p, R_s_n, R_s_p, eps_s_n, eps_s_p, eps_e_n, eps_e_s, eps_e_p, sigma_n, sigma_p, D_s_n, D_s_p,
       c_max_n, c_max_p, k_n, k_p, theta0_n, theta100_n, theta0_p, theta100_p, t_plus, D_e, c_e0, alpha_a, alpha_c,
-      A, R_f, T, brug, kappa_b, a_s_eps_e, soc0, v_min, v_max, theta_margin, c_e_min;
+      A, R_f, T, brug, kappa_b, a_s_eps_e, soc0, v_min, v_max, theta_margin, c_e_min, v_accuracy;
 
   // Specific interfacial areas [1/m] (correction 1 unless a_s_eps_e = 1).
   double a_s_n() const { return 3.0 * (a_s_eps_e() > 0.5 ? eps_e_n() : eps_s_n()) / R_s_n(); }
@@ -311,6 +315,56 @@ class P2DCell : public Atomic<P2DCell> {
     }
     for (int k = 0; k < Nx; ++k) g[r++] = e(c_e[k]) - c_e_min();
   }
+  // The radial grid's accuracy at an output (AtomicComponent::check_output).
+  // In each particle the shells hold a surface-to-bulk difference Delta
+  // under the flux j; read as a point of a constant-flux transient, the
+  // grid's own step response (RadialGrid::surface_error) gives the error of
+  // the surface stoichiometry it carries there, in units of j R / (D c_max).
+  // Times the local OCP slope |dU/dtheta| at the surface that is a
+  // surface-potential error; the slope is capped at 4x the electrode's mean
+  // slope over its window (0.18 V anode, 0.84 V cathode for the Smith cell),
+  // so that the dive of U_p that ends a discharge, which magnifies any
+  // grid's error in V at a given time but not in the time to the cut-off,
+  // does not count. The first output where one particle's estimate exceeds
+  // v_accuracy is reported, once. This covers the radial grid only, not the
+  // x mesh or the time step.
+  bool checks_outputs() const override { return v_accuracy() > 0; }
+  void check_output(const Local<double>& e, OutputWarnings& w) const override {
+    if (!w.wants("radial_grid")) return;
+    struct Worst {
+      double volts = 0, delta = 0, theta_error = 0;
+      int cell = -1;
+      bool anode = true;
+    } worst;
+    auto scan = [&](VarArray j, VarArray th_se, VarArray th, int cells, double R, double D, double c_max, auto U,
+                    double th0, double th100, bool anode) {
+      const double cap = 4.0 * std::abs(U(th0) - U(th100)) / std::abs(th0 - th100);
+      for (int q = 0; q < cells; ++q) {
+        const double scale = std::abs(e(j[q])) / kFaraday * R / (D * c_max);  // theta per unit j R / D
+        if (!(scale > 0)) continue;
+        const double delta = std::abs(e(th[q]) - e(th_se[q]));
+        const double theta_error = scale * grid_.surface_error(delta / scale);
+        const double x = std::clamp(e(th_se[q]), 1e-3, 1.0 - 1e-3), h = 1e-6;
+        const double slope = std::min(cap, std::abs(U(x + h) - U(x - h)) / (2 * h));
+        if (slope * theta_error > worst.volts) worst = {slope * theta_error, delta, theta_error, q, anode};
+      }
+    };
+    scan(i_int_n, theta_se_n, theta_n, Nn, R_s_n(), D_s_n(), c_max_n(), [](double x) { return U_n(x); },
+         theta0_n(), theta100_n(), true);
+    scan(i_int_p, theta_se_p, theta_p, Np, R_s_p(), D_s_p(), c_max_p(), [](double x) { return U_p(x); },
+         theta0_p(), theta100_p(), false);
+    if (!(worst.volts > v_accuracy())) return;
+    std::ostringstream msg;
+    msg << "battery cell '" << path() << "': the radial grid (" << Nr << " nodes, " << spacing_name(mesh_.r_spacing)
+        << ") does not resolve the particle surface: estimated surface-potential error " << worst.volts * 1e3
+        << " mV > v_accuracy = " << v_accuracy() * 1e3 << " mV in the " << (worst.anode ? "anode" : "cathode")
+        << " particle of x cell " << (worst.anode ? worst.cell : Nn + Ns + worst.cell) << " of " << Nx
+        << " at t = " << e.t << " s (surface - bulk stoichiometry "
+        << worst.delta << ", estimated error " << worst.theta_error
+        << "); refine n_r or use the matched radial grid (docs/battery-accuracy.md)";
+    w.warn("radial_grid", msg.str());
+  }
+
   void on_event(EventContext& ctx) const override {
     std::ostringstream msg;
     msg << "battery cell '" << path() << "': ";

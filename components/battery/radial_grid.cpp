@@ -33,15 +33,28 @@ double tan_root(int n) {
   return x;
 }
 
-// The roots with lambda^2 t_min up to 60 (the rest contribute < e^-60).
-const std::vector<double>& tan_roots(double t_min) {
-  static thread_local std::vector<double> roots;
-  const double needed = std::sqrt(60.0 / t_min);
-  while (roots.empty() || roots.back() < needed) roots.push_back(tan_root(static_cast<int>(roots.size()) + 1));
+// The exact surface-to-mean difference Delta(t) (radial_grid.hpp). For
+// t >= 0.01 the eigen-series, with the roots up to lambda^2 t = 60 (the rest
+// contribute < e^-60): about 25 of them. Below, the series converges slowly
+// (t = 1e-9 would need 10^5 roots), and the Laplace transform gives a closed
+// form instead: the surface drop is (1/s) / (sqrt(s) coth(sqrt(s)) - 1), and
+// with coth = 1 up to terms of order exp(-2 sqrt(s)) (exp(-1/t) in time,
+// e^-100 at t = 0.01) it inverts to sum_k t^(k/2) / Gamma(1 + k/2) =
+// e^t (1 + erf(sqrt t)) - 1; Delta is that minus the mean's 3 t.
+constexpr double kSeriesFrom = 0.01;
+const std::vector<double>& tan_roots() {
+  static const std::vector<double> roots = [] {
+    std::vector<double> r;
+    while (r.empty() || r.back() * r.back() * kSeriesFrom < 60.0) r.push_back(tan_root(static_cast<int>(r.size()) + 1));
+    return r;
+  }();
   return roots;
 }
 
-double surface_to_mean(double t, const std::vector<double>& roots) {
+double surface_to_mean(double t) {
+  if (t <= 0) return 0.0;
+  if (t < kSeriesFrom) return std::expm1(t) + std::exp(t) * std::erf(std::sqrt(t)) - 3.0 * t;
+  const std::vector<double>& roots = tan_roots();
   double s = 0.0;
   for (auto it = roots.rbegin(); it != roots.rend(); ++it) {  // small terms first
     const double l2 = *it * *it;
@@ -50,26 +63,118 @@ double surface_to_mean(double t, const std::vector<double>& roots) {
   return 0.2 - 2.0 * s;
 }
 
+// The step response tables of RadialGrid (step_delta, step_error).
+void tabulate_step_response(RadialGrid& g) {
+  constexpr int count = 120;
+  std::vector<double> t(count);
+  for (int i = 0; i < count; ++i) t[i] = 1e-9 * std::pow(kWindowEnd / 1e-9, double(i) / (count - 1));
+  g.step_delta = grid_surface_to_mean(g, t);
+  g.step_error.resize(count);
+  for (int i = 0; i < count; ++i) {
+    g.step_error[i] = std::abs(g.step_delta[i] - surface_to_mean(t[i]));
+    if (i > 0) g.step_delta[i] = std::max(g.step_delta[i], g.step_delta[i - 1]);
+  }
+}
+
+RadialGrid finite_volume_grid(int n, RadialSpacing spacing, double stretch) {
+  if (!(stretch >= 1.0)) throw ModelError("radial grid: stretch must be >= 1, got " + std::to_string(stretch));
+  RadialGrid g;
+  g.r.assign(n, 0.0);
+  // Interval widths from the centre outward.
+  std::vector<double> h(n - 1, 1.0);
+  if (spacing == RadialSpacing::Geometric && n > 2) {
+    const double q = std::pow(stretch, 1.0 / (n - 2));
+    for (int k = 0; k < n - 1; ++k) h[k] = std::pow(q, n - 2 - k);  // centre: stretch, surface: 1
+  }
+  double total = 0.0;
+  for (double x : h) total += x;
+  for (int k = 1; k < n; ++k) g.r[k] = g.r[k - 1] + h[k - 1] / total;
+  g.r[n - 1] = 1.0;
+  g.face.assign(n + 1, 0.0);
+  for (int k = 1; k < n; ++k) g.face[k] = 0.5 * (g.r[k - 1] + g.r[k]);
+  g.face[n] = 1.0;
+  g.weight.assign(n, 0.0);
+  g.conductance.assign(n, 0.0);
+  for (int k = 0; k < n; ++k) g.weight[k] = std::pow(g.face[k + 1], 3) - std::pow(g.face[k], 3);
+  for (int k = 1; k < n; ++k) g.conductance[k] = g.face[k] * g.face[k] / (g.r[k] - g.r[k - 1]);
+  return g;
+}
+
 }  // namespace
 
-double sphere_surface_to_mean(double t) {
-  if (t <= 0) return 0.0;
-  return surface_to_mean(t, tan_roots(std::min(t, 1.0)));
+RadialGrid radial_grid(int n, RadialSpacing spacing, double stretch, double t_min) {
+  if (n < 2) throw ModelError("radial grid: a particle needs >= 2 radial nodes, got " + std::to_string(n));
+  RadialGrid g = spacing == RadialSpacing::Matched ? matched_radial_grid(n, t_min)
+                                                   : finite_volume_grid(n, spacing, stretch);
+  tabulate_step_response(g);
+  return g;
 }
+
+const char* spacing_name(RadialSpacing spacing) {
+  switch (spacing) {
+    case RadialSpacing::Uniform: return "uniform";
+    case RadialSpacing::Geometric: return "geometric";
+    case RadialSpacing::Matched: return "matched";
+  }
+  return "?";
+}
+
+double RadialGrid::surface_error(double delta) const {
+  if (step_delta.empty() || !(delta > 0)) return 0.0;
+  if (delta >= step_delta.back()) return step_error.back();
+  const auto it = std::lower_bound(step_delta.begin(), step_delta.end(), delta);
+  const std::size_t i = static_cast<std::size_t>(it - step_delta.begin());
+  if (i == 0) return step_error.front() * delta / step_delta.front();
+  const double d0 = step_delta[i - 1], d1 = step_delta[i];
+  const double w = d1 > d0 ? (delta - d0) / (d1 - d0) : 1.0;
+  return step_error[i - 1] + w * (step_error[i] - step_error[i - 1]);
+}
+
+std::vector<double> grid_surface_to_mean(const RadialGrid& g, const std::vector<double>& t) {
+  const int n = g.size();
+  // w_k / 3 dc_k/dt = g_{k+1} (c_{k+1} - c_k) - g_k (c_k - c_{k-1}) - [k = n-1] 1,
+  // symmetrised by s = sqrt(w / 3): M = S^-1 L S^-1.
+  Eigen::MatrixXd L = Eigen::MatrixXd::Zero(n, n);
+  for (int k = 1; k < n; ++k) {
+    const double c = g.conductance[k];
+    L(k, k) += c, L(k - 1, k - 1) += c, L(k, k - 1) -= c, L(k - 1, k) -= c;
+  }
+  Eigen::VectorXd s(n);
+  for (int k = 0; k < n; ++k) s[k] = std::sqrt(g.weight[k] / 3.0);
+  const Eigen::MatrixXd M = s.cwiseInverse().asDiagonal() * L * s.cwiseInverse().asDiagonal();
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(M);
+  Eigen::VectorXd b = Eigen::VectorXd::Zero(n);
+  b[n - 1] = -1.0 / s[n - 1];
+  const Eigen::VectorXd beta = eig.eigenvectors().transpose() * b;
+  // The zero mode carries the mean (-3 t); the rest is the surface-to-mean difference.
+  std::vector<double> out;
+  out.reserve(t.size());
+  for (double tt : t) {
+    double surface_minus_mean = 0.0;
+    for (int i = 1; i < n; ++i) {  // eigenvalues ascend: 0 is the mass mode (uniform: mean and surface together)
+      const double mu = eig.eigenvalues()[i];
+      const double v = eig.eigenvectors()(n - 1, i) / s[n - 1];
+      surface_minus_mean += v * beta[i] * (-std::expm1(-mu * tt) / mu);
+    }
+    out.push_back(-surface_minus_mean);
+  }
+  return out;
+}
+
+double sphere_surface_to_mean(double t) { return surface_to_mean(t); }
 
 RadialGrid matched_radial_grid(int n, double t_min) {
   if (n < 2) throw ModelError("matched radial grid: needs >= 2 nodes, got " + std::to_string(n));
   if (!(t_min > 0 && t_min < 0.1))
     throw ModelError("matched radial grid: t_min must be in (0, 0.1) R^2/D, got " + std::to_string(t_min));
-  const std::vector<double>& roots = tan_roots(t_min);
   const int m = n - 1;  // poles besides the mass mode
   Eigen::VectorXd t(kFitTimes), delta(kFitTimes);
   for (int i = 0; i < kFitTimes; ++i) {
     t[i] = t_min * std::pow(kWindowEnd / t_min, double(i) / (kFitTimes - 1));
-    delta[i] = surface_to_mean(t[i], roots);
+    delta[i] = surface_to_mean(t[i]);
   }
   // 1. Poles geometric from lambda_1^2 to F / t_min; least-squares weights.
-  const double mu_1 = roots[0] * roots[0];
+  const double mu_1 = tan_roots()[0] * tan_roots()[0];
   double best_error = std::numeric_limits<double>::infinity();
   Eigen::VectorXd best_mu, best_w;
   for (int f = 0; f < 25; ++f) {

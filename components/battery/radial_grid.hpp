@@ -63,7 +63,6 @@
 // use Geometric, whose accuracy then suffices.
 #pragma once
 
-#include <cmath>
 #include <string>
 #include <vector>
 
@@ -84,6 +83,17 @@ struct RadialGrid {
   // Matched grids: the window start t_min [R^2/D] and the fit's largest
   // relative error of Delta over the window (0 for the other spacings).
   double t_min = 0.0, fit_error = 0.0;
+  // The grid's own step response, for the a-posteriori check of P2DCell:
+  // under a unit outward flux from a uniform start, the surface-to-mean
+  // difference step_delta[i] the shells hold and its error against the
+  // exact sphere step_error[i] (both per j R / D), at times log-spaced from
+  // 1e-9 to 3 R^2/D (step_delta non-decreasing).
+  std::vector<double> step_delta, step_error;
+  // The surface error to expect when the shells hold the surface-to-mean
+  // difference `delta` (per j R / D) under a constant flux: the step
+  // response read backwards. A state that is not a constant-flux transient
+  // (a reversal, a rest) is read as if it were: an estimate, not a bound.
+  double surface_error(double delta) const;
 };
 
 // The matched grid of n >= 2 nodes for the window t >= t_min R^2/D
@@ -91,34 +101,20 @@ struct RadialGrid {
 RadialGrid matched_radial_grid(int n, double t_min);
 
 // Delta(t) above, the exact surface-to-mean difference of a unit sphere
-// under a unit outward flux (the reference of the matched fit and its test).
+// under a unit outward flux (the reference of the matched fit and its test):
+// the eigen-series for t >= 0.01, below it its short-time closed form
+// e^t (1 + erf(sqrt t)) - 1 - 3 t (exact up to terms of order exp(-1/t)).
 double sphere_surface_to_mean(double t);
 
 // `stretch`: Geometric's centre-to-surface interval ratio; `t_min`: Matched's window start [R^2/D].
-inline RadialGrid radial_grid(int n, RadialSpacing spacing, double stretch = 1.0, double t_min = 1e-5) {
-  if (n < 2) throw ModelError("radial grid: a particle needs >= 2 radial nodes, got " + std::to_string(n));
-  if (spacing == RadialSpacing::Matched) return matched_radial_grid(n, t_min);
-  if (!(stretch >= 1.0)) throw ModelError("radial grid: stretch must be >= 1, got " + std::to_string(stretch));
-  RadialGrid g;
-  g.r.assign(n, 0.0);
-  // Interval widths from the centre outward.
-  std::vector<double> h(n - 1, 1.0);
-  if (spacing == RadialSpacing::Geometric && n > 2) {
-    const double q = std::pow(stretch, 1.0 / (n - 2));
-    for (int k = 0; k < n - 1; ++k) h[k] = std::pow(q, n - 2 - k);  // centre: stretch, surface: 1
-  }
-  double total = 0.0;
-  for (double x : h) total += x;
-  for (int k = 1; k < n; ++k) g.r[k] = g.r[k - 1] + h[k - 1] / total;
-  g.r[n - 1] = 1.0;
-  g.face.assign(n + 1, 0.0);
-  for (int k = 1; k < n; ++k) g.face[k] = 0.5 * (g.r[k - 1] + g.r[k]);
-  g.face[n] = 1.0;
-  g.weight.assign(n, 0.0);
-  g.conductance.assign(n, 0.0);
-  for (int k = 0; k < n; ++k) g.weight[k] = std::pow(g.face[k + 1], 3) - std::pow(g.face[k], 3);
-  for (int k = 1; k < n; ++k) g.conductance[k] = g.face[k] * g.face[k] / (g.r[k] - g.r[k - 1]);
-  return g;
-}
+RadialGrid radial_grid(int n, RadialSpacing spacing, double stretch = 1.0, double t_min = 1e-5);
+
+const char* spacing_name(RadialSpacing spacing);  // "uniform", "geometric", "matched"
+
+// The surface-to-mean difference of a grid's shells under a unit outward
+// flux from a uniform start (R = D = 1), at the times t: the linear shell
+// system solved exactly (eigen-decomposition), for comparison with
+// sphere_surface_to_mean.
+std::vector<double> grid_surface_to_mean(const RadialGrid& grid, const std::vector<double>& t);
 
 }  // namespace fchps::battery

@@ -2,14 +2,13 @@
 // own: shell volumes and face coefficients, the exact sphere response they
 // are measured against, and each grid's surface error under a constant
 // flux from a uniform start (the particle of a constant-current discharge),
-// solved exactly (eigen-decomposition of the linear shell system).
+// solved exactly (battery::grid_surface_to_mean, checked here against the
+// pseudo-steady limit it must reach on any grid).
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <iostream>
 #include <vector>
-
-#include <Eigen/Dense>
 
 #include "components/battery/radial_grid.hpp"
 
@@ -22,37 +21,7 @@ using battery::radial_grid;
 
 constexpr double kPi = 3.14159265358979323846;
 
-// Surface-to-mean difference of the shell system under a unit outward flux
-// (R = D = 1, uniform start), at the times t: exact in time. With weights w
-// (sum 1) the mean is sum w_k c_k and falls at 3, whatever the grid.
-std::vector<double> grid_surface_to_mean(const RadialGrid& g, const std::vector<double>& t) {
-  const int n = g.size();
-  // w_k / 3 dc_k/dt = g_{k+1} (c_{k+1} - c_k) - g_k (c_k - c_{k-1}) - [k = n-1] 1.
-  Eigen::MatrixXd L = Eigen::MatrixXd::Zero(n, n);
-  for (int k = 1; k < n; ++k) {
-    const double c = g.conductance[k];
-    L(k, k) += c, L(k - 1, k - 1) += c, L(k, k - 1) -= c, L(k - 1, k) -= c;
-  }
-  Eigen::VectorXd s(n);  // sqrt of the shell volumes w / 3
-  for (int k = 0; k < n; ++k) s[k] = std::sqrt(g.weight[k] / 3.0);
-  const Eigen::MatrixXd M = s.cwiseInverse().asDiagonal() * L * s.cwiseInverse().asDiagonal();
-  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(M);
-  Eigen::VectorXd b = Eigen::VectorXd::Zero(n);
-  b[n - 1] = -1.0 / s[n - 1];  // the flux, in the scaled variables
-  const Eigen::VectorXd beta = eig.eigenvectors().transpose() * b;
-  std::vector<double> out;
-  for (double tt : t) {
-    Eigen::VectorXd f(n);  // integral_0^t exp(-mu (t - tau)) dtau
-    for (int i = 0; i < n; ++i) {
-      const double mu = eig.eigenvalues()[i];
-      f[i] = std::abs(mu) < 1e-9 ? tt : -std::expm1(-mu * tt) / mu;
-    }
-    const Eigen::VectorXd x = eig.eigenvectors() * f.cwiseProduct(beta);
-    const double surface = x[n - 1] / s[n - 1];
-    out.push_back(-3.0 * tt - surface);  // mean - surface = -3 t - c_se
-  }
-  return out;
-}
+using battery::grid_surface_to_mean;
 
 std::vector<double> log_times(double t0, double t1, int count) {
   std::vector<double> t;
@@ -80,6 +49,30 @@ TEST(RadialGrid, ExactSphereResponseHasItsShortAndLongTimeLimits) {
     const double series = 2 * std::sqrt(t / kPi) - 2 * t + 4 * std::pow(t, 1.5) / (3 * std::sqrt(kPi));
     EXPECT_NEAR(battery::sphere_surface_to_mean(t) / series, 1.0, 10 * t) << t;
   }
+  // The closed form below t = 0.01 and the eigen-series above it are one function.
+  const double below = battery::sphere_surface_to_mean(0.01 * (1 - 1e-12)), above = battery::sphere_surface_to_mean(0.01);
+  EXPECT_NEAR(below, above, 1e-13);
+}
+
+// At long times every grid holds the parabola c = -3 t - r^2 / 2 + C at its
+// nodes (radial_grid.hpp), so its surface-to-mean difference tends to
+// (1 - sum_k w_k r_k^2) / 2: an independent check of the response solver.
+TEST(RadialGrid, StepResponseReachesThePseudoSteadyParabolaOnEveryGrid) {
+  for (RadialSpacing sp : {RadialSpacing::Uniform, RadialSpacing::Geometric}) {
+    for (int n : {3, 11, 41}) {
+      const RadialGrid g = radial_grid(n, sp, 30.0);
+      double m2 = 0;
+      for (int k = 0; k < n; ++k) m2 += g.weight[k] * g.r[k] * g.r[k];
+      EXPECT_NEAR(grid_surface_to_mean(g, {100.0})[0], 0.5 * (1.0 - m2), 1e-13) << n;
+      EXPECT_NEAR(g.step_delta.back(), 0.5 * (1.0 - m2), 1e-10) << n;  // the table ends at t = 3
+    }
+  }
+  // The surface error read back from the step response: zero with no
+  // difference, the transient's error where the difference is still forming.
+  const RadialGrid u = radial_grid(11, RadialSpacing::Uniform);
+  EXPECT_EQ(u.surface_error(0.0), 0.0);
+  const double d = grid_surface_to_mean(u, {1e-3})[0];
+  EXPECT_NEAR(u.surface_error(d), std::abs(d - battery::sphere_surface_to_mean(1e-3)), 0.05 * d);
 }
 
 TEST(RadialGrid, ShellsFillTheSphereWithPositiveCoefficients) {

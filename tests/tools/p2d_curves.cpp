@@ -34,7 +34,7 @@ namespace {
 [[noreturn]] void usage(const std::string& why) {
   std::cerr << "fchps_p2d_curves: " << why
             << "\nusage: fchps_p2d_curves --rate C [--mesh n_neg,n_sep,n_pos,n_r] [--spacing uniform|geometric|matched]"
-               " [--stretch S] [--t-min T] [--rtol R] [--atol A] [--times FILE | --grid N] [--out FILE]\n";
+               " [--stretch S] [--t-min T] [--v-accuracy V] [--rtol R] [--atol A] [--times FILE | --grid N] [--out FILE]\n";
   std::exit(2);
 }
 
@@ -50,10 +50,6 @@ double number(const std::string& flag, const std::string& text) {
   return v;
 }
 
-const char* spacing_name(battery::RadialSpacing s) {
-  return s == battery::RadialSpacing::Uniform ? "uniform" : s == battery::RadialSpacing::Geometric ? "geometric" : "matched";
-}
-
 struct Curve {
   std::vector<double> t, v;
   double t_cut = NAN;
@@ -61,9 +57,12 @@ struct Curve {
   double wall_s = 0;
 };
 
+double v_accuracy = -1;  // --v-accuracy: the cell's output check threshold (< 0: the cell's default)
+
 Curve discharge(double rate, const battery::P2DMesh& mesh, double rtol, double atol,
                 const std::vector<double>& times) {
   auto model = build_cell_discharge(rate, 1.0, mesh);
+  if (v_accuracy >= 0) model->set_parameter("cell.v_accuracy", v_accuracy);
   Assembly a(*model);
   SolverOptions o;
   o.t_end = 1.2 * 3600.0 * 1.1 / rate + 10.0;  // beyond any cut-off
@@ -81,6 +80,7 @@ Curve discharge(double rate, const battery::P2DMesh& mesh, double rtol, double a
   c.t_cut = sim.time();
   c.steps = sim.stats().steps;
   c.wall_s = sim.stats().wall_time_s;
+  for (const SimulationWarning& w : sim.warnings()) std::cerr << "warning: " << w.message << "\n";
   const auto v = rec.column("cell.v");
   for (std::size_t k = 0; k < v.size(); ++k) {
     if (!times.empty() && rec.times()[k] < times.front()) continue;  // the start's row
@@ -105,6 +105,7 @@ int main(int argc, char** argv) {
     if (flag == "--rate") rate = number(flag, value);
     else if (flag == "--stretch") stretch = number(flag, value);
     else if (flag == "--t-min") mesh.r_t_min = number(flag, value);
+    else if (flag == "--v-accuracy") v_accuracy = number(flag, value);
     else if (flag == "--rtol") rtol = number(flag, value);
     else if (flag == "--atol") atol = number(flag, value);
     else if (flag == "--grid") grid = static_cast<int>(number(flag, value));
@@ -149,7 +150,7 @@ int main(int argc, char** argv) {
     std::ostream& os = out.empty() ? std::cout : file;
     os << std::setprecision(12);
     os << "# rate_C=" << rate << " mesh=" << mesh.n_neg << "," << mesh.n_sep << "," << mesh.n_pos << "," << mesh.n_r
-       << " spacing=" << spacing_name(mesh.r_spacing) << " stretch=" << stretch << " t_min=" << mesh.r_t_min << " rtol=" << rtol << " atol=" << atol << " steps=" << c.steps << "\n";
+       << " spacing=" << battery::spacing_name(mesh.r_spacing) << " stretch=" << stretch << " t_min=" << mesh.r_t_min << " rtol=" << rtol << " atol=" << atol << " steps=" << c.steps << "\n";
     os << "# t_cut_s=" << c.t_cut << "\n";
     os << "t_s,v_V\n";
     for (std::size_t k = 0; k < c.t.size(); ++k) os << c.t[k] << "," << c.v[k] << "\n";
