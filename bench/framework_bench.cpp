@@ -12,6 +12,9 @@
 #include <algorithm>
 #include <cmath>
 
+#include "components/battery/pack.hpp"
+#include "components/battery/spme.hpp"
+#include "components/control/ekf.hpp"
 #include "components/reference/heat2d.hpp"
 #include "framework/recorder.hpp"
 #include "systems/battery_pack_systems.hpp"
@@ -296,6 +299,35 @@ void BM_SeriesStringScaling(benchmark::State& state) {
   state.counters["wall_per_sim_s"] = last.wall_time_s / 600.0;
 }
 BENCHMARK(BM_SeriesStringScaling)->Arg(1)->Arg(4)->Arg(16)->Arg(64)->Unit(benchmark::kMillisecond);
+
+// One EKF sample of sim1's filter (predict: RK4 on Dual<nx> and the Van
+// Loan exponential of a 2nx x 2nx matrix; update), for the SPM with anode
+// lag (12 states) and the SPMe (20 states): the cost per update of issue 16's
+// comparison (docs/fchps.md).
+template <class Model>
+void BM_EkfSample(benchmark::State& state) {
+  using EKF = control::ExtendedKalmanFilter<Model>;
+  const auto cell = battery::paper_pack().cell;
+  Model m;
+  if constexpr (Model::nx == 12) m = Model{battery::SingleParticleModel<11>::from(cell, 0.5)};
+  else m = Model::from(cell, 0.5);
+  const auto x = m.uniform_state(0.5);
+  typename EKF::Vx x0(x.data());
+  typename EKF::Mx P = EKF::Mx::Identity() * 1e-4, Qc = EKF::Mx::Identity() * 1e-10;
+  typename EKF::My R = EKF::My::Constant(25e-6);
+  EKF ekf(m, {1.0, 10, control::EkfNoiseDiscretization::VanLoan}, x0, P, Qc, R);
+  typename EKF::Vu u;
+  u[0] = 10.0;
+  typename EKF::Measurement y;
+  y[0] = 3.6;
+  for (auto _ : state) {
+    ekf.predict(u);
+    benchmark::DoNotOptimize(ekf.update(u, y));
+  }
+  state.SetLabel(std::to_string(Model::nx) + " states");
+}
+BENCHMARK(BM_EkfSample<battery::SpmWithAnodeLag<11>>)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_EkfSample<battery::SpmeModel<11, 3, 2, 3>>)->Unit(benchmark::kMicrosecond);
 
 BENCHMARK(BM_Residual)->Arg(0)->Arg(10)->Arg(40)->Arg(60);
 BENCHMARK(BM_JacobianAD)->Arg(0)->Arg(10)->Arg(40)->Arg(60);

@@ -40,6 +40,7 @@ const std::vector<Key>& scalar_keys() {
       {"ekf.q_theta_per_s", nullptr, &FchpsConfig::ekf_q_theta},
       {"ekf.nominal_shadow", nullptr, &FchpsConfig::nominal_shadow_filter},
       {"ekf.sensitivity", nullptr, &FchpsConfig::soc_sensitivity},
+      {"ekf.model", nullptr, &FchpsConfig::ekf_model},
       {"noise.current_A", nullptr, &FchpsConfig::noise_current_A},
       {"noise.voltage_V", nullptr, &FchpsConfig::noise_voltage_V},
       {"noise.flow_kg_s", nullptr, &FchpsConfig::noise_flow_kg_s},
@@ -125,6 +126,8 @@ void validate(const FileRun& out, const ScenarioFile& f) {
     fail("ekf.nominal_shadow", "must be 0 (off) or 1 (a nominal filter beside the loop's, Table 2)");
   if (r.config.soc_sensitivity != 0.0 && r.config.soc_sensitivity != 1.0)
     fail("ekf.sensitivity", "must be 0 (off) or 1 (d soc_hat / d ln p of the six Table 2 parameters)");
+  if (r.config.ekf_model != 0.0 && r.config.ekf_model != 1.0)
+    fail("ekf.model", "must be 0 (SPM with anode lag) or 1 (SPMe)");
   if (!(out.supercap.capacitance_F > 0)) fail("supercap.capacitance_F", "must be positive");
   for (const Key& k : scalar_keys())
     if (std::string(k.name).rfind("model_error.", 0) == 0 && !(member(out, k) > -1.0))

@@ -8,6 +8,7 @@
 #include "components/battery/pack.hpp"
 #include "components/battery/soc_observer.hpp"
 #include "components/battery/soc_sensitivity.hpp"
+#include "components/battery/spme.hpp"
 #include "components/control/continuous.hpp"
 #include "components/control/lqr_block.hpp"
 #include "components/control/math.hpp"
@@ -30,6 +31,10 @@ namespace {
 using Ekf = battery::SocObserver<11>;
 using Spm = battery::SingleParticleModel<11>;
 using FilterModel = battery::SpmWithAnodeLag<11>;
+// The SPMe filter (ekf.model = 1): the same particle and lag plus the
+// electrolyte on 3/2/3 cells (spme.hpp).
+using SpmeFilterModel = battery::SpmeModel<11, 3, 2, 3>;
+using SpmeEkf = battery::SocObserver<11, SpmeFilterModel>;
 using PowerCtrl = control::LQRBlock<hybrid::PowerSplitModel>;
 
 // The filter's and the controller's view of the cell: the plant's cell with
@@ -66,35 +71,61 @@ void add_air_flow_control(Composite& sys, fuelcell::FuelCellSystem& fc, const Fc
 }
 
 // The EKF's design (§1.2): sampling, initial estimate and covariances.
+template <class Observer>
 struct FilterDesign {
   control::EkfOptions options;
-  Ekf::Filter::Vx x0;
-  Ekf::Filter::Mx P0, Qc;
-  Ekf::Filter::My Rd;
+  typename Observer::Filter::Vx x0;
+  typename Observer::Filter::Mx P0, Qc;
+  typename Observer::Filter::My Rd;
 };
-FilterDesign filter_design(const FilterModel& model, const FchpsConfig& c) {
-  FilterDesign f{{c.ekf_sample_time_s, 10, control::EkfNoiseDiscretization::VanLoan}, {}, {}, {}, {}};
-  f.x0 = Ekf::Filter::Vx(model.uniform_state(c.ekf_soc0).data());
-  const double theta_sd = c.ekf_sigma_soc0 * (model.spm.theta0_p - model.spm.theta100_p);
+template <class Observer = Ekf>
+FilterDesign<Observer> filter_design(const typename Observer::Model& model, const FchpsConfig& c) {
+  using F = typename Observer::Filter;
+  FilterDesign<Observer> f{{c.ekf_sample_time_s, 10, control::EkfNoiseDiscretization::VanLoan}, {}, {}, {}, {}};
+  f.x0 = typename F::Vx(model.uniform_state(c.ekf_soc0).data());
+  const Spm& spm = battery::cathode_model(model);
+  const double theta_sd = c.ekf_sigma_soc0 * (spm.theta0_p - spm.theta100_p);
   // A SOC error moves all cathode nodes together: a fully correlated prior, plus a little
-  // independent spread; the anode lag state starts known (at rest).
-  f.P0 = Ekf::Filter::Mx::Identity() * 1e-8;
-  f.P0.topLeftCorner<11, 11>().array() += theta_sd * theta_sd;
-  f.Qc = Ekf::Filter::Mx::Identity() * c.ekf_q_theta;
-  f.Rd = Ekf::Filter::My::Constant(c.ekf_sigma_v_V * c.ekf_sigma_v_V);
+  // independent spread; the anode lag state (and the SPMe's electrolyte) starts known (at rest).
+  f.P0 = F::Mx::Identity() * 1e-8;
+  f.P0.template topLeftCorner<11, 11>().array() += theta_sd * theta_sd;
+  f.Qc = F::Mx::Identity() * c.ekf_q_theta;
+  f.Rd = F::My::Constant(c.ekf_sigma_v_V * c.ekf_sigma_v_V);
   return f;
 }
 
-// The EKF of §1.2 on the filter model `spm`, fed the pack current and voltage.
-Ekf& add_soc_observer(Composite& sys, const std::string& name, const Spm& spm, const battery::PackParams& pack,
-                      const FchpsConfig& c, Port& current, Port& voltage) {
-  const FilterModel model{spm};
-  const FilterDesign f = filter_design(model, c);
-  auto& ekf = sys.add<Ekf>(name, model, f.options, f.x0, f.P0, f.Qc, f.Rd, pack.n_series, pack.n_parallel,
-                           Ekf::Filter::OutputHold::Ramp);
+// The EKF of §1.2 on the filter model built on `spm` (the SPM with anode
+// lag, or with ekf.model = 1 the SPMe), fed the pack current and voltage.
+// Returns the estimate's port (`<name>.soc`).
+template <class Observer>
+Port& add_observer(Composite& sys, const std::string& name, const typename Observer::Model& model,
+                   const battery::PackParams& pack, const FchpsConfig& c, Port& current, Port& voltage) {
+  const FilterDesign<Observer> f = filter_design<Observer>(model, c);
+  auto& ekf = sys.add<Observer>(name, model, f.options, f.x0, f.P0, f.Qc, f.Rd, pack.n_series, pack.n_parallel,
+                                Observer::Filter::OutputHold::Ramp);
   sys.connect(current, *ekf.i);
   sys.connect(voltage, *ekf.v);
-  return ekf;
+  return *ekf.soc;
+}
+// The SPMe on the SPM `spm` (which carries the model error); the electrolyte is the plant's.
+SpmeFilterModel spme_filter(const Spm& spm, const battery::PackParams& pack, const FchpsConfig& c) {
+  SpmeFilterModel model = SpmeFilterModel::from(pack.cell, c.soc0);
+  model.lag.spm = spm;
+  return model;
+}
+Port& add_soc_observer(Composite& sys, const std::string& name, const Spm& spm, const battery::PackParams& pack,
+                       const FchpsConfig& c, Port& current, Port& voltage) {
+  if (c.ekf_model == 1.0) return add_observer<SpmeEkf>(sys, name, spme_filter(spm, pack, c), pack, c, current, voltage);
+  return add_observer<Ekf>(sys, name, FilterModel{spm}, pack, c, current, voltage);
+}
+// Table 2 to first order (ekf.sensitivity = 1): the nominal filter on Dual<6>
+// beside the loop's, `ekf_sensitivity` with ports i, v, soc, dsoc_dln_<p>.
+template <class Observer>
+Composite& add_sensitivity(Composite& sys, const typename Observer::Model& model, const battery::PackParams& pack,
+                           const FchpsConfig& c) {
+  const FilterDesign<Observer> f = filter_design<Observer>(model, c);
+  return sys.add<battery::SocSensitivity<11, typename Observer::Model>>(
+      "ekf_sensitivity", model, f.options, f.x0, f.P0, f.Qc, f.Rd, pack.n_series, pack.n_parallel);
 }
 
 // A quadrature y = int u^2 dt of a signal, named `name` (its output is name.y).
@@ -172,33 +203,33 @@ std::unique_ptr<Component> build_fchps(const FchpsConfig& c) {
   const Spm spm = filter_model(pack, c);
   Port& i_measured = measured(*sys, batt_current.i, "current_noise", c.noise_current_A, c, 2);
   Port& v_measured = measured(*sys, bus_voltage.v, "voltage_noise", c.noise_voltage_V, c, 3);
-  auto& ekf = add_soc_observer(*sys, "ekf", spm, pack, c, i_measured, v_measured);
+  Port& ekf_soc = add_soc_observer(*sys, "ekf", spm, pack, c, i_measured, v_measured);
   if (c.nominal_shadow_filter != 0.0) {
     // The robustness study (Table 2): a nominal filter on the same measurements
     // beside the one in the loop, and eq. (27), int (soc_nom - soc_par)^2 dt, as a state.
-    auto& shadow = add_soc_observer(*sys, "ekf_nominal", filter_model(pack, without_model_error(c)), pack, c,
-                                    i_measured, v_measured);
+    Port& shadow_soc = add_soc_observer(*sys, "ekf_nominal", filter_model(pack, without_model_error(c)), pack, c,
+                                        i_measured, v_measured);
     auto& soc_error = sys->add<control::Sum>("soc_error", std::vector<double>{1.0, -1.0});
-    sys->connect(*shadow.soc, soc_error.u(0));
-    sys->connect(*ekf.soc, soc_error.u(1));
+    sys->connect(shadow_soc, soc_error.u(0));
+    sys->connect(ekf_soc, soc_error.u(1));
     add_square_integral(*sys, "soc_error_cost", soc_error.y);
   }
   if (c.soc_sensitivity != 0.0) {
     // Table 2 to first order: the nominal filter on Dual<6> beside the loop's,
     // d soc_hat / d ln p_k for its six parameters, and int (d soc_hat / d ln p_k)^2 dt.
-    const FilterModel nominal{filter_model(pack, without_model_error(c))};
-    const FilterDesign f = filter_design(nominal, c);
-    auto& sens = sys->add<battery::SocSensitivity<11>>("ekf_sensitivity", nominal, f.options, f.x0, f.P0, f.Qc, f.Rd,
-                                                       pack.n_series, pack.n_parallel);
-    sys->connect(i_measured, *sens.i);
-    sys->connect(v_measured, *sens.v);
+    const Spm nominal_spm = filter_model(pack, without_model_error(c));
+    Composite& sens = c.ekf_model == 1.0 ? add_sensitivity<SpmeEkf>(*sys, spme_filter(nominal_spm, pack, c), pack, c)
+                                         : add_sensitivity<Ekf>(*sys, FilterModel{nominal_spm}, pack, c);
+    sys->connect(i_measured, sens.port("i"));
+    sys->connect(v_measured, sens.port("v"));
     for (int k = 0; k < battery::kTable2Count; ++k)
-      add_square_integral(*sys, std::string("soc_sensitivity_cost_") + battery::kTable2Names[k], *sens.d[k]);
+      add_square_integral(*sys, std::string("soc_sensitivity_cost_") + battery::kTable2Names[k],
+                          sens.port(std::string("dsoc_dln_") + battery::kTable2Names[k]));
     // Table 2's last row perturbs c_smax,p and c_smax,n together: the cross term too.
     auto& cross = sys->add<control::Product>("soc_sensitivity_cross");
     auto& cross_cost = sys->add<control::Integrator>("soc_sensitivity_cost_c_smax_p_c_smax_n");
-    sys->connect(*sens.d[0], cross.u1);
-    sys->connect(*sens.d[1], cross.u2);
+    sys->connect(sens.port(std::string("dsoc_dln_") + battery::kTable2Names[0]), cross.u1);
+    sys->connect(sens.port(std::string("dsoc_dln_") + battery::kTable2Names[1]), cross.u2);
     sys->connect(cross.y, cross_cost.u);
   }
 
@@ -214,7 +245,7 @@ std::unique_ptr<Component> build_fchps(const FchpsConfig& c) {
   auto& power_ctrl = sys->add<PowerCtrl>("power_ctrl", split, Q, R, 0.0, std::vector<double>{c.D_min},
                                          std::vector<double>{c.D_max}, c.resolve_threshold, s_design);
   sys->connect(measured(*sys, conv_current.i, "I_conv_noise", c.noise_current_A, c, 4), power_ctrl.x(0));
-  sys->connect(*ekf.soc, power_ctrl.x(1));
+  sys->connect(ekf_soc, power_ctrl.x(1));
   sys->connect(demand.y, power_ctrl.s(0));
   sys->connect(fc.port("v_st"), power_ctrl.s(1));
   sys->connect(power_ctrl.u(0), converter.D);
@@ -496,6 +527,7 @@ std::vector<std::pair<std::string, double>> fchps_summary(const Recorder& r, con
                    return dynamic_cast<const PowerCtrl&>(a).failed_solves();
                  })});
   out.push_back({"ekf_updates", discrete_of(sim, "ekf.filter", [](const AtomicComponent& a) {
+                   if (const auto* spme = dynamic_cast<const SpmeEkf::Filter*>(&a)) return spme->updates();
                    return dynamic_cast<const Ekf::Filter&>(a).updates();
                  })});
   return out;

@@ -31,6 +31,7 @@ add_executable(fchps_tests
   components/battery_observables_test.cpp
   components/battery_radial_grid_test.cpp
   components/battery_accuracy_test.cpp
+  components/battery_spme_test.cpp
   components/gas_test.cpp
   components/fuelcell_test.cpp
   components/fuelcell_linearization_test.cpp

@@ -3,8 +3,10 @@
 // measuring the pack current and voltage and estimating the cathode-based
 // SOC (the paper's C_s,p hat). A Composite of
 //   i_cell = i / N_p, v_cell = v / N_s       (the measured pack -> one cell)
-//   filter = EKFBlock<SpmWithAnodeLag<Nr>>  (u = i_cell, y = v_cell; the
-//            paper's Nr cathode nodes plus the anode surface lag, spm.hpp)
+//   filter = EKFBlock<Model>  (u = i_cell, y = v_cell; by default
+//            SpmWithAnodeLag<Nr>: the paper's Nr cathode nodes plus the anode
+//            surface lag, spm.hpp; or the SPMe of spme.hpp, whose first
+//            Nr + 1 states are the same)
 //   soc    = SOC of the filter's state (SpmSoc)
 // with inputs `i` [A] (discharge positive) and `v` [V] and output `soc`.
 #pragma once
@@ -41,10 +43,20 @@ class SpmSoc : public Atomic<SpmSoc<Nr>> {
   Eq definition = this->equation("soc");
 };
 
-template <int Nr = 4>
+// The cathode particle model of a filter model (its first Nr states).
+template <int Nr, class P>
+const SingleParticleModel<Nr, P>& cathode_model(const SpmWithAnodeLag<Nr, P>& m) {
+  return m.spm;
+}
+template <int Nr, class P>
+SingleParticleModel<Nr, P>& cathode_model(SpmWithAnodeLag<Nr, P>& m) {
+  return m.spm;
+}
+
+template <int Nr = 4, class FilterModel = SpmWithAnodeLag<Nr>>
 class SocObserver : public Composite {
  public:
-  using Model = SpmWithAnodeLag<Nr>;
+  using Model = FilterModel;
   using Filter = control::EKFBlock<Model>;
 
   SocObserver(std::string name, const Model& model, typename Filter::Filter::Options options,
@@ -55,7 +67,7 @@ class SocObserver : public Composite {
         i_cell(add<control::Gain>("i_cell", 1.0 / n_parallel)),
         v_cell(add<control::Gain>("v_cell", 1.0 / n_series)),
         filter(add<Filter>("filter", model, options, x0, P0, Qc, Rd, hold)),
-        soc_out(add<SpmSoc<Nr>>("soc_of_state", model.spm)) {
+        soc_out(add<SpmSoc<Nr>>("soc_of_state", cathode_model(model))) {
     connect(i_cell.y, filter.u(0));
     connect(v_cell.y, filter.y(0));
     for (int k = 0; k < Nr; ++k) connect(filter.x(k), soc_out.x(k));

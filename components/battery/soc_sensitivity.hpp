@@ -5,10 +5,12 @@
 // A relative error delta on p_k moves the estimate by delta * d(k) to first
 // order, at fixed measurements. Inputs `i` [A] and `v` [V] (the pack's, as
 // SocObserver's); outputs `soc` (the estimate, equal to SocObserver's) and
-// `dsoc_dln_<name>` for each parameter.
+// `dsoc_dln_<name>` for each parameter. The filter model is the observer's:
+// SpmWithAnodeLag<Nr> or the SPMe (spme.hpp).
 #pragma once
 
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "components/battery/soc_observer.hpp"
@@ -22,13 +24,13 @@ struct SocOfState {  // g(x) = the SOC of an SPM state (linear in x)
   template <class T> T operator()(const T* x) const { return spm.soc(x); }
 };
 
-template <int Nr = 4>
+template <int Nr = 4, class FilterModel = SpmWithAnodeLag<Nr>>
 class SocSensitivity : public Composite {
  public:
-  using Model = SpmWithAnodeLag<Nr>;
-  using Seeded = SpmWithAnodeLag<Nr, Dual<kTable2Count>>;
+  using Model = FilterModel;
+  using Seeded = decltype(std::declval<const Model&>().template with_parameters<Dual<kTable2Count>>());
   using Block = control::EKFSensitivityBlock<Seeded, kTable2Count, SocOfState<Nr>>;
-  using Observer = SocObserver<Nr>;
+  using Observer = SocObserver<Nr, Model>;
 
   // The same filter model, options and covariances as the observer it shadows.
   SocSensitivity(std::string name, const Model& model, control::EkfOptions options,
@@ -38,7 +40,7 @@ class SocSensitivity : public Composite {
       : Composite(std::move(name)),
         i_cell(add<control::Gain>("i_cell", 1.0 / n_parallel)),
         v_cell(add<control::Gain>("v_cell", 1.0 / n_series)),
-        filter(add<Block>("filter", seeded(model), options, x0, P0, Qc, Rd, SocOfState<Nr>{model.spm})) {
+        filter(add<Block>("filter", seeded(model), options, x0, P0, Qc, Rd, SocOfState<Nr>{cathode_model(model)})) {
     connect(i_cell.y, filter.u(0));
     connect(v_cell.y, filter.y(0));
     i = &expose(i_cell.u, "i");
@@ -51,7 +53,8 @@ class SocSensitivity : public Composite {
   // The model with lane k seeded as p_k: the derivative with respect to ln p_k.
   static Seeded seeded(const Model& model) {
     Seeded m = model.template with_parameters<Dual<kTable2Count>>();
-    for (int k = 0; k < kTable2Count; ++k) m.spm.table2(k).d[k] = model.spm.table2(k);
+    auto& spm = cathode_model(m);
+    for (int k = 0; k < kTable2Count; ++k) spm.table2(k).d[k] = cathode_model(model).table2(k);
     return m;
   }
 

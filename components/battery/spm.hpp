@@ -168,12 +168,17 @@ struct SingleParticleModel : SpmFixedParameters {
   }
   // Terminal voltage with the anode surface stoichiometry xn given.
   template <class T, class U> T voltage_at(const T* x, const U& I, const T& xn) const {
+    return voltage_at(x, I, xn, T(c_e0), T(c_e0));
+  }
+  // The same with the electrolyte concentrations the exchange currents see
+  // in the anode and the cathode (the SPMe's electrode means, spme.hpp).
+  template <class T, class U> T voltage_at(const T* x, const U& I, const T& xn, const T& ce_n, const T& ce_p) const {
     const double f = kFaraday / (kGas * temperature);
     const T th_p = smooth_positive(T(x[Nr - 1]), 1e-6);
     const T vac_p = smooth_positive(1.0 - x[Nr - 1], 1e-6);
     const T th_n = smooth_positive(xn, 1e-6), vac_n = smooth_positive(1.0 - xn, 1e-6);
-    const T i0_p = k_p * sqrt(c_e0 * (vac_p * c_smax_p) * (th_p * c_smax_p));
-    const T i0_n = k_n * sqrt(c_e0 * (vac_n * c_smax_n) * (th_n * c_smax_n));
+    const T i0_p = k_p * sqrt(ce_p * (vac_p * c_smax_p) * (th_p * c_smax_p));
+    const T i0_n = k_n * sqrt(ce_n * (vac_n * c_smax_n) * (th_n * c_smax_n));
     const auto i_p = -I / (a_s_p * L_p * A), i_n = I / (a_s_n * L_n * A);
     const T eta_p = 2.0 / f * asinh(i_p / (2.0 * i0_p)), eta_n = 2.0 / f * asinh(i_n / (2.0 * i0_n));
     return U_p(th_p) + eta_p - U_n(th_n) - eta_n - (R_f + R_ohm) / A * I;
@@ -223,10 +228,13 @@ struct SpmWithAnodeLag {
     dxdt[Nr] = -30.0 * D / (R * R) * x[Nr] - 45.0 / (2.0 * R * R) * anode_flux(u[0]);
   }
   template <class T> void h(const T* x, const double* u, T* y) const {
+    y[0] = spm.voltage_at(x, u[0], anode_surface(x, u[0]));
+  }
+  // Anode surface stoichiometry from the bulk (lithium conservation) and the lag state.
+  template <class T> T anode_surface(const T* x, double I) const {
     const double R = spm.R_s_n;
     const P D = spm.D_s_n;
-    const T xn = spm.theta_n_bulk(x) + (8.0 * R / 35.0) * x[Nr] - R / (35.0 * D) * anode_flux(u[0]);
-    y[0] = spm.voltage_at(x, u[0], xn);
+    return spm.theta_n_bulk(x) + (8.0 * R / 35.0) * x[Nr] - R / (35.0 * D) * anode_flux(I);
   }
   std::array<double, nx> uniform_state(double soc) const {  // at rest: no flux term
     std::array<double, nx> x{};
