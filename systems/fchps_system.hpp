@@ -42,7 +42,7 @@ struct FchpsConfig {
   double ekf_sigma_soc0 = 0.1;    // its standard deviation
   double ekf_sigma_v_V = 5e-3;    // cell-voltage measurement noise (filter design)
   double ekf_q_theta = 1e-10;     // process-noise intensity per radial node [1/s]
-  double ekf_model = 0;           // 0: SPM with anode lag (spm.hpp), 1: SPMe (spme.hpp)
+  double ekf_model = 1;           // 1: SPMe (spme.hpp; docs/fchps.md), 0: SPM with anode lag (spm.hpp)
   // Measurement noise actually added to the measured signals (sim2): 0 = off.
   double noise_current_A = 0.0, noise_voltage_V = 0.0, noise_flow_kg_s = 0.0;
   double noise_sample_time_s = 0.1;
