@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <sstream>
 
 #include "app/files.hpp"
@@ -394,6 +395,10 @@ RunOutcome run_scenario(const RunRequest& request) {
   }
   out.stats = sim.stats();
   out.stop_reason = sim.stop_reason();
+  for (const SimulationWarning& w : sim.warnings()) {  // the components' output checks, each once
+    out.warnings.push_back(w.message);
+    std::cerr << "warning: " << w.message << "\n";
+  }
   out.t_end = p.build.options.t_end;
   out.t_reached = sim.time();
   if (out.status == "ok" && sim.interrupted()) {
@@ -511,6 +516,7 @@ std::string summary_json(const RunOutcome& o) {
   nlohmann::ordered_json roles = nlohmann::ordered_json::object();
   for (const auto& [name, names] : o.roles) roles[name] = names;
   j["roles"] = roles;
+  j["warnings"] = o.warnings;
   return j.dump(2, ' ', false, nlohmann::ordered_json::error_handler_t::replace) + "\n";
 }
 

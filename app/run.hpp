@@ -64,6 +64,7 @@ struct RunOutcome {
   long unknowns = 0, differential = 0, jacobian_nonzeros = 0, components = 0, recorded = 0;
   Figures figures;  // the system's summary figures
   Roles roles;      // what its signals are (for plots)
+  std::vector<std::string> warnings;  // Simulation::warnings(), each once
 };
 
 // Bounds on what one run may produce, so that a typo (an output interval of

@@ -6,6 +6,7 @@ add_library(fchps_components
   rotational/library.cpp
   control/library.cpp
   control/care.cpp
+  battery/radial_grid.cpp
   battery/library.cpp
   hybrid/library.cpp
   gas/library.cpp

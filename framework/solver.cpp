@@ -15,6 +15,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <iterator>
 #include <limits>
 #include <numeric>
 #include <sstream>
@@ -130,6 +131,9 @@ Simulation::Simulation(Assembly& assembly, SolverOptions options)
   yp_.assign(n, 0.0);
   impl_->ones.assign(n, 1.0);
   impl_->cj.assign(n, 0.0);
+  const auto& leaves = assembly_.leaves();
+  for (std::size_t k = 0; k < leaves.size(); ++k)
+    if (leaves[k].component->checks_outputs()) checked_leaves_.push_back(static_cast<int>(k));
 }
 
 Simulation::~Simulation() {
@@ -346,9 +350,13 @@ void Simulation::advance_to(double target) {
     if (next_time_event_ < time_events_.size()) t_stop = std::min(t_stop, time_events_[next_time_event_]);
     for (double s : next_sample_) t_stop = std::min(t_stop, s);
     if (t_stop < options_.t_end || options_.stop_at_end) IDASetStopTime(im.ida, t_stop);
-    const double tout = next_output_ < outputs_.size() ? std::min(outputs_[next_output_], t_stop) : t_stop;
+    // Step output takes one step per call (IDA_ONE_STEP) and interpolates the
+    // output times it passes; otherwise IDA stops at each output time.
+    const bool by_step = options_.output_steps > 0;
+    const double tout =
+        by_step || next_output_ >= outputs_.size() ? t_stop : std::min(outputs_[next_output_], t_stop);
     double t_reached = t_;
-    const int flag = IDASolve(im.ida, tout, &t_reached, im.y, im.yp, IDA_NORMAL);
+    const int flag = IDASolve(im.ida, tout, &t_reached, im.y, im.yp, by_step ? IDA_ONE_STEP : IDA_NORMAL);
     if (flag < 0 && stop_requested()) {
       interrupted_ = true;  // the state stays at the last output: nothing half-written
       break;
@@ -357,7 +365,13 @@ void Simulation::advance_to(double target) {
       im.own.wall_time_s += seconds_since(wall);
       fail("IDASolve failed", flag);
     }
+    if (by_step) emit_outputs_within_step(t_, t_reached);
     t_ = t_reached;
+    if (by_step && flag != IDA_ROOT_RETURN && ++steps_since_output_ >= options_.output_steps) {
+      steps_since_output_ = 0;
+      const bool scheduled_here = next_output_ < outputs_.size() && t_ >= outputs_[next_output_] - eps;
+      if (!scheduled_here && t_ != last_output_t_ && t_ <= options_.t_end + eps) emit_output(t_);
+    }
     if (flag == IDA_ROOT_RETURN) {
       std::vector<int> found(assembly_.root_count());
       IDAGetRootInfo(im.ida, found.data());
@@ -385,9 +399,82 @@ void Simulation::advance_to(double target) {
   im.own.wall_time_s += seconds_since(wall);
 }
 
-void Simulation::emit_output(double t) {
+namespace {
+// Collects one component's output warnings into the Simulation's list, each
+// (component, key) once.
+class WarningCollector : public OutputWarnings {
+ public:
+  WarningCollector(std::vector<SimulationWarning>& list, const AtomicComponent& c, double t)
+      : list_(list), component_(c), t_(t) {}
+  bool wants(const char* key) const override {
+    for (const SimulationWarning& w : list_)
+      if (w.key == key && w.component == path()) return false;
+    return true;
+  }
+  void warn(const char* key, const std::string& message) override {
+    if (wants(key)) list_.push_back({t_, path(), key, message});
+  }
+
+ private:
+  const std::string& path() const {
+    if (path_.empty()) path_ = component_.path();
+    return path_;
+  }
+  std::vector<SimulationWarning>& list_;
+  const AtomicComponent& component_;
+  double t_;
+  mutable std::string path_;
+};
+}  // namespace
+
+
+void Simulation::emit_outputs_within_step(double t_from, double t_to) {
+  Impl& im = *impl_;
+  const double eps = 1e-12 * std::max(1.0, std::abs(options_.t_end));
+  while (next_output_ < outputs_.size() && outputs_[next_output_] > t_from + eps &&
+         outputs_[next_output_] < t_to - eps) {
+    const double t = outputs_[next_output_++];
+    if (!im.y_between) {
+      im.y_between = N_VClone(im.y);
+      im.yp_between = N_VClone(im.y);
+    }
+    // Within the last step IDA's interpolating polynomial is the solution's own order.
+    if (IDAGetDky(im.ida, t, 0, im.y_between) < 0 || IDAGetDky(im.ida, t, 1, im.yp_between) < 0)
+      fail("IDAGetDky failed at an output time inside a step", -1);
+    emit_output(t, N_VGetArrayPointer(im.y_between), N_VGetArrayPointer(im.yp_between));
+  }
+}
+
+void Simulation::add_dense_outputs(double t) {
+  if (!(options_.dense_window > 0 && options_.dense_interval > 0) || t >= options_.t_end) return;
+  // Only after a discontinuity, a rare event: allocating here is fine.
+  std::vector<double> dense;
+  const double end = std::min(t + options_.dense_window, options_.t_end);
+  for (long k = 1;; ++k) {
+    const double tk = t + static_cast<double>(k) * options_.dense_interval;
+    if (tk > end) break;
+    dense.push_back(tk);
+  }
+  const auto first = outputs_.begin() + static_cast<std::ptrdiff_t>(next_output_);
+  std::vector<double> merged;
+  merged.reserve(static_cast<std::size_t>(outputs_.end() - first) + dense.size());
+  std::merge(first, outputs_.end(), dense.begin(), dense.end(), std::back_inserter(merged));
+  const double eps = 1e-9 * options_.dense_interval;
+  merged.erase(std::unique(merged.begin(), merged.end(), [eps](double a, double b) { return b - a < eps; }),
+               merged.end());
+  outputs_.erase(first, outputs_.end());
+  outputs_.insert(outputs_.end(), merged.begin(), merged.end());
+}
+
+void Simulation::emit_output(double t, const double* y, const double* yp) {
+  last_output_t_ = t;
   if (initialized_) check_physical_range("at an output");
-  for (Observer* o : observers_) o->output(t, y_.data(), yp_.data());
+  const auto& leaves = assembly_.leaves();
+  for (int k : checked_leaves_) {
+    WarningCollector sink(warnings_, *leaves[k].component, t);
+    assembly_.check_output(leaves[k], t, y, yp, sink);
+  }
+  for (Observer* o : observers_) o->output(t, y, yp);
 }
 
 void Simulation::fail(const std::string& what, int flag) {

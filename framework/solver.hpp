@@ -36,6 +36,11 @@ struct SolverOptions {
   double t_end = 1.0;
   double output_interval = 0.0;      // 0: 100 intervals over [t0, t_end]
   std::vector<double> output_times;  // explicit output times (override the interval)
+  // Fast transients: also an output row on every output_steps-th accepted
+  // integrator step (0: off), and, for dense_window after each discontinuity
+  // (an event that changes the model), rows every dense_interval (0: off).
+  long output_steps = 0;
+  double dense_window = 0.0, dense_interval = 0.0;
   double rtol = 1e-6;
   double atol = 1e-8;  // absolute tolerance = atol * nominal, unless a variable sets abs_tol
   double max_step = 0.0;  // 0: no limit
@@ -62,6 +67,13 @@ struct SolverStats {
   long reinits = 0, events = 0, ic_newton_iterations = 0;
   double wall_time_s = 0.0, residual_time_s = 0.0, jacobian_time_s = 0.0, linear_setup_time_s = 0.0;
   SolverStats& operator+=(const SolverStats& o);
+};
+
+// A component's warning about the results (AtomicComponent::check_output):
+// the first output time it was seen at, the component's path, its key and message.
+struct SimulationWarning {
+  double t;
+  std::string component, key, message;
 };
 
 // Receives results as they are produced.
@@ -95,6 +107,8 @@ class Simulation {
   const std::string& stop_reason() const { return stop_reason_; }
   // True if a stop was requested from outside (framework/interrupt.hpp) and the run ended there.
   bool interrupted() const { return interrupted_; }
+  // The components' output warnings, each (component, key) once, in the order first seen.
+  const std::vector<SimulationWarning>& warnings() const { return warnings_; }
   const std::vector<double>& y() const { return y_; }
   const std::vector<double>& yp() const { return yp_; }
   SolverStats stats() const;
@@ -111,7 +125,12 @@ class Simulation {
   // SolverError with the worst equations by name.
   void newton(const std::vector<char>& unknown_is_y, const char* purpose);
   void consistent_start(const char* purpose);
-  void emit_output(double t);
+  void emit_output(double t) { emit_output(t, y_.data(), yp_.data()); }
+  void emit_output(double t, const double* y, const double* yp);
+  // Step output: the output times inside the step just taken, interpolated.
+  void emit_outputs_within_step(double t_from, double t_to);
+  // Dense output: rows every dense_interval for dense_window after t.
+  void add_dense_outputs(double t);
   // A state outside its physical range (VarOptions::min, max) is a failure naming it.
   void check_physical_range(const char* when) const;
   [[noreturn]] void fail(const std::string& what, int flag);
@@ -130,12 +149,16 @@ class Simulation {
   bool initialized_ = false;
   std::vector<double> outputs_;  // remaining output times
   std::size_t next_output_ = 0;
+  long steps_since_output_ = 0;  // step output: accepted steps since the last step row
+  double last_output_t_ = -1e300;
   std::vector<double> time_events_;                 // all breakpoints, sorted
   std::vector<std::vector<double>> leaf_time_events_;  // each component's own
   std::size_t next_time_event_ = 0;
   std::vector<double> next_sample_;  // per leaf, +inf if not sampled
   std::string stop_reason_;
   bool interrupted_ = false;
+  std::vector<SimulationWarning> warnings_;
+  std::vector<int> checked_leaves_;  // leaves whose checks_outputs() is true
   std::unique_ptr<Impl> impl_;
 };
 

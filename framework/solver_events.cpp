@@ -40,6 +40,8 @@ void Simulation::schedule() {
     outputs_.push_back(options_.t_end);
   }
   next_output_ = 0;
+  steps_since_output_ = 0;
+  last_output_t_ = -1e300;
   time_events_.clear();
   const auto& leaves = assembly_.leaves();
   leaf_time_events_.clear();
@@ -158,6 +160,7 @@ bool Simulation::handle_events_at(double t, bool initial) {
   const int flag = IDAReInit(impl_->ida, t_, impl_->y, impl_->yp);
   if (flag < 0) fail("IDAReInit failed", flag);
   impl_->pivot_again = true;
+  add_dense_outputs(t_);
   ++impl_->own.reinits;
   return true;
 }
@@ -169,6 +172,7 @@ void Simulation::reinitialize() {
   const int flag = IDAReInit(im.ida, t_, im.y, im.yp);
   if (flag < 0) fail("IDAReInit failed", flag);
   im.pivot_again = true;
+  add_dense_outputs(t_);
   ++im.own.reinits;
 }
 

@@ -29,6 +29,7 @@ struct Simulation::Impl {
   SUNContext ctx = nullptr;
   void* ida = nullptr;
   N_Vector y = nullptr, yp = nullptr, atol = nullptr, id = nullptr, constraints = nullptr;
+  N_Vector y_between = nullptr, yp_between = nullptr;  // output times inside a step (step output)
   SUNMatrix J = nullptr;
   SUNLinearSolver LS = nullptr;
   std::vector<double> ones, cj;  // Jacobian seeds: a_j = 1, b_j = cj
@@ -62,7 +63,7 @@ struct Simulation::Impl {
     if (ida) IDAFree(&ida);
     if (LS) SUNLinSolFree(LS);
     if (J) SUNMatDestroy(J);
-    for (N_Vector v : {y, yp, atol, id, constraints})
+    for (N_Vector v : {y, yp, atol, id, constraints, y_between, yp_between})
       if (v) N_VDestroy(v);
     if (ctx) SUNContext_Free(&ctx);
   }

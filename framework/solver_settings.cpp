@@ -11,6 +11,12 @@ const Fields<SolverOptions>& solver_fields() {
         .real("t_end_s", &O::t_end, "s", Range::closed(-horizon, horizon), "end time")
         .real("output_interval_s", &O::output_interval, "s", Range::closed(0, horizon),
               "time between output rows (0: 100 rows over the run)")
+        .integer("output_steps", &O::output_steps, 0, 1000000000L,
+                 "also a row on every k-th accepted integrator step (0: off; 1: every step)")
+        .real("dense_window_s", &O::dense_window, "s", Range::closed(0, horizon),
+              "after each discontinuity, rows every dense_interval_s for this long (0: off)")
+        .real("dense_interval_s", &O::dense_interval, "s", Range::closed(0, horizon),
+              "time between the rows after a discontinuity")
         .real("rtol", &O::rtol, "1", Range::closed(0, 1), "relative tolerance of the integrator")
         .real("atol", &O::atol, "1", Range::closed(0, 1e6),
               "absolute tolerance, times each variable's nominal value")
@@ -28,6 +34,10 @@ const Fields<SolverOptions>& solver_fields() {
     f.check([](const O& o, const Where& where) {
       if (!(o.t_end > o.t0)) where.fail("t_end_s", "= " + number_text(o.t_end) + " s must lie after t0_s = " +
                                                      number_text(o.t0) + " s");
+      if (o.dense_window > 0 && !(o.dense_interval > 0))
+        where.fail("dense_interval_s", "must be positive when dense_window_s = " + number_text(o.dense_window) + " s");
+      if (o.dense_window > 0 && o.dense_window / o.dense_interval > 1e6)
+        where.fail("dense_interval_s", "= " + number_text(o.dense_interval) + " s would write more than 1e6 rows after each discontinuity");
       if (o.rtol == 0 && o.atol == 0) where.fail("atol", "and rtol are both 0: the error test needs one of them");
     });
     return f;

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <functional>
 #include <string>
+#include <type_traits>
 
 #include "components/battery/paper_filter.hpp"
 #include "components/battery/soc_sensitivity.hpp"
@@ -87,20 +88,22 @@ void attach_soc_sensitivity(SystemBuild& b) {
   const LoopFilter loop = loop_filter(b, "soc_sensitivity");
   Composite& sys = *loop.root;
   const battery::PaperFilter recipe = nominal(loop.filter->recipe());
-  const battery::PaperFilterModel model{battery::believed_cell(recipe.pack.cell, recipe.soc_anchor, recipe.errors)};
-  const battery::FilterMatrices f = battery::filter_matrices(model, recipe.design);
-  auto& sens = sys.add<battery::SocSensitivity<battery::kPaperFilterNodes>>(
-      "ekf_sensitivity", model, f.options, f.x0, f.P0, f.Qc, f.Rd, recipe.pack.n_series, recipe.pack.n_parallel);
-  sys.connect(*loop.filter->i, *sens.i);
-  sys.connect(*loop.filter->v, *sens.v);
-  for (int k = 0; k < battery::kTable2Count; ++k)
-    add_square_integral(sys, std::string("soc_sensitivity_cost_") + battery::kTable2Names[k], *sens.d[k]);
-  // Table 2's last row perturbs c_smax,p and c_smax,n together: the cross term too.
-  auto& cross = sys.add<control::Product>("soc_sensitivity_cross");
-  auto& cross_cost = sys.add<control::Integrator>("soc_sensitivity_cost_c_smax_p_c_smax_n");
-  sys.connect(*sens.d[0], cross.u1);
-  sys.connect(*sens.d[1], cross.u2);
-  sys.connect(cross.y, cross_cost.u);
+  battery::with_filter_model(recipe, [&](const auto& model) {
+    using Sensitivity = battery::SocSensitivity<battery::kPaperFilterNodes, std::decay_t<decltype(model)>>;
+    const auto f = battery::filter_matrices(model, recipe.design);
+    auto& sens = sys.add<Sensitivity>("ekf_sensitivity", model, f.options, f.x0, f.P0, f.Qc, f.Rd,
+                                      recipe.pack.n_series, recipe.pack.n_parallel);
+    sys.connect(*loop.filter->i, *sens.i);
+    sys.connect(*loop.filter->v, *sens.v);
+    for (int k = 0; k < battery::kTable2Count; ++k)
+      add_square_integral(sys, std::string("soc_sensitivity_cost_") + battery::kTable2Names[k], *sens.d[k]);
+    // Table 2's last row perturbs c_smax,p and c_smax,n together: the cross term too.
+    auto& cross = sys.add<control::Product>("soc_sensitivity_cross");
+    auto& cross_cost = sys.add<control::Integrator>("soc_sensitivity_cost_c_smax_p_c_smax_n");
+    sys.connect(*sens.d[0], cross.u1);
+    sys.connect(*sens.d[1], cross.u2);
+    sys.connect(cross.y, cross_cost.u);
+  });
 
   b.needs.push_back("ekf_sensitivity.soc");
   for (const char* p : battery::kTable2Names) {

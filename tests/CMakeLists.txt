@@ -12,6 +12,7 @@ add_executable(fchps_tests
   framework/heat2d_test.cpp
   framework/events_test.cpp
   framework/initialization_test.cpp
+  framework/output_warnings_test.cpp
   components/electrical_test.cpp
   components/cycler_test.cpp
   components/control_test.cpp
@@ -29,6 +30,9 @@ add_executable(fchps_tests
   components/battery_validation_test.cpp
   components/battery_observables_test.cpp
   components/battery_thevenin_test.cpp
+  components/battery_radial_grid_test.cpp
+  components/battery_accuracy_test.cpp
+  components/battery_spme_test.cpp
   components/gas_test.cpp
   components/fuelcell_test.cpp
   components/fuelcell_linearization_test.cpp
@@ -40,6 +44,7 @@ add_executable(fchps_tests
   app/input_file_test.cpp
   app/model_file_test.cpp
   app/reliability_test.cpp
+  app/run_warnings_test.cpp
 )
 target_link_libraries(fchps_tests PRIVATE fchps_app GTest::gtest_main)
 target_include_directories(fchps_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
@@ -55,3 +60,9 @@ if(NOT FCHPS_SANITIZE)
   target_include_directories(fchps_allocation_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   gtest_discover_tests(fchps_allocation_tests DISCOVERY_TIMEOUT 60)
 endif()
+
+# Discharge curves of the P2D cell on any mesh (scripts/p2d_reference.sh makes
+# the converged reference of tests/data/ with it; docs/battery-accuracy.md).
+add_executable(fchps_p2d_curves tools/p2d_curves.cpp)
+target_link_libraries(fchps_p2d_curves PRIVATE fchps_systems)
+target_include_directories(fchps_p2d_curves PRIVATE ${PROJECT_SOURCE_DIR})

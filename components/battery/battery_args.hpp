@@ -31,7 +31,13 @@ inline const Fields<P2DMesh>& mesh_fields() {
     f.integer("n_neg", &P2DMesh::n_neg, 1, 2000, "finite volumes in the negative electrode")
         .integer("n_sep", &P2DMesh::n_sep, 1, 2000, "finite volumes in the separator")
         .integer("n_pos", &P2DMesh::n_pos, 1, 2000, "finite volumes in the positive electrode")
-        .integer("n_r", &P2DMesh::n_r, 2, 2000, "radial nodes per particle");
+        .integer("n_r", &P2DMesh::n_r, 2, 2000, "radial nodes per particle")
+        .choice("r_spacing", &P2DMesh::r_spacing, {"uniform", "geometric", "matched"},
+                "radial node spacing (docs/battery-accuracy.md)")
+        .real("r_stretch", &P2DMesh::r_stretch, "1", Range::closed(1, 1e4),
+              "geometric spacing: centre interval over surface interval")
+        .real("r_t_min", &P2DMesh::r_t_min, "1", Range::closed(1e-9, 1),
+              "matched spacing: start of the matched window, in units of R^2/D");
     return f;
   }();
   return fields;

@@ -78,7 +78,7 @@ void register_types(ComponentRegistry& r) {
       .nest("", &FilterArgs::design, soc_filter_fields())
       .nest("model_error.", &FilterArgs::errors, model_error_fields());
   r.add("battery.PaperSocObserver",
-        "the paper's EKF on the 11-node SPM with anode lag (section 1.2): inputs i [A], v [V] of the pack; output soc",
+        "the paper's EKF (section 1.2) on the 11-node SPM with anode lag or the SPMe (model = spm | spme): inputs i [A], v [V] of the pack; output soc",
         filter, [](const std::string& name, const FilterArgs& a) {
           PaperFilter recipe;
           recipe.pack.cell = cell_preset(a.cell);

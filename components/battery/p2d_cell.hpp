@@ -14,7 +14,10 @@
 // Discretisation: cell-centred finite volumes in x (N_n / N_s / N_p uniform
 // cells per region) and, at every electrode cell, one spherical particle of
 // N_r radial nodes (vertex-centred control volumes, the last on the
-// surface). Every flux is computed once per face and added to the two
+// surface) on a radial grid of radial_grid.hpp: by default the matched grid,
+// whose 11 shells follow the exact surface response of the particle from
+// ~0.03 s on (docs/battery-accuracy.md: within 0.5 mV of the converged
+// cell up to 40C, where the uniform 11-node grid was 100 mV off). Every flux is computed once per face and added to the two
 // cells it separates, with harmonic
 // (series-resistance) face coefficients, so solid lithium, electrolyte
 // lithium and charge are conserved to round-off. The collector current
@@ -44,11 +47,13 @@
 // kinetics, phi_s's by the terminals (phi_s(0) = n.v).
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <sstream>
 #include <string>
 
+#include "components/battery/radial_grid.hpp"
 #include "components/battery/smith_cell.hpp"
 #include "components/electrical/pin.hpp"
 #include "framework/solver.hpp"
@@ -60,6 +65,12 @@ namespace fchps::battery {
 // by the paper: (N_n + N_p) N_r + (N_n + N_s + N_p) = 24 * 11 + 36 = 300.
 struct P2DMesh {
   int n_neg = 12, n_sep = 12, n_pos = 12, n_r = 11;
+  // Radial node spacing (radial_grid.hpp); for Geometric the ratio of the
+  // centre interval to the surface one, for Matched the start of the
+  // matched window in R^2/D.
+  RadialSpacing r_spacing = RadialSpacing::Matched;
+  double r_stretch = 30.0;
+  double r_t_min = 1e-5;
   int cells() const { return n_neg + n_sep + n_pos; }
   int differential_states() const { return (n_neg + n_pos) * n_r + cells(); }
 };
@@ -117,20 +128,27 @@ class P2DCell : public Atomic<P2DCell> {
         v_max(*this, "v_max", 4.3, "V", "charge cut-off: the run stops above it", Bounds::positive()),
         theta_margin(*this, "theta_margin", 1e-4, "1",
                      "the run stops when a surface stoichiometry leaves (margin, 1 - margin)", Bounds::range(0, 0.5)),
-        c_e_min(*this, "c_e_min", 1.0, "mol/m3", "the run stops when c_e falls below it", Bounds::non_negative()) {
+        c_e_min(*this, "c_e_min", 1.0, "mol/m3", "the run stops when c_e falls below it", Bounds::non_negative()),
+        v_accuracy(*this, "v_accuracy", 5e-3, "V",
+                   "warn when the radial grid's estimated surface-potential error exceeds it (0: no check)",
+                   Bounds::non_negative()) {
     declare_observables();
   }
 
   std::string type_name() const override { return "battery.P2DCell"; }
   const P2DMesh& mesh() const { return mesh_; }
+  // The particles' radial grid for R = 1 (both electrodes share its shape).
+  const RadialGrid& radial() const { return grid_; }
 
   electrical::Pin p{*this, "p"}, n{*this, "n"};
 
  private:
   P2DMesh mesh_;
+  RadialGrid grid_ = radial_grid(mesh_.n_r, mesh_.r_spacing, mesh_.r_stretch, mesh_.r_t_min);
   static P2DMesh check(P2DMesh m) {
     if (m.n_neg < 1 || m.n_sep < 1 || m.n_pos < 1 || m.n_r < 2)
       throw ModelError("P2DCell: every region needs >= 1 cell and a particle >= 2 radial nodes");
+    if (!(m.r_stretch >= 1.0)) throw ModelError("P2DCell: r_stretch must be >= 1");
     return m;
   }
   const int Nn = mesh_.n_neg, Ns = mesh_.n_sep, Np = mesh_.n_pos, Nr = mesh_.n_r, Nx = Nn + Ns + Np;
@@ -170,7 +188,7 @@ class P2DCell : public Atomic<P2DCell> {
  public:
   Parameter L_n, L_s, L_p, R_s_n, R_s_p, eps_s_n, eps_s_p, eps_e_n, eps_e_s, eps_e_p, sigma_n, sigma_p, D_s_n, D_s_p,
       c_max_n, c_max_p, k_n, k_p, theta0_n, theta100_n, theta0_p, theta100_p, t_plus, D_e, c_e0, alpha_a, alpha_c,
-      A, R_f, T, brug, kappa_b, a_s_eps_e, soc0, v_min, v_max, theta_margin, c_e_min;
+      A, R_f, T, brug, kappa_b, a_s_eps_e, soc0, v_min, v_max, theta_margin, c_e_min, v_accuracy;
 
   // Specific interfacial areas [1/m] (correction 1 unless a_s_eps_e = 1).
   double a_s_n() const { return 3.0 * (a_s_eps_e() > 0.5 ? eps_e_n() : eps_s_n()) / R_s_n(); }
@@ -300,6 +318,56 @@ class P2DCell : public Atomic<P2DCell> {
     }
     for (int k = 0; k < Nx; ++k) g[r++] = e(c_e[k]) - c_e_min();
   }
+  // The radial grid's accuracy at an output (AtomicComponent::check_output).
+  // In each particle the shells hold a surface-to-bulk difference Delta
+  // under the flux j; read as a point of a constant-flux transient, the
+  // grid's own step response (RadialGrid::surface_error) gives the error of
+  // the surface stoichiometry it carries there, in units of j R / (D c_max).
+  // Times the local OCP slope |dU/dtheta| at the surface that is a
+  // surface-potential error; the slope is capped at 4x the electrode's mean
+  // slope over its window (0.18 V anode, 0.84 V cathode for the Smith cell),
+  // so that the dive of U_p that ends a discharge, which magnifies any
+  // grid's error in V at a given time but not in the time to the cut-off,
+  // does not count. The first output where one particle's estimate exceeds
+  // v_accuracy is reported, once. This covers the radial grid only, not the
+  // x mesh or the time step.
+  bool checks_outputs() const override { return v_accuracy() > 0; }
+  void check_output(const Local<double>& e, OutputWarnings& w) const override {
+    if (!w.wants("radial_grid")) return;
+    struct Worst {
+      double volts = 0, delta = 0, theta_error = 0;
+      int cell = -1;
+      bool anode = true;
+    } worst;
+    auto scan = [&](VarArray j, VarArray th_se, VarArray th, int cells, double R, double D, double c_max, auto U,
+                    double th0, double th100, bool anode) {
+      const double cap = 4.0 * std::abs(U(th0) - U(th100)) / std::abs(th0 - th100);
+      for (int q = 0; q < cells; ++q) {
+        const double scale = std::abs(e(j[q])) / kFaraday * R / (D * c_max);  // theta per unit j R / D
+        if (!(scale > 0)) continue;
+        const double delta = std::abs(e(th[q]) - e(th_se[q]));
+        const double theta_error = scale * grid_.surface_error(delta / scale);
+        const double x = std::clamp(e(th_se[q]), 1e-3, 1.0 - 1e-3), h = 1e-6;
+        const double slope = std::min(cap, std::abs(U(x + h) - U(x - h)) / (2 * h));
+        if (slope * theta_error > worst.volts) worst = {slope * theta_error, delta, theta_error, q, anode};
+      }
+    };
+    scan(i_int_n, theta_se_n, theta_n, Nn, R_s_n(), D_s_n(), c_max_n(), [](double x) { return U_n(x); },
+         theta0_n(), theta100_n(), true);
+    scan(i_int_p, theta_se_p, theta_p, Np, R_s_p(), D_s_p(), c_max_p(), [](double x) { return U_p(x); },
+         theta0_p(), theta100_p(), false);
+    if (!(worst.volts > v_accuracy())) return;
+    std::ostringstream msg;
+    msg << "battery cell '" << path() << "': the radial grid (" << Nr << " nodes, " << spacing_name(mesh_.r_spacing)
+        << ") does not resolve the particle surface: estimated surface-potential error " << worst.volts * 1e3
+        << " mV > v_accuracy = " << v_accuracy() * 1e3 << " mV in the " << (worst.anode ? "anode" : "cathode")
+        << " particle of x cell " << (worst.anode ? worst.cell : Nn + Ns + worst.cell) << " of " << Nx
+        << " at t = " << e.t << " s (surface - bulk stoichiometry "
+        << worst.delta << ", estimated error " << worst.theta_error
+        << "); refine n_r or use the matched radial grid (docs/battery-accuracy.md)";
+    w.warn("radial_grid", msg.str());
+  }
+
   void on_event(EventContext& ctx) const override {
     std::ostringstream msg;
     msg << "battery cell '" << path() << "': ";
@@ -339,41 +407,34 @@ class P2DCell : public Atomic<P2DCell> {
     return {2, k - Nn - Ns, L_p() / Np, eps_e_p(), a_s_p()};
   }
 
-  // Eq. (8) in conservative form, vertex-centred: N_r nodes r_k = k dr,
-  // dr = R_s / (N_r - 1), node 0 at the centre, node N_r - 1 on the surface;
-  // node k owns the shell between the midpoints (clipped to [0, R_s]), of
-  // volume V_k (4 pi dropped). d/dt (V_k c_k) = r_in^2 N_in - r_out^2 N_out,
-  // N = -D_s dc/dr at midpoints, N(R_s) = j = i_int / F. The surface node is c_se itself,
-  // so a current step does not move c_se at t = 0+ (a cell-centred outer
-  // shell extrapolated with j dr / 2D would, by ~10 mV at 1C).
-  // theta_bulk = sum V_k c_k / (R^3 / 3) / c_max.
-  static double node_volume(int k, int nr, double dr) {
-    const double r0 = k == 0 ? 0.0 : (k - 0.5) * dr, r1 = k == nr - 1 ? (nr - 1) * dr : (k + 0.5) * dr;
-    return (r1 * r1 * r1 - r0 * r0 * r0) / 3.0;
-  }
+  // Eq. (8) in conservative form on the radial grid (radial_grid.hpp):
+  // vertex-centred shells, node 0 at the centre, node N_r - 1 on the
+  // surface; R^3/3 w_k dc_k/dt = D R [g_{k+1} (c_{k+1} - c_k) - g_k (c_k - c_{k-1})]
+  // - [surface] R^2 j, j = i_int / F. The surface node is c_se itself, so a
+  // current step does not move c_se at t = 0+ (a cell-centred outer shell
+  // extrapolated with j dr / 2D would, by ~10 mV at 1C).
+  // theta_bulk = sum w_k c_k / c_max.
   template <class S>
   void particles(Local<S>& e, VarArray cs, VarArray j, VarArray th_se, VarArray th_bulk, EqArray rows, EqArray surf,
                  EqArray bulk, int cells, double R, double D, double c_max) const {
-    const double dr = R / (Nr - 1), v_total = R * R * R / 3.0;
+    const double* w = grid_.weight.data();
+    const double* g = grid_.conductance.data();
+    const double k_diff = 3.0 * D / (R * R), k_flux = 3.0 / (R * kFaraday * w[Nr - 1]);
     for (int q = 0; q < cells; ++q) {
       const int o = q * Nr;
       S mass{};
-      double vol_prev = 0.0;
       for (int k = 0; k < Nr; ++k) {
-        const double vol = node_volume(k, Nr, dr);
         e[rows[o + k]] = e.der(cs[o + k]);
-        if (k > 0) {  // face at the midpoint between nodes k-1 and k
-          const double rf = (k - 0.5) * dr;
-          const S Q = -D * rf * rf * (e(cs[o + k]) - e(cs[o + k - 1])) / dr;
-          e[rows[o + k - 1]] += Q / vol_prev;
-          e[rows[o + k]] -= Q / vol;
+        if (k > 0) {  // face between nodes k-1 and k: outward flux (per k_diff)
+          const S Q = g[k] * (e(cs[o + k]) - e(cs[o + k - 1]));
+          e[rows[o + k - 1]] -= k_diff / w[k - 1] * Q;
+          e[rows[o + k]] += k_diff / w[k] * Q;
         }
-        mass += vol * e(cs[o + k]);
-        vol_prev = vol;
+        mass += w[k] * e(cs[o + k]);
       }
-      e[rows[o + Nr - 1]] += R * R * e(j[q]) / (kFaraday * vol_prev);
+      e[rows[o + Nr - 1]] += k_flux * e(j[q]);
       e[surf[q]] = e(th_se[q]) - e(cs[o + Nr - 1]) / c_max;
-      e[bulk[q]] = e(th_bulk[q]) - mass / (v_total * c_max);
+      e[bulk[q]] = e(th_bulk[q]) - mass / c_max;
     }
   }
 

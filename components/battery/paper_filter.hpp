@@ -14,6 +14,7 @@
 #include "components/battery/pack.hpp"
 #include "components/battery/soc_observer.hpp"
 #include "components/battery/spm.hpp"
+#include "components/battery/spme.hpp"
 #include "framework/settings.hpp"
 
 namespace fchps::battery {
@@ -45,8 +46,14 @@ inline const Fields<CellModelErrors>& model_error_fields() {
   return fields;
 }
 
-// The filter's sampling, initial estimate and covariances (§1.2).
+// The filter's cell model: the paper's single particle with the anode
+// surface lag (spm.hpp), or the SPMe (spme.hpp), which adds the electrolyte.
+// docs/fchps.md measures both as the FCHPS's filter.
+enum class FilterCellModel { spm, spme };
+
+// The filter's model, sampling, initial estimate and covariances (§1.2).
 struct SocFilterDesign {
+  FilterCellModel model = FilterCellModel::spm;
   double sample_time_s = 1.0;
   double soc0 = 0.5;            // the filter's initial estimate
   double sigma_soc0 = 0.1;      // its standard deviation
@@ -57,7 +64,9 @@ inline const Fields<SocFilterDesign>& soc_filter_fields() {
   static const Fields<SocFilterDesign> fields = [] {
     using D = SocFilterDesign;
     Fields<D> f;
-    f.real("sample_time_s", &D::sample_time_s, "s", Range::closed(1e-3, 3600), "the EKF's sample time")
+    f.choice("model", &D::model, {"spm", "spme"},
+             "the filter's cell model: spm (the paper's, with the anode lag) or spme (with the electrolyte)")
+        .real("sample_time_s", &D::sample_time_s, "s", Range::closed(1e-3, 3600), "the EKF's sample time")
         .real("soc0", &D::soc0, "1", Range{0, 1, true, true}, "the filter's initial SOC estimate")
         .real("sigma_soc0", &D::sigma_soc0, "1", Range::above(0, 1), "standard deviation of the initial estimate")
         .real("sigma_v_V", &D::sigma_v_V, "V", Range::above(0, 10), "cell-voltage noise the filter assumes")
@@ -80,7 +89,8 @@ struct PaperFilter {
 inline constexpr int kPaperFilterNodes = 11;  // radial nodes: the plant's particle mesh (docs/fchps.md)
 using PaperSpm = SingleParticleModel<kPaperFilterNodes>;
 using PaperFilterModel = SpmWithAnodeLag<kPaperFilterNodes>;
-using PaperObserver = SocObserver<kPaperFilterNodes>;
+// The SPMe on the same particle: 3/2/3 electrolyte cells (docs/fchps.md).
+using PaperSpmeModel = SpmeModel<kPaperFilterNodes, 3, 2, 3>;
 
 // The filter's (or a controller's) view of the cell: the pack's cell with the errors on its own copy.
 inline PaperSpm believed_cell(const CellParams& cell, double soc_anchor, const CellModelErrors& e) {
@@ -96,45 +106,68 @@ inline PaperSpm believed_cell(const CellParams& cell, double soc_anchor, const C
   return m;
 }
 
+// Calls f with the recipe's filter model (a PaperFilterModel or a
+// PaperSpmeModel): the model's type decides the filter's size, so code that
+// builds a filter is written once as a generic f.
+template <class F> void with_filter_model(const PaperFilter& r, F&& f) {
+  const PaperSpm spm = believed_cell(r.pack.cell, r.soc_anchor, r.errors);
+  if (r.design.model == FilterCellModel::spme) {
+    PaperSpmeModel m = PaperSpmeModel::from(r.pack.cell, r.soc_anchor);
+    m.lag.spm = spm;  // the errors sit on the particle; the electrolyte is the pack cell's
+    f(m);
+  } else {
+    f(PaperFilterModel{spm});
+  }
+}
+
 // The EKF's options, initial estimate and covariances for a filter model.
-struct FilterMatrices {
+template <class Model> struct FilterMatrices {
+  using Filter = typename control::EKFBlock<Model>;
   control::EkfOptions options;
-  PaperObserver::Filter::Vx x0;
-  PaperObserver::Filter::Mx P0, Qc;
-  PaperObserver::Filter::My Rd;
+  typename Filter::Vx x0;
+  typename Filter::Mx P0, Qc;
+  typename Filter::My Rd;
 };
-inline FilterMatrices filter_matrices(const PaperFilterModel& model, const SocFilterDesign& d) {
+template <class Model> FilterMatrices<Model> filter_matrices(const Model& model, const SocFilterDesign& d) {
+  using M = FilterMatrices<Model>;
   constexpr int Nr = kPaperFilterNodes;
-  FilterMatrices f{{d.sample_time_s, 10, control::EkfNoiseDiscretization::VanLoan}, {}, {}, {}, {}};
-  f.x0 = PaperObserver::Filter::Vx(model.uniform_state(d.soc0).data());
-  const double theta_sd = d.sigma_soc0 * (model.spm.theta0_p - model.spm.theta100_p);
+  M f{{d.sample_time_s, 10, control::EkfNoiseDiscretization::VanLoan}, {}, {}, {}, {}};
+  f.x0 = typename M::Filter::Vx(model.uniform_state(d.soc0).data());
+  const PaperSpm& spm = cathode_model(model);
+  const double theta_sd = d.sigma_soc0 * (spm.theta0_p - spm.theta100_p);
   // A SOC error moves all cathode nodes together: a fully correlated prior, plus a little
-  // independent spread; the anode lag state starts known (at rest).
-  f.P0 = PaperObserver::Filter::Mx::Identity() * 1e-8;
-  f.P0.topLeftCorner<Nr, Nr>().array() += theta_sd * theta_sd;
-  f.Qc = PaperObserver::Filter::Mx::Identity() * d.q_theta_per_s;
-  f.Rd = PaperObserver::Filter::My::Constant(d.sigma_v_V * d.sigma_v_V);
+  // independent spread; the anode lag state (and the SPMe's electrolyte) starts known (at rest).
+  f.P0 = M::Filter::Mx::Identity() * 1e-8;
+  f.P0.template topLeftCorner<Nr, Nr>().array() += theta_sd * theta_sd;
+  f.Qc = M::Filter::Mx::Identity() * d.q_theta_per_s;
+  f.Rd = M::Filter::My::Constant(d.sigma_v_V * d.sigma_v_V);
   return f;
 }
 
 // The paper's observer built from its recipe, which it keeps (the studies'
-// add-ons read it to build a nominal twin on the same measurements).
+// add-ons read it to build a nominal twin on the same measurements): the
+// parts of a SocObserver (soc_observer.hpp) on the recipe's filter model.
 // Inputs i [A] (pack discharge current), v [V] (pack voltage); output soc.
-class PaperSocObserver : public PaperObserver {
+class PaperSocObserver : public Composite {
  public:
-  PaperSocObserver(std::string name, const PaperFilter& recipe)
-      : PaperSocObserver(std::move(name), recipe,
-                         PaperFilterModel{believed_cell(recipe.pack.cell, recipe.soc_anchor, recipe.errors)}) {}
+  PaperSocObserver(std::string name, const PaperFilter& recipe) : Composite(std::move(name)), recipe_(recipe) {
+    with_filter_model(recipe_, [&](const auto& model) {
+      const auto f = filter_matrices(model, recipe_.design);
+      const SocObserverPorts ports = add_soc_observer_parts<kPaperFilterNodes>(
+          *this, model, f.options, f.x0, f.P0, f.Qc, f.Rd, recipe_.pack.n_series, recipe_.pack.n_parallel);
+      i = ports.i;
+      v = ports.v;
+      soc = ports.soc;
+    });
+  }
   std::string type_name() const override { return "battery.PaperSocObserver"; }
   const PaperFilter& recipe() const { return recipe_; }
 
+  Port* i = nullptr;
+  Port* v = nullptr;
+  Port* soc = nullptr;
+
  private:
-  PaperSocObserver(std::string name, const PaperFilter& recipe, const PaperFilterModel& model)
-      : PaperSocObserver(std::move(name), recipe, model, filter_matrices(model, recipe.design)) {}
-  PaperSocObserver(std::string name, const PaperFilter& recipe, const PaperFilterModel& model, const FilterMatrices& f)
-      : PaperObserver(std::move(name), model, f.options, f.x0, f.P0, f.Qc, f.Rd, recipe.pack.n_series,
-                      recipe.pack.n_parallel, PaperObserver::Filter::OutputHold::Ramp),
-        recipe_(recipe) {}
   PaperFilter recipe_;
 };
 

@@ -3,8 +3,10 @@
 // measuring the pack current and voltage and estimating the cathode-based
 // SOC (the paper's C_s,p hat). A Composite of
 //   i_cell = i / N_p, v_cell = v / N_s       (the measured pack -> one cell)
-//   filter = EKFBlock<SpmWithAnodeLag<Nr>>  (u = i_cell, y = v_cell; the
-//            paper's Nr cathode nodes plus the anode surface lag, spm.hpp)
+//   filter = EKFBlock<Model>  (u = i_cell, y = v_cell; by default
+//            SpmWithAnodeLag<Nr>: the paper's Nr cathode nodes plus the anode
+//            surface lag, spm.hpp; or the SPMe of spme.hpp, whose first
+//            Nr + 1 states are the same)
 //   soc    = SOC of the filter's state (SpmSoc)
 // with inputs `i` [A] (discharge positive) and `v` [V] and output `soc`.
 #pragma once
@@ -41,10 +43,42 @@ class SpmSoc : public Atomic<SpmSoc<Nr>> {
   Eq definition = this->equation("soc");
 };
 
-template <int Nr = 4>
+// The cathode particle model of a filter model (its first Nr states).
+template <int Nr, class P>
+const SingleParticleModel<Nr, P>& cathode_model(const SpmWithAnodeLag<Nr, P>& m) {
+  return m.spm;
+}
+template <int Nr, class P>
+SingleParticleModel<Nr, P>& cathode_model(SpmWithAnodeLag<Nr, P>& m) {
+  return m.spm;
+}
+
+// The observer's parts added to `self` (i_cell, v_cell, filter,
+// soc_of_state, connected), and its exposed ports.
+struct SocObserverPorts {
+  Port* i;
+  Port* v;
+  Port* soc;
+};
+template <int Nr, class Model, class Filter = control::EKFBlock<Model>>
+SocObserverPorts add_soc_observer_parts(Composite& self, const Model& model, typename Filter::Filter::Options options,
+                                        typename Filter::Vx x0, typename Filter::Mx P0, typename Filter::Mx Qc,
+                                        typename Filter::My Rd, double n_series, double n_parallel = 1.0,
+                                        typename Filter::OutputHold hold = Filter::OutputHold::Ramp) {
+  auto& i_cell = self.add<control::Gain>("i_cell", 1.0 / n_parallel);
+  auto& v_cell = self.add<control::Gain>("v_cell", 1.0 / n_series);
+  auto& filter = self.add<Filter>("filter", model, options, x0, P0, Qc, Rd, hold);
+  auto& soc_out = self.add<SpmSoc<Nr>>("soc_of_state", cathode_model(model));
+  self.connect(i_cell.y, filter.u(0));
+  self.connect(v_cell.y, filter.y(0));
+  for (int k = 0; k < Nr; ++k) self.connect(filter.x(k), soc_out.x(k));
+  return {&self.expose(i_cell.u, "i"), &self.expose(v_cell.u, "v"), &self.expose(soc_out.soc, "soc")};
+}
+
+template <int Nr = 4, class FilterModel = SpmWithAnodeLag<Nr>>
 class SocObserver : public Composite {
  public:
-  using Model = SpmWithAnodeLag<Nr>;
+  using Model = FilterModel;
   using Filter = control::EKFBlock<Model>;
 
   SocObserver(std::string name, const Model& model, typename Filter::Filter::Options options,
@@ -55,7 +89,7 @@ class SocObserver : public Composite {
         i_cell(add<control::Gain>("i_cell", 1.0 / n_parallel)),
         v_cell(add<control::Gain>("v_cell", 1.0 / n_series)),
         filter(add<Filter>("filter", model, options, x0, P0, Qc, Rd, hold)),
-        soc_out(add<SpmSoc<Nr>>("soc_of_state", model.spm)) {
+        soc_out(add<SpmSoc<Nr>>("soc_of_state", cathode_model(model))) {
     connect(i_cell.y, filter.u(0));
     connect(v_cell.y, filter.y(0));
     for (int k = 0; k < Nr; ++k) connect(filter.x(k), soc_out.x(k));

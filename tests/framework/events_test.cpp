@@ -82,6 +82,85 @@ TEST(StateEvents, ThermostatSwitchesAtAnalyticTimes) {
   EXPECT_NEAR(ev[1].values[0], 4.0, 1e-7);
 }
 
+// The thermostat's exact trajectory from x = 0, heater on: phases of
+// ln(10/4), then ln(1.5) each, alternately cooling to 4 and heating to 6.
+double thermostat_x(double t) {
+  double start = 0.0, x0 = 0.0;
+  bool heating = true;
+  for (double length = std::log(2.5);; length = std::log(1.5)) {
+    if (t <= start + length) {
+      const double decay = std::exp(-(t - start));
+      return heating ? 10.0 - (10.0 - x0) * decay : x0 * decay;
+    }
+    start += length;
+    x0 = heating ? 6.0 : 4.0;
+    heating = !heating;
+  }
+}
+
+// Step output (run.output_steps): every accepted step is a row, the output
+// times a step passes are interpolated in it, and every row is the exact
+// trajectory to the tolerance.
+TEST(OutputModes, StepOutputRecordsEveryStepAndStillEveryOutputTime) {
+  SolverOptions o = tight(3.0, 0.1);
+  o.output_steps = 1;
+  auto run = testing::simulate(std::make_unique<Thermostat>("thermostat"), o, {"x"});
+  const auto& t = run.times();
+  const auto x = run.column("x");
+  auto fixed = testing::simulate(std::make_unique<Thermostat>("thermostat"), tight(3.0, 0.1), {"x"});
+  // Each scheduled time is still there, at the same value.
+  for (std::size_t k = 0; k < fixed.times().size(); ++k) {
+    const double tk = fixed.times()[k];
+    const auto at = std::find_if(t.begin(), t.end(), [&](double s) { return std::abs(s - tk) < 1e-12; });
+    ASSERT_NE(at, t.end()) << "output time " << tk << " missing";
+    EXPECT_NEAR(x[at - t.begin()], fixed.column("x")[k], 1e-8) << tk;
+  }
+  // And the steps in between: about one row per accepted step.
+  const long steps = run.simulation->stats().steps;
+  EXPECT_GT(static_cast<long>(t.size()), static_cast<long>(fixed.times().size()) + steps / 2);
+  EXPECT_LE(static_cast<long>(t.size()), static_cast<long>(fixed.times().size()) + steps + 1);
+  for (std::size_t k = 0; k < t.size(); ++k) {
+    if (k > 0) EXPECT_GT(t[k], t[k - 1]) << "rows out of order at " << k;
+    EXPECT_NEAR(x[k], thermostat_x(t[k]), 1e-7) << "t = " << t[k];
+  }
+  // Every 4th step: a quarter of the step rows.
+  o.output_steps = 4;
+  auto thinned = testing::simulate(std::make_unique<Thermostat>("thermostat"), o, {"x"});
+  const double step_rows = double(t.size() - fixed.times().size());
+  const double thinned_rows = double(thinned.times().size() - fixed.times().size());
+  EXPECT_NEAR(thinned_rows, step_rows / 4, 0.1 * step_rows / 4 + 3);
+}
+
+// Dense output (run.dense_window_s, run.dense_interval_s): after each
+// discontinuity (here each switch of the thermostat) rows every interval for
+// the window, on the exact trajectory.
+TEST(OutputModes, DenseOutputAfterEachDiscontinuity) {
+  SolverOptions o = tight(3.0, 0.5);
+  o.dense_window = 0.05;
+  o.dense_interval = 0.01;
+  auto run = testing::simulate(std::make_unique<Thermostat>("thermostat"), o, {"x"});
+  const auto& t = run.times();
+  const auto x = run.column("x");
+  const auto& ev = run.recorder->events();
+  ASSERT_GE(ev.size(), 3u);
+  for (const auto& e : ev) {
+    if (e.t > 3.0 - 0.05) continue;
+    for (int j = 1; j <= 5; ++j) {
+      const double tj = e.t + 0.01 * j;
+      const auto at = std::find_if(t.begin(), t.end(), [&](double s) { return std::abs(s - tj) < 1e-9; });
+      ASSERT_NE(at, t.end()) << "no row " << j << " after the event at " << e.t;
+      EXPECT_NEAR(x[at - t.begin()], thermostat_x(tj), 1e-7) << tj;
+    }
+  }
+  for (std::size_t k = 1; k < t.size(); ++k) EXPECT_GT(t[k], t[k - 1]);
+  // The rows without dense output plus 5 after each switch before the end.
+  auto plain = testing::simulate(std::make_unique<Thermostat>("thermostat"), tight(3.0, 0.5), {"x"});
+  std::size_t switches = 0;
+  for (const auto& e : ev) switches += e.t <= 3.0 - 0.05 ? 1 : 0;
+  EXPECT_EQ(switches, 6u);
+  EXPECT_EQ(t.size(), plain.times().size() + 5 * switches);
+}
+
 TEST(TimeEvents, StepSwitchesExactlyAtItsTime) {
   auto run = testing::simulate(build_rlc_step(), tight(2e-3, 1e-4), {"step.y", "c.v"});
   const auto y = run.column("step.y");
