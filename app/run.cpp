@@ -12,6 +12,7 @@
 #include "app/files.hpp"
 #include "app/input_file.hpp"
 #include "app/model_file.hpp"
+#include "framework/install_paths.hpp"
 #include "framework/recorder.hpp"
 #include "framework/solver_settings.hpp"
 #include "framework/text.hpp"
@@ -34,12 +35,12 @@ const char* Target::kind_name() const {
 
 std::string scenario_dir() {
   if (const char* dir = std::getenv("FCHPS_SCENARIO_DIR")) return dir;
-  return std::string(FCHPS_SOURCE_DIR) + "/systems/scenarios";
+  return bundled_path("scenarios", "systems/scenarios");
 }
 
 std::string model_dir() {
   if (const char* dir = std::getenv("FCHPS_MODEL_DIR")) return dir;
-  return std::string(FCHPS_SOURCE_DIR) + "/systems/models";
+  return bundled_path("models", "systems/models");
 }
 
 namespace {

@@ -3,6 +3,7 @@
 #include "app/files.hpp"
 
 #include "components/battery/spm.hpp"
+#include "framework/install_paths.hpp"
 #include "framework/text.hpp"
 
 #include <algorithm>
@@ -232,7 +233,7 @@ void write_robustness_report(const std::string& manifest_path, const Manifest& m
   write_file_atomically(stem + "-table.md", md.str());
   log << "wrote " << stem << "-table.csv and " << stem << "-table.md\n";
   // The plot: Debian's python3 with matplotlib (the python3 on PATH may lack it).
-  const std::string script = std::string(FCHPS_SOURCE_DIR) + "/scripts/plot_robustness.py";
+  const std::string script = bundled_path("scripts/plot_robustness.py", "scripts/plot_robustness.py");
   const std::string cmd = "/usr/bin/python3 " + shell_quote(script) + " " + shell_quote(stem + "-table.csv") + " " +
                           shell_quote(stem + "-table.png");
   if (fs::exists(script) && std::system(cmd.c_str()) == 0) log << "wrote " << stem << "-table.png\n";

@@ -25,12 +25,9 @@
 #include <pagmo/population.hpp>
 #include <pagmo/problem.hpp>
 
+#include "framework/install_paths.hpp"
 #include "framework/text.hpp"
 #include "app/sweep.hpp"
-
-#ifndef FCHPS_SOURCE_DIR
-#define FCHPS_SOURCE_DIR "."
-#endif
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -321,7 +318,7 @@ void write_best(const std::string& path, const TuneOptions& o, const TuneResult&
 
 // Debian's python has matplotlib; a failed plot is reported, never fatal.
 void plot(const std::string& dir, std::ostream& log) {
-  const std::string script = std::string(FCHPS_SOURCE_DIR) + "/scripts/plot_tune.py";
+  const std::string script = bundled_path("scripts/plot_tune.py", "scripts/plot_tune.py");
   const std::string cmd = "/usr/bin/python3 " + shell_quote(script) + " " + shell_quote(dir) + " 2>&1";
   std::string output;
   int status = -1;

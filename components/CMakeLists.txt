@@ -12,6 +12,7 @@ add_library(fchps_components
   fuelcell/library.cpp
   reference/library.cpp
 )
+fchps_library(fchps_components components)
 # LAPACK for the CARE: Schur form (dgees), Sylvester (dtrsyl), balancing (dgebal), dsyev, dgesvd.
 find_library(LAPACKE_LIBRARY lapacke REQUIRED)
 find_library(LAPACK_LIBRARY lapack REQUIRED)

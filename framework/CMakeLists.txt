@@ -15,8 +15,12 @@ add_library(fchps_framework
   registry.cpp
   connectivity.cpp
   interrupt.cpp
+  install_paths.cpp
 )
-target_include_directories(fchps_framework PUBLIC ${PROJECT_SOURCE_DIR})
+fchps_library(fchps_framework framework)
+# Bundled data files: beside an installed library (<libdir>/FCHPS_LIB_TO_DATA), else in the source tree.
+target_compile_definitions(fchps_framework PRIVATE FCHPS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                           FCHPS_LIB_TO_DATA="${FCHPS_LIB_TO_DATA}")
 target_include_directories(fchps_framework SYSTEM PUBLIC ${KLU_INCLUDE_DIR})
 target_link_libraries(fchps_framework PUBLIC
   SUNDIALS::ida_shared SUNDIALS::nvecserial_shared

@@ -3,6 +3,5 @@
 # files (models/); figures from roles, study add-ons.
 add_library(fchps_systems library.cpp figures.cpp hybrid_parts.cpp addons.cpp fchps.cpp fc_supercap.cpp circuits.cpp
             battery_systems.cpp fuelcell_systems.cpp reference_systems.cpp)
-# The bundled data files of some systems (the pulse profile) are found from the source tree.
-target_compile_definitions(fchps_systems PRIVATE FCHPS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+fchps_library(fchps_systems systems)
 target_link_libraries(fchps_systems PUBLIC fchps_components)

@@ -10,6 +10,7 @@
 #include "components/control/profiles.hpp"
 #include "components/electrical/basic.hpp"
 #include "components/electrical/sources.hpp"
+#include "framework/install_paths.hpp"
 #include "framework/solver_settings.hpp"
 #include "systems/figures.hpp"
 #include "systems/library.hpp"
@@ -125,7 +126,7 @@ struct CellProfile {
 
 std::string bundled_profile() {
   if (const char* env = std::getenv("FCHPS_CELL_PROFILE")) return env;
-  return std::string(FCHPS_SOURCE_DIR) + "/tests/data/pulse_profile.csv";
+  return bundled_path("data/pulse_profile.csv", "tests/data/pulse_profile.csv");
 }
 
 const std::vector<std::string> kCellRecord = {"cell.v", "cell.i", "cell.soc", "cell.soc_n", "cell.P",

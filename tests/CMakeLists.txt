@@ -43,7 +43,8 @@ add_executable(fchps_tests
 )
 target_link_libraries(fchps_tests PRIVATE fchps_app GTest::gtest_main)
 target_include_directories(fchps_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_compile_definitions(fchps_tests PRIVATE FCHPS_CLI="$<TARGET_FILE:fchps>" FCHPS_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+target_compile_definitions(fchps_tests PRIVATE FCHPS_CLI="$<TARGET_FILE:fchps>" FCHPS_MPIEXEC="${MPIEXEC_EXECUTABLE}"
+                           FCHPS_PROJECT_VERSION="${PROJECT_VERSION}")
 add_dependencies(fchps_tests fchps)
 gtest_discover_tests(fchps_tests DISCOVERY_TIMEOUT 60)
 
@@ -55,3 +56,16 @@ if(NOT FCHPS_SANITIZE)
   target_include_directories(fchps_allocation_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   gtest_discover_tests(fchps_allocation_tests DISCOVERY_TIMEOUT 60)
 endif()
+
+# The installed library as another project sees it: install into a prefix
+# inside the build tree, build tests/install/consumer against it and run it,
+# and check the installed program's and Python package's data paths.
+set(FCHPS_TEST_PYTHON "")
+if(FCHPS_BUILD_PYTHON)
+  set(FCHPS_TEST_PYTHON ${Python_EXECUTABLE})
+endif()
+add_test(NAME fchps.install
+         COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DPREFIX=${CMAKE_CURRENT_BINARY_DIR}/install-test/prefix
+                 -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DPYTHON=${FCHPS_TEST_PYTHON}
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.cmake)
+set_tests_properties(fchps.install PROPERTIES TIMEOUT 900)

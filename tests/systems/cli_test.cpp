@@ -53,7 +53,7 @@ TEST(Cli, HelpAndList) {
   }
   r = fchps("--version");
   EXPECT_EQ(r.status, 0);
-  EXPECT_EQ(r.output.rfind("fchps 0.", 0), 0u) << r.output;
+  EXPECT_EQ(r.output.rfind("fchps " FCHPS_PROJECT_VERSION "+", 0), 0u) << r.output;  // CMake's project version
   r = fchps("list");
   EXPECT_EQ(r.status, 0);
   for (const char* name : {"rlc", "rc", "rc_pi", "robertson", "heat2d"}) EXPECT_NE(r.output.find(name), std::string::npos);
