@@ -161,28 +161,6 @@ KeyValues parsed_sets(const std::vector<std::string>& texts) {
 
 void log_line(const std::string& line) { std::cout << line << std::endl; }
 
-int cmd_robustness(std::ostream& out, std::ostream& err, const std::string& scenario, const KeyValues& sets,
-                   const std::string& out_dir) {
-  const fs::path dir = out_dir.empty() ? fs::path("results/robustness") : fs::path(out_dir);
-  const std::string path = (dir / "robustness.json").string();
-  const Manifest planned = plan_robustness(scenario, sets);
-  check_items(planned);
-  // A finished plan with other settings must not be mixed with this one.
-  if (fs::exists(path)) {
-    const Manifest old = read_manifest(path);
-    bool same = old.items.size() == planned.items.size();
-    for (std::size_t k = 0; same && k < old.items.size(); ++k)
-      same = old.items[k].scenario == planned.items[k].scenario && old.items[k].sets == planned.items[k].sets;
-    if (!same)
-      throw UsageError("robustness: " + path + " holds a plan with other settings; choose another --out or remove it");
-  } else {
-    write_manifest(planned, path);
-  }
-  const ShardReport r = run_shard(path, planned, 0, 1, log_line);
-  out << "robustness: ran " << r.ran << ", reused " << r.skipped << ", " << r.failed << " not ok\n";
-  return merge_and_report(path, planned, out, err);
-}
-
 std::pair<double, double> parse_range(const std::string& flag, const std::string& text) {
   const auto colon = text.find(':');
   if (colon == std::string::npos) throw UsageError(flag + " expects MIN:MAX, got '" + text + "'");
@@ -357,7 +335,7 @@ int fchps_main(int argc, char** argv, std::ostream& out, std::ostream& err) {
     }
     if (merge->parsed()) return merge_and_report(manifest, read_manifest(manifest), out, err);
     if (robustness->parsed())
-      return cmd_robustness(out, err, scenario.empty() ? "sim1" : scenario, parsed_sets(sets), out_dir);
+      return robustness_study(scenario.empty() ? "sim1" : scenario, parsed_sets(sets), out_dir, out, err, log_line);
     if (tune_cmd->parsed()) {
       tune_options.sets = parsed_sets(sets);
       tune_options.plot = !no_plot;

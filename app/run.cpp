@@ -409,6 +409,7 @@ RunOutcome run_scenario(const RunRequest& request) {
   out.jacobian_nonzeros = assembly.pattern().nnz();
   out.components = assembly.component_count();
   out.recorded = static_cast<long>(recorder.times().size());
+  if (request.recorded) request.recorded(recorder);
   if (!recorder.times().empty()) {
     try {
       for (const auto& rule : p.build.figures) rule(RunData{recorder, sim}, out.figures);

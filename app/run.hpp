@@ -7,6 +7,7 @@
 // so a row of a sweep means exactly what `fchps run` prints.
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -52,6 +53,9 @@ struct RunRequest {
   KeyValues sets;                   // `--set key=value`, in order
   std::vector<std::string> record;  // empty: the system's default
   std::string out_dir;              // results.csv and summary.json; empty: nothing written
+  // Called with the run's recorder when the run has ended (a failed one
+  // too, with the rows before the failure): how Python takes the results.
+  std::function<void(const Recorder&)> recorded;
 };
 
 struct RunOutcome {

@@ -257,4 +257,26 @@ int merge_and_report(const std::string& manifest_path, const Manifest& m, std::o
   return merged.failed + merged.missing > 0 ? 1 : 0;
 }
 
+int robustness_study(const std::string& scenario, const KeyValues& sets, const std::string& out_dir, std::ostream& out,
+                     std::ostream& err, const std::function<void(const std::string&)>& log) {
+  const fs::path dir = out_dir.empty() ? fs::path("results/robustness") : fs::path(out_dir);
+  const std::string path = (dir / "robustness.json").string();
+  const Manifest planned = plan_robustness(scenario, sets);
+  check_items(planned);
+  // A finished plan with other settings must not be mixed with this one.
+  if (fs::exists(path)) {
+    const Manifest old = read_manifest(path);
+    bool same = old.items.size() == planned.items.size();
+    for (std::size_t k = 0; same && k < old.items.size(); ++k)
+      same = old.items[k].scenario == planned.items[k].scenario && old.items[k].sets == planned.items[k].sets;
+    if (!same)
+      throw UsageError("robustness: " + path + " holds a plan with other settings; choose another --out or remove it");
+  } else {
+    write_manifest(planned, path);
+  }
+  const ShardReport r = run_shard(path, planned, 0, 1, log);
+  out << "robustness: ran " << r.ran << ", reused " << r.skipped << ", " << r.failed << " not ok\n";
+  return merge_and_report(path, planned, out, err);
+}
+
 }  // namespace fchps

@@ -7,6 +7,7 @@
 
 #include <ostream>
 #include <cmath>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -44,6 +45,14 @@ void write_study_report(const std::string& manifest_path, const Manifest& manife
 // planned scenario has an ok row, 1 when some failed or are missing.
 int merge_and_report(const std::string& manifest_path, const Manifest& manifest, std::ostream& out,
                      std::ostream& err);
+
+// `fchps robustness`: plans Table 2 for `scenario` in out_dir (default
+// results/robustness; a folder holding a plan with other settings is
+// refused), runs what is not done yet (restartable: finished rows are read
+// back), merges and writes the report. `log` gets one line per run.
+// Returns merge_and_report's exit status.
+int robustness_study(const std::string& scenario, const KeyValues& sets, const std::string& out_dir, std::ostream& out,
+                     std::ostream& err, const std::function<void(const std::string&)>& log);
 
 // Table 2 as rows: our metric beside the paper's value (NaN where we have no row).
 struct RobustnessRow {

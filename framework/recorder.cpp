@@ -68,14 +68,20 @@ void Recorder::write_csv(const std::string& path) {
   csv_.reset(std::fopen(path.c_str(), "w"));
   if (!csv_) throw std::runtime_error("cannot write '" + path + "': " + std::strerror(errno ? errno : EIO));
   csv_path_ = path;
-  const auto& u = assembly_.unknowns();
+  const auto units = this->units();
   std::string header = "time [s]";
-  for (std::size_t c = 0, o = 0; c < index_.size(); ++c)
-    header += "," + names_[c] + " [" +
-              (index_[c] >= 0 ? u[index_[c]].unit : assembly_.observables()[observed_[o++]].observable->unit) + "]";
-  for (const auto& d : derived_) header += "," + d.name + " [" + d.unit + "]";
+  for (std::size_t c = 0; c < names_.size(); ++c) header += "," + names_[c] + " [" + units[c] + "]";
   write(header + "\n");
   for (std::size_t r = 0; r < rows_.size(); ++r) write_row(times_[r], rows_[r]);
+}
+
+std::vector<std::string> Recorder::units() const {
+  const auto& u = assembly_.unknowns();
+  std::vector<std::string> out;
+  for (std::size_t c = 0, o = 0; c < index_.size(); ++c)
+    out.push_back(index_[c] >= 0 ? u[index_[c]].unit : assembly_.observables()[observed_[o++]].observable->unit);
+  for (const auto& d : derived_) out.push_back(d.unit);
+  return out;
 }
 
 void Recorder::write_row(double t, const std::vector<double>& row) {

@@ -41,6 +41,8 @@ class Recorder : public Observer {
   void event(double t, const std::string& description, const double* y) override;
 
   const std::vector<std::string>& names() const { return names_; }
+  // The unit of each column, in the order of names() (as the CSV header writes them).
+  std::vector<std::string> units() const;
   const std::vector<double>& times() const { return times_; }
   const std::vector<std::vector<double>>& rows() const { return rows_; }
   struct Event {
