@@ -11,6 +11,7 @@ endif()
 option(FCHPS_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(FCHPS_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(FCHPS_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(FCHPS_BUILD_PYTHON "Build the Python package (pybind11, Debian's /usr/bin/python3)" ON)
 # Shared libraries: the program, the Python module and other projects use one
 # copy, and an installed library finds its data files relative to itself
 # (framework/install_paths.hpp).
@@ -64,6 +65,9 @@ add_subdirectory(framework)
 add_subdirectory(components)
 add_subdirectory(systems)
 add_subdirectory(app)
+if(FCHPS_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
 include(cmake/install.cmake)
 
 if(FCHPS_BUILD_TESTS)

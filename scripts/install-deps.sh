@@ -16,6 +16,11 @@ packages=(
   nlohmann-json3-dev       # JSON 3.11: sweep manifests and result rows
   libpagmo-dev             # pagmo 2.18: the genetic algorithm (sga) and CMA-ES of `fchps tune`
   libopenmpi-dev openmpi-bin  # `mpirun fchps sweep mpi` (SUNDIALS pulls OpenMPI in already)
+  # The Python package (python/): pybind11 2.10 binds the app layer, the
+  # headers of Debian's python3.11 build it, numpy carries the results as
+  # arrays, pytest runs its tests under ctest. Debian's /usr/bin/python3 is
+  # used by absolute path: another python3 on PATH may lack numpy.
+  pybind11-dev python3-dev python3-numpy python3-pytest
 )
 missing=()
 for p in "${packages[@]}"; do
