@@ -17,6 +17,10 @@ option(FCHPS_BUILD_PYTHON "Build the Python package (pybind11, Debian's /usr/bin
 # (framework/install_paths.hpp).
 option(BUILD_SHARED_LIBS "Build the fchps libraries as shared libraries" ON)
 
+if(FCHPS_BUILD_TESTS)
+  enable_testing()  # before any folder that adds tests (python/ does)
+endif()
+
 include(GNUInstallDirs)
 # The installed program and libraries find their libraries relative to themselves.
 file(RELATIVE_PATH FCHPS_BIN_TO_LIB "${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_BINDIR}" "${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_LIBDIR}")
@@ -71,7 +75,6 @@ endif()
 include(cmake/install.cmake)
 
 if(FCHPS_BUILD_TESTS)
-  enable_testing()
   add_subdirectory(tests)
 endif()
 if(FCHPS_BUILD_BENCH)
