@@ -38,7 +38,9 @@ foreach(f IN LISTS FCHPS_PYTHON_FILES)
 endforeach()
 
 # The pytest tests, one ctest per file (they run in parallel under ctest -j).
-if(FCHPS_BUILD_TESTS)
+# Not in sanitizer builds: the interpreter would have to load the sanitizer
+# runtime first, and the C++ suite covers the same code there.
+if(FCHPS_BUILD_TESTS AND NOT FCHPS_SANITIZE)
   file(GLOB FCHPS_PYTHON_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_*.py)
   foreach(test IN LISTS FCHPS_PYTHON_TESTS)
     get_filename_component(name ${test} NAME_WE)

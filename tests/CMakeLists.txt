@@ -61,11 +61,11 @@ endif()
 # inside the build tree, build tests/install/consumer against it and run it,
 # and check the installed program's and Python package's data paths.
 set(FCHPS_TEST_PYTHON "")
-if(FCHPS_BUILD_PYTHON)
+if(FCHPS_BUILD_PYTHON AND NOT FCHPS_SANITIZE)  # python/CMakeLists.txt says why
   set(FCHPS_TEST_PYTHON ${Python_EXECUTABLE})
 endif()
 add_test(NAME fchps.install
          COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DPREFIX=${CMAKE_CURRENT_BINARY_DIR}/install-test/prefix
-                 -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DPYTHON=${FCHPS_TEST_PYTHON}
+                 -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DPYTHON=${FCHPS_TEST_PYTHON} -DSANITIZE=${FCHPS_SANITIZE}
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.cmake)
 set_tests_properties(fchps.install PROPERTIES TIMEOUT 900)

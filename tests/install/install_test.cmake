@@ -2,7 +2,7 @@
 # tree), builds the consumer project against it, runs it (a composed circuit
 # against its analytic solution), and checks that the installed program and
 # the installed Python package find their scenario files under the prefix.
-# cmake -DBUILD_DIR=... -DPREFIX=... -DSOURCE_DIR=... -DPYTHON=... -P install_test.cmake
+# cmake -DBUILD_DIR=... -DPREFIX=... -DSOURCE_DIR=... -DPYTHON=... -DSANITIZE=... -P install_test.cmake
 function(run)
   execute_process(COMMAND ${ARGN} RESULT_VARIABLE status OUTPUT_VARIABLE out ERROR_VARIABLE err)
   message(STATUS "${ARGN}\n${out}${err}")
@@ -22,9 +22,14 @@ foreach(f include/fchps/framework/model.hpp include/fchps/app/run.hpp lib/cmake/
   endif()
 endforeach()
 
-# A consumer project: only the prefix is known to it.
+# A consumer project: only the prefix is known to it (and, for a sanitizer
+# build, the sanitizer flags its libraries were built with).
+set(flags "")
+if(SANITIZE)
+  set(flags -DCMAKE_CXX_FLAGS=-fsanitize=address,undefined -DCMAKE_EXE_LINKER_FLAGS=-fsanitize=address,undefined)
+endif()
 run(${CMAKE_COMMAND} -S ${SOURCE_DIR}/tests/install/consumer -B ${PREFIX}-consumer -DCMAKE_PREFIX_PATH=${PREFIX}
-    -DCMAKE_BUILD_TYPE=Release)
+    -DCMAKE_BUILD_TYPE=Release ${flags})
 run(${CMAKE_COMMAND} --build ${PREFIX}-consumer)
 run(${PREFIX}-consumer/rc_discharge ${PREFIX}/share/fchps/scenarios)
 
