@@ -106,3 +106,13 @@ def test_names_are_checked_when_added():
         m.add("r", "electrical.Resistor", R_Ohm=1.0)
     with pytest.raises(fchps.UsageError):
         m.add("run", "electrical.Resistor", R_Ohm=1.0)
+
+
+def test_a_failed_composed_run_keeps_its_partial_result():
+    with pytest.raises(fchps.RunError) as caught:
+        rc().run(set={"run.max_steps": 3})
+    e = caught.value
+    assert e.status == "failed" and "IDA_TOO_MUCH_WORK" in e.message
+    assert e.result.status == "failed" and e.result.columns == ["c.v", "r.p.i"]
+    assert len(e.result) >= 1 and e.result["c.v"][0] == 0.0  # the start, before the failure
+    assert "fchps-model-" not in str(e)  # the temporary file is not named
