@@ -3,6 +3,7 @@
 #include "app/files.hpp"
 
 #include "components/battery/spm.hpp"
+#include "framework/install_paths.hpp"
 #include "framework/text.hpp"
 
 #include <algorithm>
@@ -232,7 +233,7 @@ void write_robustness_report(const std::string& manifest_path, const Manifest& m
   write_file_atomically(stem + "-table.md", md.str());
   log << "wrote " << stem << "-table.csv and " << stem << "-table.md\n";
   // The plot: Debian's python3 with matplotlib (the python3 on PATH may lack it).
-  const std::string script = std::string(FCHPS_SOURCE_DIR) + "/scripts/plot_robustness.py";
+  const std::string script = bundled_path("scripts/plot_robustness.py", "scripts/plot_robustness.py");
   const std::string cmd = "/usr/bin/python3 " + shell_quote(script) + " " + shell_quote(stem + "-table.csv") + " " +
                           shell_quote(stem + "-table.png");
   if (fs::exists(script) && std::system(cmd.c_str()) == 0) log << "wrote " << stem << "-table.png\n";
@@ -254,6 +255,28 @@ int merge_and_report(const std::string& manifest_path, const Manifest& m, std::o
   if (merged.missing > 0) err << "fchps: " << merged.missing << " scenarios have no row of this plan yet (run their shards)\n";
   if (merged.failed > 0) err << "fchps: " << merged.failed << " scenarios failed; their rows say why\n";
   return merged.failed + merged.missing > 0 ? 1 : 0;
+}
+
+int robustness_study(const std::string& scenario, const KeyValues& sets, const std::string& out_dir, std::ostream& out,
+                     std::ostream& err, const std::function<void(const std::string&)>& log) {
+  const fs::path dir = out_dir.empty() ? fs::path("results/robustness") : fs::path(out_dir);
+  const std::string path = (dir / "robustness.json").string();
+  const Manifest planned = plan_robustness(scenario, sets);
+  check_items(planned);
+  // A finished plan with other settings must not be mixed with this one.
+  if (fs::exists(path)) {
+    const Manifest old = read_manifest(path);
+    bool same = old.items.size() == planned.items.size();
+    for (std::size_t k = 0; same && k < old.items.size(); ++k)
+      same = old.items[k].scenario == planned.items[k].scenario && old.items[k].sets == planned.items[k].sets;
+    if (!same)
+      throw UsageError("robustness: " + path + " holds a plan with other settings; choose another --out or remove it");
+  } else {
+    write_manifest(planned, path);
+  }
+  const ShardReport r = run_shard(path, planned, 0, 1, log);
+  out << "robustness: ran " << r.ran << ", reused " << r.skipped << ", " << r.failed << " not ok\n";
+  return merge_and_report(path, planned, out, err);
 }
 
 }  // namespace fchps
