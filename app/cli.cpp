@@ -1,4 +1,4 @@
-#include "app/cli.hpp"
+#include "fchps/app/cli.hpp"
 
 #include <unistd.h>
 
@@ -9,17 +9,17 @@
 #include <iostream>
 #include <mpi.h>
 
-#include "app/files.hpp"
-#include "app/run.hpp"
-#include "app/studies.hpp"
-#include "app/sweep.hpp"
-#include "app/sweep_mpi.hpp"
-#include "app/tune.hpp"
-#include "components/library.hpp"
-#include "framework/interrupt.hpp"
-#include "framework/text.hpp"
-#include "systems/addons.hpp"
-#include "systems/library.hpp"
+#include "fchps/app/files.hpp"
+#include "fchps/app/run.hpp"
+#include "fchps/app/studies.hpp"
+#include "fchps/app/sweep.hpp"
+#include "fchps/app/sweep_mpi.hpp"
+#include "fchps/app/tune.hpp"
+#include "fchps/components/library.hpp"
+#include "fchps/framework/interrupt.hpp"
+#include "fchps/framework/text.hpp"
+#include "fchps/systems/addons.hpp"
+#include "fchps/systems/library.hpp"
 
 namespace fs = std::filesystem;
 

@@ -1,4 +1,4 @@
-#include "app/files.hpp"
+#include "fchps/app/files.hpp"
 
 #include <fcntl.h>
 #include <sys/file.h>

@@ -1,4 +1,4 @@
-#include "app/input_file.hpp"
+#include "fchps/app/input_file.hpp"
 
 #include <algorithm>
 #include <cerrno>
@@ -11,7 +11,7 @@
 
 #include <toml++/toml.h>
 
-#include "framework/text.hpp"
+#include "fchps/framework/text.hpp"
 
 namespace fchps {
 namespace {

@@ -13,8 +13,8 @@
 #include <variant>
 #include <vector>
 
-#include "framework/model.hpp"
-#include "framework/settings.hpp"
+#include "fchps/framework/model.hpp"
+#include "fchps/framework/settings.hpp"
 
 namespace fchps {
 

@@ -1,15 +1,15 @@
-#include "app/model_file.hpp"
+#include "fchps/app/model_file.hpp"
 
 #include <filesystem>
 #include <map>
 #include <set>
 
-#include "app/input_file.hpp"
-#include "components/library.hpp"
-#include "framework/connectivity.hpp"
-#include "framework/text.hpp"
-#include "systems/figures.hpp"
-#include "systems/hybrid_parts.hpp"
+#include "fchps/app/input_file.hpp"
+#include "fchps/components/library.hpp"
+#include "fchps/framework/connectivity.hpp"
+#include "fchps/framework/text.hpp"
+#include "fchps/systems/figures.hpp"
+#include "fchps/systems/hybrid_parts.hpp"
 
 namespace fs = std::filesystem;
 

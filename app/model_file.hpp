@@ -33,7 +33,7 @@
 
 #include <string>
 
-#include "framework/registry.hpp"
+#include "fchps/framework/registry.hpp"
 
 namespace fchps {
 

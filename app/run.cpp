@@ -1,4 +1,4 @@
-#include "app/run.hpp"
+#include "fchps/app/run.hpp"
 
 #include <unistd.h>
 
@@ -10,15 +10,15 @@
 #include <iostream>
 #include <sstream>
 
-#include "app/files.hpp"
-#include "app/input_file.hpp"
-#include "app/model_file.hpp"
-#include "framework/install_paths.hpp"
-#include "framework/recorder.hpp"
-#include "framework/solver_settings.hpp"
-#include "framework/text.hpp"
-#include "systems/addons.hpp"
-#include "systems/library.hpp"
+#include "fchps/app/files.hpp"
+#include "fchps/app/input_file.hpp"
+#include "fchps/app/model_file.hpp"
+#include "fchps/framework/install_paths.hpp"
+#include "fchps/framework/recorder.hpp"
+#include "fchps/framework/solver_settings.hpp"
+#include "fchps/framework/text.hpp"
+#include "fchps/systems/addons.hpp"
+#include "fchps/systems/library.hpp"
 
 namespace fs = std::filesystem;
 

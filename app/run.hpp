@@ -16,9 +16,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include "framework/recorder.hpp"
-#include "framework/registry.hpp"
-#include "framework/solver.hpp"
+#include "fchps/framework/recorder.hpp"
+#include "fchps/framework/registry.hpp"
+#include "fchps/framework/solver.hpp"
 
 namespace fchps {
 

@@ -1,10 +1,10 @@
-#include "app/studies.hpp"
+#include "fchps/app/studies.hpp"
 
-#include "app/files.hpp"
+#include "fchps/app/files.hpp"
 
-#include "components/battery/spm.hpp"
-#include "framework/install_paths.hpp"
-#include "framework/text.hpp"
+#include "fchps/components/battery/spm.hpp"
+#include "fchps/framework/install_paths.hpp"
+#include "fchps/framework/text.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "app/sweep.hpp"
+#include "fchps/app/sweep.hpp"
 
 namespace fchps {
 

@@ -1,6 +1,6 @@
-#include "app/sweep.hpp"
+#include "fchps/app/sweep.hpp"
 
-#include "app/files.hpp"
+#include "fchps/app/files.hpp"
 
 #include <unistd.h>
 

@@ -1,4 +1,4 @@
-#include "app/sweep_mpi.hpp"
+#include "fchps/app/sweep_mpi.hpp"
 
 #include <mpi.h>
 
@@ -6,7 +6,7 @@
 #include <iostream>
 #include <thread>
 
-#include "app/studies.hpp"
+#include "fchps/app/studies.hpp"
 
 namespace fchps {
 

@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-#include "app/sweep.hpp"
+#include "fchps/app/sweep.hpp"
 
 namespace fchps {
 

@@ -1,6 +1,6 @@
-#include "app/tune.hpp"
+#include "fchps/app/tune.hpp"
 
-#include "app/files.hpp"
+#include "fchps/app/files.hpp"
 
 #include <unistd.h>
 
@@ -25,9 +25,9 @@
 #include <pagmo/population.hpp>
 #include <pagmo/problem.hpp>
 
-#include "framework/install_paths.hpp"
-#include "framework/text.hpp"
-#include "app/sweep.hpp"
+#include "fchps/framework/install_paths.hpp"
+#include "fchps/framework/text.hpp"
+#include "fchps/app/sweep.hpp"
 
 namespace fs = std::filesystem;
 using nlohmann::json;

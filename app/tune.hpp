@@ -13,8 +13,8 @@
 #include <string>
 #include <vector>
 
-#include "app/run.hpp"
-#include "app/sweep.hpp"
+#include "fchps/app/run.hpp"
+#include "fchps/app/sweep.hpp"
 
 namespace fchps {
 

@@ -3,7 +3,7 @@
 // the comments name the P2DCell block each one copies.
 #include "bench/flat_p2d.hpp"
 
-#include "framework/serial_vector_ops.hpp"
+#include "fchps/framework/serial_vector_ops.hpp"
 
 #include <ida/ida.h>
 #include <nvector/nvector_serial.h>

@@ -22,8 +22,8 @@
 #include <string>
 #include <vector>
 
-#include "components/battery/radial_grid.hpp"
-#include "components/battery/smith_cell.hpp"
+#include "fchps/components/battery/radial_grid.hpp"
+#include "fchps/components/battery/smith_cell.hpp"
 
 namespace fchps::flat {
 

@@ -9,10 +9,10 @@
 
 #include <chrono>
 
-#include "app/run.hpp"
+#include "fchps/app/run.hpp"
 #include "bench/flat_p2d.hpp"
-#include "framework/solver.hpp"
-#include "systems/battery_systems.hpp"
+#include "fchps/framework/solver.hpp"
+#include "fchps/systems/battery_systems.hpp"
 
 namespace fchps {
 namespace {

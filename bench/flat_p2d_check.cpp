@@ -15,10 +15,10 @@
 #include <string>
 #include <vector>
 
-#include "app/run.hpp"
+#include "fchps/app/run.hpp"
 #include "bench/flat_p2d.hpp"
-#include "framework/solver.hpp"
-#include "systems/battery_systems.hpp"
+#include "fchps/framework/solver.hpp"
+#include "fchps/systems/battery_systems.hpp"
 
 using namespace fchps;
 

@@ -12,14 +12,14 @@
 #include <algorithm>
 #include <cmath>
 
-#include "components/battery/pack.hpp"
-#include "components/battery/spme.hpp"
-#include "components/control/ekf.hpp"
-#include "components/reference/heat2d.hpp"
-#include "framework/recorder.hpp"
-#include "app/run.hpp"
-#include "systems/battery_systems.hpp"
-#include "systems/circuits.hpp"
+#include "fchps/components/battery/pack.hpp"
+#include "fchps/components/battery/spme.hpp"
+#include "fchps/components/control/ekf.hpp"
+#include "fchps/components/reference/heat2d.hpp"
+#include "fchps/framework/recorder.hpp"
+#include "fchps/app/run.hpp"
+#include "fchps/systems/battery_systems.hpp"
+#include "fchps/systems/circuits.hpp"
 
 namespace fchps {
 namespace {

@@ -20,9 +20,9 @@
 #include <string>
 #include <vector>
 
-#include "framework/initial_newton.hpp"
-#include "framework/solver.hpp"
-#include "app/run.hpp"
+#include "fchps/framework/initial_newton.hpp"
+#include "fchps/framework/solver.hpp"
+#include "fchps/app/run.hpp"
 
 namespace fchps {
 namespace {

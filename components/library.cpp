@@ -1,4 +1,4 @@
-#include "components/library.hpp"
+#include "fchps/components/library.hpp"
 
 namespace fchps {
 

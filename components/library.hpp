@@ -4,7 +4,7 @@
 // a new component is one line there.
 #pragma once
 
-#include "framework/registry.hpp"
+#include "fchps/framework/registry.hpp"
 
 namespace fchps {
 

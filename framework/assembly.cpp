@@ -1,13 +1,13 @@
-#include "framework/assembly.hpp"
+#include "fchps/framework/assembly.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <numeric>
 
-#include "framework/connectivity.hpp"
-#include "framework/structure.hpp"
-#include "framework/text.hpp"
+#include "fchps/framework/connectivity.hpp"
+#include "fchps/framework/structure.hpp"
+#include "fchps/framework/text.hpp"
 
 namespace fchps {
 

@@ -17,8 +17,8 @@
 #include <unordered_map>
 #include <vector>
 
-#include "framework/model.hpp"
-#include "framework/sparsity.hpp"
+#include "fchps/framework/model.hpp"
+#include "fchps/framework/sparsity.hpp"
 
 namespace fchps {
 

@@ -1,4 +1,4 @@
-#include "framework/connectivity.hpp"
+#include "fchps/framework/connectivity.hpp"
 
 #include <numeric>
 #include <unordered_map>

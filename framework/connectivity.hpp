@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "framework/model.hpp"
+#include "fchps/framework/model.hpp"
 
 namespace fchps {
 

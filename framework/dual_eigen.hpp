@@ -14,7 +14,7 @@
 
 #include <limits>
 
-#include "framework/dual.hpp"
+#include "fchps/framework/dual.hpp"
 
 namespace Eigen {
 

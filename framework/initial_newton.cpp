@@ -1,6 +1,6 @@
 // The initialisation's damped Newton method with its own KLU (see
 // initial_newton.hpp).
-#include "framework/initial_newton.hpp"
+#include "fchps/framework/initial_newton.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -8,7 +8,7 @@
 #include <numeric>
 #include <sstream>
 
-#include "framework/solver.hpp"
+#include "fchps/framework/solver.hpp"
 
 namespace fchps {
 

@@ -15,7 +15,7 @@
 #include <string>
 #include <vector>
 
-#include "framework/assembly.hpp"
+#include "fchps/framework/assembly.hpp"
 
 namespace fchps {
 

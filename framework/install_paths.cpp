@@ -1,4 +1,4 @@
-#include "framework/install_paths.hpp"
+#include "fchps/framework/install_paths.hpp"
 
 #include <dlfcn.h>
 

@@ -1,4 +1,4 @@
-#include "framework/interrupt.hpp"
+#include "fchps/framework/interrupt.hpp"
 
 #include <atomic>
 

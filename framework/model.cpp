@@ -1,10 +1,10 @@
-#include "framework/model.hpp"
+#include "fchps/framework/model.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <sstream>
 
-#include "framework/text.hpp"
+#include "fchps/framework/text.hpp"
 
 namespace fchps {
 

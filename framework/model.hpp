@@ -14,8 +14,8 @@
 #include <utility>
 #include <vector>
 
-#include "framework/scalar.hpp"
-#include "framework/units.hpp"
+#include "fchps/framework/scalar.hpp"
+#include "fchps/framework/units.hpp"
 
 namespace fchps {
 

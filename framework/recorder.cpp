@@ -1,4 +1,4 @@
-#include "framework/recorder.hpp"
+#include "fchps/framework/recorder.hpp"
 
 #include <algorithm>
 #include <cerrno>
@@ -6,7 +6,7 @@
 #include <cstring>
 #include <stdexcept>
 
-#include "framework/text.hpp"
+#include "fchps/framework/text.hpp"
 
 namespace fchps {
 

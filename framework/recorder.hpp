@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "framework/solver.hpp"
+#include "fchps/framework/solver.hpp"
 
 namespace fchps {
 

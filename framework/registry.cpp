@@ -1,6 +1,6 @@
-#include "framework/registry.hpp"
+#include "fchps/framework/registry.hpp"
 
-#include "framework/text.hpp"
+#include "fchps/framework/text.hpp"
 
 namespace fchps {
 

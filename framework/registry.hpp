@@ -17,9 +17,9 @@
 #include <utility>
 #include <vector>
 
-#include "framework/recorder.hpp"
-#include "framework/settings.hpp"
-#include "framework/solver.hpp"
+#include "fchps/framework/recorder.hpp"
+#include "fchps/framework/settings.hpp"
+#include "fchps/framework/solver.hpp"
 
 namespace fchps {
 

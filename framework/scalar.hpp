@@ -4,8 +4,8 @@
 
 #include <cmath>
 
-#include "framework/dual.hpp"
-#include "framework/tracer.hpp"
+#include "fchps/framework/dual.hpp"
+#include "fchps/framework/tracer.hpp"
 
 namespace fchps {
 

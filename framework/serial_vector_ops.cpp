@@ -1,4 +1,4 @@
-#include "framework/serial_vector_ops.hpp"
+#include "fchps/framework/serial_vector_ops.hpp"
 
 #include <cmath>
 

@@ -1,4 +1,4 @@
-#include "framework/settings.hpp"
+#include "fchps/framework/settings.hpp"
 
 #include <cerrno>
 #include <charconv>
@@ -7,7 +7,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "framework/text.hpp"
+#include "fchps/framework/text.hpp"
 
 namespace fchps {
 

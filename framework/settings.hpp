@@ -15,7 +15,7 @@
 #include <variant>
 #include <vector>
 
-#include "framework/model.hpp"
+#include "fchps/framework/model.hpp"
 
 namespace fchps {
 

@@ -4,7 +4,7 @@
 // worst local errors and residuals by name). The KLU ops patch, the event
 // scheduler and the initialisation's Newton method are in solver_klu.cpp,
 // solver_events.cpp and initial_newton.cpp (see solver_impl.hpp).
-#include "framework/solver.hpp"
+#include "fchps/framework/solver.hpp"
 
 #include <sunlinsol/sunlinsol_band.h>
 #include <sunlinsol/sunlinsol_dense.h>
@@ -20,9 +20,9 @@
 #include <numeric>
 #include <sstream>
 
-#include "framework/interrupt.hpp"
-#include "framework/serial_vector_ops.hpp"
-#include "framework/solver_impl.hpp"
+#include "fchps/framework/interrupt.hpp"
+#include "fchps/framework/serial_vector_ops.hpp"
+#include "fchps/framework/solver_impl.hpp"
 
 namespace fchps {
 

@@ -9,7 +9,7 @@
 #include <utility>
 #include <vector>
 
-#include "framework/assembly.hpp"
+#include "fchps/framework/assembly.hpp"
 
 namespace fchps {
 

@@ -7,7 +7,7 @@
 #include <cmath>
 #include <limits>
 
-#include "framework/solver_impl.hpp"
+#include "fchps/framework/solver_impl.hpp"
 
 namespace fchps {
 

@@ -15,8 +15,8 @@
 #include <string>
 #include <vector>
 
-#include "framework/initial_newton.hpp"
-#include "framework/solver.hpp"
+#include "fchps/framework/initial_newton.hpp"
+#include "fchps/framework/solver.hpp"
 
 namespace fchps {
 

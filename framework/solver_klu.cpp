@@ -7,7 +7,7 @@
 #include <mutex>
 #include <unordered_map>
 
-#include "framework/solver_impl.hpp"
+#include "fchps/framework/solver_impl.hpp"
 
 namespace fchps {
 

@@ -1,4 +1,4 @@
-#include "framework/solver_settings.hpp"
+#include "fchps/framework/solver_settings.hpp"
 
 namespace fchps {
 

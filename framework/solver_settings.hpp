@@ -3,8 +3,8 @@
 // system supplies the defaults (its own SolverOptions); these keys override.
 #pragma once
 
-#include "framework/settings.hpp"
-#include "framework/solver.hpp"
+#include "fchps/framework/settings.hpp"
+#include "fchps/framework/solver.hpp"
 
 namespace fchps {
 

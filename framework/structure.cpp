@@ -1,4 +1,4 @@
-#include "framework/structure.hpp"
+#include "fchps/framework/structure.hpp"
 
 #include <algorithm>
 

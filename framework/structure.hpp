@@ -5,7 +5,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "framework/sparsity.hpp"
+#include "fchps/framework/sparsity.hpp"
 
 namespace fchps {
 

@@ -1,4 +1,4 @@
-#include "framework/text.hpp"
+#include "fchps/framework/text.hpp"
 
 #include <algorithm>
 #include <numeric>

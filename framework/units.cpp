@@ -1,4 +1,4 @@
-#include "framework/units.hpp"
+#include "fchps/framework/units.hpp"
 
 #include <cctype>
 #include <vector>

@@ -17,15 +17,15 @@
 #include <utility>
 #include <vector>
 
-#include "app/files.hpp"
-#include "app/input_file.hpp"
-#include "app/run.hpp"
-#include "app/studies.hpp"
-#include "app/sweep.hpp"
-#include "app/tune.hpp"
-#include "components/library.hpp"
-#include "framework/settings.hpp"
-#include "framework/text.hpp"
+#include "fchps/app/files.hpp"
+#include "fchps/app/input_file.hpp"
+#include "fchps/app/run.hpp"
+#include "fchps/app/studies.hpp"
+#include "fchps/app/sweep.hpp"
+#include "fchps/app/tune.hpp"
+#include "fchps/components/library.hpp"
+#include "fchps/framework/settings.hpp"
+#include "fchps/framework/text.hpp"
 
 namespace py = pybind11;
 

@@ -1,4 +1,4 @@
-#include "systems/addons.hpp"
+#include "fchps/systems/addons.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -6,10 +6,10 @@
 #include <string>
 #include <type_traits>
 
-#include "components/battery/paper_filter.hpp"
-#include "components/battery/soc_sensitivity.hpp"
-#include "components/control/continuous.hpp"
-#include "components/control/math.hpp"
+#include "fchps/components/battery/paper_filter.hpp"
+#include "fchps/components/battery/soc_sensitivity.hpp"
+#include "fchps/components/control/continuous.hpp"
+#include "fchps/components/control/math.hpp"
 
 namespace fchps {
 

@@ -12,7 +12,7 @@
 
 #include <vector>
 
-#include "framework/registry.hpp"
+#include "fchps/framework/registry.hpp"
 
 namespace fchps {
 

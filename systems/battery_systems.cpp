@@ -1,19 +1,19 @@
-#include "systems/battery_systems.hpp"
+#include "fchps/systems/battery_systems.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
 
-#include "components/battery/battery_args.hpp"
-#include "components/battery/pack.hpp"
-#include "components/battery/spm.hpp"
-#include "components/control/profiles.hpp"
-#include "components/electrical/basic.hpp"
-#include "components/electrical/sources.hpp"
-#include "framework/install_paths.hpp"
-#include "framework/solver_settings.hpp"
-#include "systems/figures.hpp"
-#include "systems/library.hpp"
+#include "fchps/components/battery/battery_args.hpp"
+#include "fchps/components/battery/pack.hpp"
+#include "fchps/components/battery/spm.hpp"
+#include "fchps/components/control/profiles.hpp"
+#include "fchps/components/electrical/basic.hpp"
+#include "fchps/components/electrical/sources.hpp"
+#include "fchps/framework/install_paths.hpp"
+#include "fchps/framework/solver_settings.hpp"
+#include "fchps/systems/figures.hpp"
+#include "fchps/systems/library.hpp"
 
 namespace fchps {
 

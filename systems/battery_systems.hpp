@@ -7,8 +7,8 @@
 #include <memory>
 #include <string>
 
-#include "components/battery/p2d_cell.hpp"
-#include "framework/model.hpp"
+#include "fchps/components/battery/p2d_cell.hpp"
+#include "fchps/framework/model.hpp"
 
 namespace fchps {
 

@@ -1,18 +1,18 @@
 // Small circuits: schematics written as connections, registered as the
 // systems rc, rlc, rc_pi and supercap-bus.
-#include "components/control/continuous.hpp"
-#include "components/control/math.hpp"
-#include "components/control/profiles.hpp"
-#include "components/control/sampled_pi.hpp"
-#include "components/control/sources.hpp"
-#include "components/electrical/basic.hpp"
-#include "components/electrical/dcdc_converter.hpp"
-#include "components/electrical/power_load.hpp"
-#include "components/electrical/sensors.hpp"
-#include "components/electrical/sources.hpp"
-#include "framework/solver_settings.hpp"
-#include "systems/circuits.hpp"
-#include "systems/library.hpp"
+#include "fchps/components/control/continuous.hpp"
+#include "fchps/components/control/math.hpp"
+#include "fchps/components/control/profiles.hpp"
+#include "fchps/components/control/sampled_pi.hpp"
+#include "fchps/components/control/sources.hpp"
+#include "fchps/components/electrical/basic.hpp"
+#include "fchps/components/electrical/dcdc_converter.hpp"
+#include "fchps/components/electrical/power_load.hpp"
+#include "fchps/components/electrical/sensors.hpp"
+#include "fchps/components/electrical/sources.hpp"
+#include "fchps/framework/solver_settings.hpp"
+#include "fchps/systems/circuits.hpp"
+#include "fchps/systems/library.hpp"
 
 namespace fchps {
 

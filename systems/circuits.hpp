@@ -3,7 +3,7 @@
 
 #include <memory>
 
-#include "framework/model.hpp"
+#include "fchps/framework/model.hpp"
 
 namespace fchps {
 

@@ -3,16 +3,16 @@
 // (supercap + esr) instead of the battery; a cascade of PIs (bank voltage ->
 // converter current -> duty cycle) lets the fuel cell follow the mean load
 // while the bank takes the steps. Registered as the system "fc-supercap".
-#include "components/control/continuous.hpp"
-#include "components/control/profiles.hpp"
-#include "components/control/sources.hpp"
-#include "components/electrical/basic.hpp"
-#include "components/electrical/dcdc_converter.hpp"
-#include "components/electrical/power_load.hpp"
-#include "components/electrical/sensors.hpp"
-#include "systems/figures.hpp"
-#include "systems/hybrid_parts.hpp"
-#include "systems/library.hpp"
+#include "fchps/components/control/continuous.hpp"
+#include "fchps/components/control/profiles.hpp"
+#include "fchps/components/control/sources.hpp"
+#include "fchps/components/electrical/basic.hpp"
+#include "fchps/components/electrical/dcdc_converter.hpp"
+#include "fchps/components/electrical/power_load.hpp"
+#include "fchps/components/electrical/sensors.hpp"
+#include "fchps/systems/figures.hpp"
+#include "fchps/systems/hybrid_parts.hpp"
+#include "fchps/systems/library.hpp"
 
 namespace fchps {
 

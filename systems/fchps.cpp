@@ -1,12 +1,12 @@
-#include "systems/fchps.hpp"
+#include "fchps/systems/fchps.hpp"
 
-#include "components/battery/pack.hpp"
-#include "components/control/profiles.hpp"
-#include "components/electrical/basic.hpp"
-#include "components/electrical/dcdc_converter.hpp"
-#include "components/electrical/power_load.hpp"
-#include "components/electrical/sensors.hpp"
-#include "systems/figures.hpp"
+#include "fchps/components/battery/pack.hpp"
+#include "fchps/components/control/profiles.hpp"
+#include "fchps/components/electrical/basic.hpp"
+#include "fchps/components/electrical/dcdc_converter.hpp"
+#include "fchps/components/electrical/power_load.hpp"
+#include "fchps/components/electrical/sensors.hpp"
+#include "fchps/systems/figures.hpp"
 
 namespace fchps {
 

@@ -17,10 +17,10 @@
 
 #include <memory>
 
-#include "components/battery/paper_filter.hpp"
-#include "components/hybrid/power_split_controller.hpp"
-#include "framework/registry.hpp"
-#include "systems/hybrid_parts.hpp"
+#include "fchps/components/battery/paper_filter.hpp"
+#include "fchps/components/hybrid/power_split_controller.hpp"
+#include "fchps/framework/registry.hpp"
+#include "fchps/systems/hybrid_parts.hpp"
 
 namespace fchps {
 

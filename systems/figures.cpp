@@ -1,11 +1,11 @@
-#include "systems/figures.hpp"
+#include "fchps/systems/figures.hpp"
 
 #include <algorithm>
 #include <cmath>
 
-#include "components/fuelcell/pukrushpan2004.hpp"
-#include "components/gas/gas_port.hpp"
-#include "framework/text.hpp"
+#include "fchps/components/fuelcell/pukrushpan2004.hpp"
+#include "fchps/components/gas/gas_port.hpp"
+#include "fchps/framework/text.hpp"
 
 namespace fchps {
 

@@ -30,7 +30,7 @@
 #include <string>
 #include <vector>
 
-#include "framework/registry.hpp"
+#include "fchps/framework/registry.hpp"
 
 namespace fchps {
 

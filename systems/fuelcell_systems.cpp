@@ -1,15 +1,15 @@
-#include "systems/fuelcell_systems.hpp"
+#include "fchps/systems/fuelcell_systems.hpp"
 
-#include "components/control/math.hpp"
-#include "components/control/profiles.hpp"
-#include "components/control/sources.hpp"
-#include "components/electrical/basic.hpp"
-#include "components/electrical/sources.hpp"
-#include "components/fuelcell/air_flow_controller.hpp"
-#include "components/fuelcell/choices.hpp"
-#include "components/fuelcell/fuel_cell_system.hpp"
-#include "framework/solver_settings.hpp"
-#include "systems/library.hpp"
+#include "fchps/components/control/math.hpp"
+#include "fchps/components/control/profiles.hpp"
+#include "fchps/components/control/sources.hpp"
+#include "fchps/components/electrical/basic.hpp"
+#include "fchps/components/electrical/sources.hpp"
+#include "fchps/components/fuelcell/air_flow_controller.hpp"
+#include "fchps/components/fuelcell/choices.hpp"
+#include "fchps/components/fuelcell/fuel_cell_system.hpp"
+#include "fchps/framework/solver_settings.hpp"
+#include "fchps/systems/library.hpp"
 
 namespace fchps {
 

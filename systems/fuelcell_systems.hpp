@@ -7,8 +7,8 @@
 #include <utility>
 #include <vector>
 
-#include "components/fuelcell/pukrushpan2004.hpp"
-#include "framework/solver.hpp"
+#include "fchps/components/fuelcell/pukrushpan2004.hpp"
+#include "fchps/framework/solver.hpp"
 
 namespace fchps {
 

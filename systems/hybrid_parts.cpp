@@ -1,11 +1,11 @@
-#include "systems/hybrid_parts.hpp"
+#include "fchps/systems/hybrid_parts.hpp"
 
-#include "components/control/continuous.hpp"
-#include "components/control/math.hpp"
-#include "components/control/sampled.hpp"
-#include "components/fuelcell/air_flow_controller.hpp"
-#include "framework/solver_settings.hpp"
-#include "systems/fuelcell_systems.hpp"
+#include "fchps/components/control/continuous.hpp"
+#include "fchps/components/control/math.hpp"
+#include "fchps/components/control/sampled.hpp"
+#include "fchps/components/fuelcell/air_flow_controller.hpp"
+#include "fchps/framework/solver_settings.hpp"
+#include "fchps/systems/fuelcell_systems.hpp"
 
 namespace fchps {
 

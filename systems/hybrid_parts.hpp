@@ -7,9 +7,9 @@
 #include <string>
 #include <vector>
 
-#include "components/fuelcell/fuel_cell_system.hpp"
-#include "framework/registry.hpp"
-#include "framework/settings.hpp"
+#include "fchps/components/fuelcell/fuel_cell_system.hpp"
+#include "fchps/framework/registry.hpp"
+#include "fchps/framework/settings.hpp"
 
 namespace fchps {
 

@@ -1,4 +1,4 @@
-#include "systems/library.hpp"
+#include "fchps/systems/library.hpp"
 
 namespace fchps {
 

@@ -2,7 +2,7 @@
 // file registers its schematics with one function, called here.
 #pragma once
 
-#include "framework/registry.hpp"
+#include "fchps/framework/registry.hpp"
 
 namespace fchps {
 

@@ -1,10 +1,10 @@
 // The SUNDIALS verification problems as systems: robertson, heat2d.
 #include <cmath>
 
-#include "components/reference/heat2d.hpp"
-#include "components/reference/robertson.hpp"
-#include "framework/solver_settings.hpp"
-#include "systems/library.hpp"
+#include "fchps/components/reference/heat2d.hpp"
+#include "fchps/components/reference/robertson.hpp"
+#include "fchps/framework/solver_settings.hpp"
+#include "fchps/systems/library.hpp"
 
 namespace fchps {
 

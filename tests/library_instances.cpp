@@ -2,10 +2,10 @@
 
 #include <set>
 
-#include "components/control/ekf_block.hpp"
-#include "components/control/ekf_sensitivity_block.hpp"
-#include "components/control/lqr_block.hpp"
-#include "components/library.hpp"
+#include "fchps/components/control/ekf_block.hpp"
+#include "fchps/components/control/ekf_sensitivity_block.hpp"
+#include "fchps/components/control/lqr_block.hpp"
+#include "fchps/components/library.hpp"
 
 namespace fchps::testing {
 

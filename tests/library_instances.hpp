@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "framework/model.hpp"
+#include "fchps/framework/model.hpp"
 
 namespace fchps::testing {
 

@@ -6,7 +6,7 @@
 #include <cmath>
 #include <random>
 
-#include "framework/solver_settings.hpp"
+#include "fchps/framework/solver_settings.hpp"
 
 namespace fchps::testing {
 

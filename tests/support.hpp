@@ -6,8 +6,8 @@
 #include <string>
 #include <vector>
 
-#include "app/run.hpp"
-#include "framework/recorder.hpp"
+#include "fchps/app/run.hpp"
+#include "fchps/framework/recorder.hpp"
 
 namespace fchps::testing {
 

@@ -7,8 +7,8 @@
 #include <string>
 #include <vector>
 
-#include "components/battery/pack.hpp"
-#include "framework/settings.hpp"
+#include "fchps/components/battery/pack.hpp"
+#include "fchps/framework/settings.hpp"
 
 namespace fchps::battery {
 

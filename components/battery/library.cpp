@@ -1,11 +1,11 @@
 // The battery domain's component types (components/library.hpp).
-#include "components/battery/battery_args.hpp"
-#include "components/battery/p2d_cell.hpp"
-#include "components/battery/pack.hpp"
-#include "components/battery/paper_filter.hpp"
-#include "components/battery/spm.hpp"
-#include "components/battery/thevenin_cell.hpp"
-#include "components/library.hpp"
+#include "fchps/components/battery/battery_args.hpp"
+#include "fchps/components/battery/p2d_cell.hpp"
+#include "fchps/components/battery/pack.hpp"
+#include "fchps/components/battery/paper_filter.hpp"
+#include "fchps/components/battery/spm.hpp"
+#include "fchps/components/battery/thevenin_cell.hpp"
+#include "fchps/components/library.hpp"
 
 namespace fchps::battery {
 

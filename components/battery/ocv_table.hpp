@@ -32,9 +32,9 @@
 #include <stdexcept>
 #include <vector>
 
-#include "components/battery/smith_cell.hpp"
-#include "framework/dual.hpp"
-#include "framework/scalar.hpp"
+#include "fchps/components/battery/smith_cell.hpp"
+#include "fchps/framework/dual.hpp"
+#include "fchps/framework/scalar.hpp"
 
 namespace fchps::battery {
 

@@ -53,10 +53,10 @@
 #include <sstream>
 #include <string>
 
-#include "components/battery/radial_grid.hpp"
-#include "components/battery/smith_cell.hpp"
-#include "components/electrical/pin.hpp"
-#include "framework/solver.hpp"
+#include "fchps/components/battery/radial_grid.hpp"
+#include "fchps/components/battery/smith_cell.hpp"
+#include "fchps/components/electrical/pin.hpp"
+#include "fchps/framework/solver.hpp"
 
 namespace fchps::battery {
 

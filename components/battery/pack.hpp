@@ -45,10 +45,10 @@
 #include <string>
 #include <vector>
 
-#include "components/battery/ocv_table.hpp"
-#include "components/battery/p2d_cell.hpp"
-#include "components/battery/smith_cell.hpp"
-#include "components/electrical/pin.hpp"
+#include "fchps/components/battery/ocv_table.hpp"
+#include "fchps/components/battery/p2d_cell.hpp"
+#include "fchps/components/battery/smith_cell.hpp"
+#include "fchps/components/electrical/pin.hpp"
 
 namespace fchps::battery {
 

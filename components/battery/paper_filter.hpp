@@ -10,12 +10,12 @@
 #include <string>
 #include <vector>
 
-#include "components/battery/battery_args.hpp"
-#include "components/battery/pack.hpp"
-#include "components/battery/soc_observer.hpp"
-#include "components/battery/spm.hpp"
-#include "components/battery/spme.hpp"
-#include "framework/settings.hpp"
+#include "fchps/components/battery/battery_args.hpp"
+#include "fchps/components/battery/pack.hpp"
+#include "fchps/components/battery/soc_observer.hpp"
+#include "fchps/components/battery/spm.hpp"
+#include "fchps/components/battery/spme.hpp"
+#include "fchps/framework/settings.hpp"
 
 namespace fchps::battery {
 

@@ -1,6 +1,6 @@
 // The matched radial grid of radial_grid.hpp: a least-squares fit of the
 // sphere's surface response by n - 1 poles, then Lanczos to a ladder.
-#include "components/battery/radial_grid.hpp"
+#include "fchps/components/battery/radial_grid.hpp"
 
 #include <algorithm>
 #include <cmath>

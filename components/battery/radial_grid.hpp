@@ -66,7 +66,7 @@
 #include <string>
 #include <vector>
 
-#include "framework/model.hpp"
+#include "fchps/framework/model.hpp"
 
 namespace fchps::battery {
 

@@ -23,8 +23,8 @@
 // k [A cm^-2 (mol cm^-3)^-1.5] x 1e4 x 1e-9 = k [A m^-2 (mol m^-3)^-1.5].
 #pragma once
 
-#include "components/physical_constants.hpp"
-#include "framework/scalar.hpp"
+#include "fchps/components/physical_constants.hpp"
+#include "fchps/framework/scalar.hpp"
 
 namespace fchps::battery {
 

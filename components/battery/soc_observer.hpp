@@ -13,9 +13,9 @@
 
 #include <string>
 
-#include "components/battery/spm.hpp"
-#include "components/control/ekf_block.hpp"
-#include "components/control/math.hpp"
+#include "fchps/components/battery/spm.hpp"
+#include "fchps/components/control/ekf_block.hpp"
+#include "fchps/components/control/math.hpp"
 
 namespace fchps::battery {
 

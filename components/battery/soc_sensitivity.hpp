@@ -13,8 +13,8 @@
 #include <utility>
 #include <vector>
 
-#include "components/battery/soc_observer.hpp"
-#include "components/control/ekf_sensitivity_block.hpp"
+#include "fchps/components/battery/soc_observer.hpp"
+#include "fchps/components/control/ekf_sensitivity_block.hpp"
 
 namespace fchps::battery {
 

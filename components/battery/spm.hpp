@@ -43,9 +43,9 @@
 #include <cmath>
 #include <string>
 
-#include "components/battery/p2d_cell.hpp"
-#include "components/battery/smith_cell.hpp"
-#include "components/electrical/pin.hpp"
+#include "fchps/components/battery/p2d_cell.hpp"
+#include "fchps/components/battery/smith_cell.hpp"
+#include "fchps/components/electrical/pin.hpp"
 
 namespace fchps::battery {
 

@@ -32,7 +32,7 @@
 #include <array>
 #include <cmath>
 
-#include "components/battery/spm.hpp"
+#include "fchps/components/battery/spm.hpp"
 
 namespace fchps::battery {
 

@@ -22,7 +22,7 @@
 #include <string>
 #include <vector>
 
-#include "components/electrical/pin.hpp"
+#include "fchps/components/electrical/pin.hpp"
 
 namespace fchps::battery {
 

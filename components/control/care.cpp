@@ -2,7 +2,7 @@
 // Sylvester solve go through LAPACK; products, Cholesky and LU solves through
 // Eigen. (Eigen 3.4's own eigen-solvers and rcond estimators would also draw
 // false -Wmaybe-uninitialized warnings from GCC 12 at -O2.)
-#include "components/control/care.hpp"
+#include "fchps/components/control/care.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,7 +1,7 @@
 // Continuous-time linear blocks and the continuous PI controller.
 #pragma once
 
-#include "framework/model.hpp"
+#include "fchps/framework/model.hpp"
 
 namespace fchps::control {
 

@@ -33,9 +33,9 @@
 #include <string>
 #include <utility>
 
-#include "framework/dual.hpp"
-#include "framework/dual_eigen.hpp"
-#include "framework/scalar.hpp"
+#include "fchps/framework/dual.hpp"
+#include "fchps/framework/dual_eigen.hpp"
+#include "fchps/framework/scalar.hpp"
 
 namespace fchps::control {
 

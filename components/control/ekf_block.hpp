@@ -15,8 +15,8 @@
 #include <memory>
 #include <vector>
 
-#include "components/control/ekf.hpp"
-#include "framework/model.hpp"
+#include "fchps/components/control/ekf.hpp"
+#include "fchps/framework/model.hpp"
 
 namespace fchps::control {
 

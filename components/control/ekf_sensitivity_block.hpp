@@ -20,8 +20,8 @@
 #include <string>
 #include <vector>
 
-#include "components/control/ekf.hpp"
-#include "framework/model.hpp"
+#include "fchps/components/control/ekf.hpp"
+#include "fchps/framework/model.hpp"
 
 namespace fchps::control {
 

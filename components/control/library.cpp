@@ -2,14 +2,14 @@
 // Blocks that need compiled code (an EKF's model, an LQ design model) are
 // offered by the domains that own those models as named variants
 // (battery.SocObserver, hybrid.PowerSplitLQR).
-#include "components/control/continuous.hpp"
-#include "components/control/math.hpp"
-#include "components/control/nonlinear.hpp"
-#include "components/control/profiles.hpp"
-#include "components/control/sampled.hpp"
-#include "components/control/sampled_pi.hpp"
-#include "components/control/sources.hpp"
-#include "components/library.hpp"
+#include "fchps/components/control/continuous.hpp"
+#include "fchps/components/control/math.hpp"
+#include "fchps/components/control/nonlinear.hpp"
+#include "fchps/components/control/profiles.hpp"
+#include "fchps/components/control/sampled.hpp"
+#include "fchps/components/control/sampled_pi.hpp"
+#include "fchps/components/control/sources.hpp"
+#include "fchps/components/library.hpp"
 
 namespace fchps::control {
 

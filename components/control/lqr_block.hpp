@@ -24,8 +24,8 @@
 #include <string>
 #include <vector>
 
-#include "components/control/care.hpp"
-#include "framework/model.hpp"
+#include "fchps/components/control/care.hpp"
+#include "fchps/framework/model.hpp"
 
 namespace fchps::control {
 

@@ -6,7 +6,7 @@
 #include <memory>
 #include <vector>
 
-#include "framework/model.hpp"
+#include "fchps/framework/model.hpp"
 
 namespace fchps::control {
 

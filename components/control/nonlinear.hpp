@@ -1,7 +1,7 @@
 // Saturation and rate limiter.
 #pragma once
 
-#include "framework/model.hpp"
+#include "fchps/framework/model.hpp"
 
 namespace fchps::control {
 

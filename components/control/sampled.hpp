@@ -8,7 +8,7 @@
 #include <utility>
 #include <vector>
 
-#include "framework/model.hpp"
+#include "fchps/framework/model.hpp"
 
 namespace fchps::control {
 

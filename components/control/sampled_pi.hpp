@@ -11,7 +11,7 @@
 
 #include <algorithm>
 
-#include "framework/model.hpp"
+#include "fchps/framework/model.hpp"
 
 namespace fchps::control {
 

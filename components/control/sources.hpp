@@ -1,7 +1,7 @@
 // Signal sources: constant and step.
 #pragma once
 
-#include "framework/model.hpp"
+#include "fchps/framework/model.hpp"
 
 namespace fchps::control {
 

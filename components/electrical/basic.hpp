@@ -3,7 +3,7 @@
 // flows into p, through the element, and out of n (p.i + n.i = 0).
 #pragma once
 
-#include "components/electrical/pin.hpp"
+#include "fchps/components/electrical/pin.hpp"
 
 namespace fchps::electrical {
 

@@ -11,7 +11,7 @@
 #include <cmath>
 #include <sstream>
 
-#include "components/electrical/pin.hpp"
+#include "fchps/components/electrical/pin.hpp"
 
 namespace fchps::electrical {
 

@@ -9,7 +9,7 @@
 // bus node, not part of this component. Lossless: v_in i_in - v_out i_out = d/dt (L I^2 / 2).
 #pragma once
 
-#include "components/electrical/pin.hpp"
+#include "fchps/components/electrical/pin.hpp"
 
 namespace fchps::electrical {
 

@@ -1,6 +1,6 @@
 // A Shockley diode: i = Is (exp(v / (n Vt)) - 1).
 #pragma once
-#include "components/electrical/pin.hpp"
+#include "fchps/components/electrical/pin.hpp"
 
 namespace fchps::electrical {
 

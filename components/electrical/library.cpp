@@ -1,12 +1,12 @@
 // The electrical domain's component types (components/library.hpp).
-#include "components/electrical/basic.hpp"
-#include "components/electrical/cycler.hpp"
-#include "components/electrical/dcdc_converter.hpp"
-#include "components/electrical/diode.hpp"
-#include "components/electrical/power_load.hpp"
-#include "components/electrical/sensors.hpp"
-#include "components/electrical/sources.hpp"
-#include "components/library.hpp"
+#include "fchps/components/electrical/basic.hpp"
+#include "fchps/components/electrical/cycler.hpp"
+#include "fchps/components/electrical/dcdc_converter.hpp"
+#include "fchps/components/electrical/diode.hpp"
+#include "fchps/components/electrical/power_load.hpp"
+#include "fchps/components/electrical/sensors.hpp"
+#include "fchps/components/electrical/sources.hpp"
+#include "fchps/components/library.hpp"
 
 namespace fchps::electrical {
 

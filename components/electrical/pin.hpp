@@ -2,7 +2,7 @@
 // positive into the component), as the Modelica Standard Library's Pin.
 #pragma once
 
-#include "framework/model.hpp"
+#include "fchps/framework/model.hpp"
 
 namespace fchps::electrical {
 

@@ -7,7 +7,7 @@
 
 #include <sstream>
 
-#include "components/electrical/pin.hpp"
+#include "fchps/components/electrical/pin.hpp"
 
 namespace fchps::electrical {
 

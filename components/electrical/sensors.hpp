@@ -1,7 +1,7 @@
 // Ideal sensors: read a physical quantity onto a signal output.
 #pragma once
 
-#include "components/electrical/pin.hpp"
+#include "fchps/components/electrical/pin.hpp"
 
 namespace fchps::electrical {
 

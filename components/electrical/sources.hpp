@@ -1,7 +1,7 @@
 // Ideal voltage and current sources, constant or driven by a signal.
 #pragma once
 
-#include "components/electrical/pin.hpp"
+#include "fchps/components/electrical/pin.hpp"
 
 namespace fchps::electrical {
 

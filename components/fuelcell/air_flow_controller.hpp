@@ -21,10 +21,10 @@
 
 #include <cmath>
 
-#include "components/fuelcell/pukrushpan2004.hpp"
-#include "components/gas/gas_port.hpp"
-#include "components/physical_constants.hpp"
-#include "framework/model.hpp"
+#include "fchps/components/fuelcell/pukrushpan2004.hpp"
+#include "fchps/components/gas/gas_port.hpp"
+#include "fchps/components/physical_constants.hpp"
+#include "fchps/framework/model.hpp"
 
 namespace fchps::fuelcell {
 

@@ -5,8 +5,8 @@
 #include <string>
 #include <vector>
 
-#include "components/fuelcell/pukrushpan2004.hpp"
-#include "framework/settings.hpp"
+#include "fchps/components/fuelcell/pukrushpan2004.hpp"
+#include "fchps/framework/settings.hpp"
 
 namespace fchps::fuelcell {
 

@@ -24,21 +24,21 @@
 // when the system is built.
 #pragma once
 
-#include "components/control/math.hpp"
-#include "components/electrical/basic.hpp"
-#include "components/electrical/sensors.hpp"
-#include "components/electrical/sources.hpp"
-#include "components/fuelcell/performance.hpp"
-#include "components/fuelcell/stack.hpp"
-#include "components/gas/boundaries.hpp"
-#include "components/gas/compressor.hpp"
-#include "components/gas/conditioning.hpp"
-#include "components/gas/restrictions.hpp"
-#include "components/gas/sensors.hpp"
-#include "components/gas/volumes.hpp"
-#include "components/rotational/basic.hpp"
-#include "components/rotational/dc_motor.hpp"
-#include "components/rotational/sensors.hpp"
+#include "fchps/components/control/math.hpp"
+#include "fchps/components/electrical/basic.hpp"
+#include "fchps/components/electrical/sensors.hpp"
+#include "fchps/components/electrical/sources.hpp"
+#include "fchps/components/fuelcell/performance.hpp"
+#include "fchps/components/fuelcell/stack.hpp"
+#include "fchps/components/gas/boundaries.hpp"
+#include "fchps/components/gas/compressor.hpp"
+#include "fchps/components/gas/conditioning.hpp"
+#include "fchps/components/gas/restrictions.hpp"
+#include "fchps/components/gas/sensors.hpp"
+#include "fchps/components/gas/volumes.hpp"
+#include "fchps/components/rotational/basic.hpp"
+#include "fchps/components/rotational/dc_motor.hpp"
+#include "fchps/components/rotational/sensors.hpp"
 
 namespace fchps::fuelcell {
 

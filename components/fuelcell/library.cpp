@@ -1,10 +1,10 @@
 // The fuel cell domain's component types (components/library.hpp).
-#include "components/fuelcell/air_flow_controller.hpp"
-#include "components/fuelcell/choices.hpp"
-#include "components/fuelcell/fuel_cell_system.hpp"
-#include "components/fuelcell/performance.hpp"
-#include "components/fuelcell/stack.hpp"
-#include "components/library.hpp"
+#include "fchps/components/fuelcell/air_flow_controller.hpp"
+#include "fchps/components/fuelcell/choices.hpp"
+#include "fchps/components/fuelcell/fuel_cell_system.hpp"
+#include "fchps/components/fuelcell/performance.hpp"
+#include "fchps/components/fuelcell/stack.hpp"
+#include "fchps/components/library.hpp"
 
 namespace fchps::fuelcell {
 

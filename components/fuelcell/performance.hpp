@@ -1,7 +1,7 @@
 // Performance output of docs/references/fuel-cell.md §1.12: oxygen excess ratio lambda_O2 = W_O2,ca,in / W_O2,rct.
 #pragma once
 
-#include "framework/model.hpp"
+#include "fchps/framework/model.hpp"
 
 namespace fchps::fuelcell {
 

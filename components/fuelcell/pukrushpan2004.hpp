@@ -11,9 +11,9 @@
 #include <sstream>
 #include <string>
 
-#include "components/gas/compressor_map.hpp"
-#include "components/gas/medium.hpp"
-#include "framework/model.hpp"
+#include "fchps/components/gas/compressor_map.hpp"
+#include "fchps/components/gas/medium.hpp"
+#include "fchps/framework/model.hpp"
 
 namespace fchps::fuelcell::pukrushpan2004 {
 

@@ -10,10 +10,10 @@
 //   anode:   H2 consumed W_H2,rct = n M_H2 I/(2F); vapour out W_v,membr
 #pragma once
 
-#include "components/electrical/pin.hpp"
-#include "components/fuelcell/pukrushpan2004.hpp"
-#include "components/gas/gas_port.hpp"
-#include "components/physical_constants.hpp"
+#include "fchps/components/electrical/pin.hpp"
+#include "fchps/components/fuelcell/pukrushpan2004.hpp"
+#include "fchps/components/gas/gas_port.hpp"
+#include "fchps/components/physical_constants.hpp"
 
 namespace fchps::fuelcell {
 

@@ -3,7 +3,7 @@
 // docs/references/fuel-cell.md.
 #pragma once
 
-#include "components/gas/gas_port.hpp"
+#include "fchps/components/gas/gas_port.hpp"
 
 namespace fchps::gas {
 

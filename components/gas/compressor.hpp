@@ -5,9 +5,9 @@
 // flange).
 #pragma once
 
-#include "components/gas/compressor_map.hpp"
-#include "components/gas/gas_port.hpp"
-#include "components/rotational/flange.hpp"
+#include "fchps/components/gas/compressor_map.hpp"
+#include "fchps/components/gas/gas_port.hpp"
+#include "fchps/components/rotational/flange.hpp"
 
 namespace fchps::gas {
 

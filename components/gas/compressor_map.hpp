@@ -8,7 +8,7 @@
 
 #include <array>
 
-#include "components/gas/gas_port.hpp"
+#include "fchps/components/gas/gas_port.hpp"
 
 namespace fchps::gas {
 

@@ -3,7 +3,7 @@
 // pass through, and the outlet stream leaves at the temperature T_out.
 #pragma once
 
-#include "components/gas/gas_port.hpp"
+#include "fchps/components/gas/gas_port.hpp"
 
 namespace fchps::gas {
 

@@ -24,8 +24,8 @@
 #include <utility>
 #include <vector>
 
-#include "components/gas/medium.hpp"
-#include "framework/model.hpp"
+#include "fchps/components/gas/medium.hpp"
+#include "fchps/framework/model.hpp"
 
 namespace fchps::gas {
 

@@ -1,12 +1,12 @@
 // The gas domain's component types (components/library.hpp).
-#include "components/fuelcell/choices.hpp"
-#include "components/gas/boundaries.hpp"
-#include "components/gas/compressor.hpp"
-#include "components/gas/conditioning.hpp"
-#include "components/gas/restrictions.hpp"
-#include "components/gas/sensors.hpp"
-#include "components/gas/volumes.hpp"
-#include "components/library.hpp"
+#include "fchps/components/fuelcell/choices.hpp"
+#include "fchps/components/gas/boundaries.hpp"
+#include "fchps/components/gas/compressor.hpp"
+#include "fchps/components/gas/conditioning.hpp"
+#include "fchps/components/gas/restrictions.hpp"
+#include "fchps/components/gas/sensors.hpp"
+#include "fchps/components/gas/volumes.hpp"
+#include "fchps/components/library.hpp"
 
 namespace fchps::gas {
 

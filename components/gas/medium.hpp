@@ -10,8 +10,8 @@
 
 #include <cmath>
 
-#include "components/physical_constants.hpp"
-#include "framework/scalar.hpp"
+#include "fchps/components/physical_constants.hpp"
+#include "fchps/framework/scalar.hpp"
 
 namespace fchps::gas {
 

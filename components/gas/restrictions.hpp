@@ -7,7 +7,7 @@
 //  - ProportionalValve: W = K1 (K2 p_ref - p_b), humidified       (§1.9)
 #pragma once
 
-#include "components/gas/gas_port.hpp"
+#include "fchps/components/gas/gas_port.hpp"
 
 namespace fchps::gas {
 

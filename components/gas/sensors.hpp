@@ -2,7 +2,7 @@
 // meter (no volume, no pressure drop).
 #pragma once
 
-#include "components/gas/gas_port.hpp"
+#include "fchps/components/gas/gas_port.hpp"
 
 namespace fchps::gas {
 

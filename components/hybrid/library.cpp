@@ -1,7 +1,7 @@
 // The hybrid power domain's component types (components/library.hpp).
-#include "components/battery/paper_filter.hpp"
-#include "components/hybrid/power_split_controller.hpp"
-#include "components/library.hpp"
+#include "fchps/components/battery/paper_filter.hpp"
+#include "fchps/components/hybrid/power_split_controller.hpp"
+#include "fchps/components/library.hpp"
 
 namespace fchps::hybrid {
 

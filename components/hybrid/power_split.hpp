@@ -12,8 +12,8 @@
 
 #include <utility>
 
-#include "components/battery/ocv_table.hpp"
-#include "framework/scalar.hpp"
+#include "fchps/components/battery/ocv_table.hpp"
+#include "fchps/framework/scalar.hpp"
 
 namespace fchps::hybrid {
 

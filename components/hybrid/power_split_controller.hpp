@@ -9,10 +9,10 @@
 #include <string>
 #include <vector>
 
-#include "components/battery/paper_filter.hpp"
-#include "components/control/lqr_block.hpp"
-#include "components/hybrid/power_split.hpp"
-#include "framework/settings.hpp"
+#include "fchps/components/battery/paper_filter.hpp"
+#include "fchps/components/control/lqr_block.hpp"
+#include "fchps/components/hybrid/power_split.hpp"
+#include "fchps/framework/settings.hpp"
 
 namespace fchps::hybrid {
 

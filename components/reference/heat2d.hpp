@@ -5,7 +5,7 @@
 // AD Jacobian costs a handful of sweeps, not M^2.
 #pragma once
 
-#include "framework/model.hpp"
+#include "fchps/framework/model.hpp"
 
 namespace fchps::reference {
 

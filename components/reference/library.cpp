@@ -1,7 +1,7 @@
 // The SUNDIALS verification problems as component types (components/library.hpp).
-#include "components/library.hpp"
-#include "components/reference/heat2d.hpp"
-#include "components/reference/robertson.hpp"
+#include "fchps/components/library.hpp"
+#include "fchps/components/reference/heat2d.hpp"
+#include "fchps/components/reference/robertson.hpp"
 
 namespace fchps::reference {
 

@@ -6,7 +6,7 @@
 // Roots: g1 = y1 - 1e-4, g2 = y3 - 0.01.
 #pragma once
 
-#include "framework/model.hpp"
+#include "fchps/framework/model.hpp"
 
 namespace fchps::reference {
 

@@ -3,7 +3,7 @@
 // flange J dw/dt = sum of the torques the other components deliver.
 #pragma once
 
-#include "components/rotational/flange.hpp"
+#include "fchps/components/rotational/flange.hpp"
 
 namespace fchps::rotational {
 

@@ -5,8 +5,8 @@
 // the L_a = 0 case.) With L_a = 0 the armature current is algebraic.
 #pragma once
 
-#include "components/electrical/pin.hpp"
-#include "components/rotational/flange.hpp"
+#include "fchps/components/electrical/pin.hpp"
+#include "fchps/components/rotational/flange.hpp"
 
 namespace fchps::rotational {
 

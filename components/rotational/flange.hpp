@@ -3,7 +3,7 @@
 // inertial frame), so a network needs no reference component.
 #pragma once
 
-#include "framework/model.hpp"
+#include "fchps/framework/model.hpp"
 
 namespace fchps::rotational {
 

@@ -1,8 +1,8 @@
 // The rotational domain's component types (components/library.hpp).
-#include "components/library.hpp"
-#include "components/rotational/basic.hpp"
-#include "components/rotational/dc_motor.hpp"
-#include "components/rotational/sensors.hpp"
+#include "fchps/components/library.hpp"
+#include "fchps/components/rotational/basic.hpp"
+#include "fchps/components/rotational/dc_motor.hpp"
+#include "fchps/components/rotational/sensors.hpp"
 
 namespace fchps::rotational {
 

@@ -1,7 +1,7 @@
 // Ideal rotational sensors: read a shaft quantity onto a signal output.
 #pragma once
 
-#include "components/rotational/flange.hpp"
+#include "fchps/components/rotational/flange.hpp"
 
 namespace fchps::rotational {
 

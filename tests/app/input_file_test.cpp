@@ -1,6 +1,6 @@
 // Scenario files: TOML values by dotted key, and every input mistake reported
 // with the file, line and key.
-#include "app/input_file.hpp"
+#include "fchps/app/input_file.hpp"
 
 #include <gtest/gtest.h>
 

@@ -2,7 +2,7 @@
 // paper's FCHPS as a file equals the built-in schematic; a small circuit
 // meets its closed form; sub-models nest and are overridden from outside;
 // every mistake is refused with its file and line before anything runs.
-#include "app/model_file.hpp"
+#include "fchps/app/model_file.hpp"
 
 #include <gtest/gtest.h>
 

@@ -9,7 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "app/run.hpp"
+#include "fchps/app/run.hpp"
 
 namespace fchps {
 namespace {

@@ -18,7 +18,7 @@
 
 #include "battery_support.hpp"
 #include "support.hpp"
-#include "systems/battery_systems.hpp"
+#include "fchps/systems/battery_systems.hpp"
 
 namespace fchps {
 namespace {

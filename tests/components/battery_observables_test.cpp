@@ -8,8 +8,8 @@
 #include <cmath>
 
 #include "battery_support.hpp"
-#include "framework/recorder.hpp"
-#include "systems/battery_systems.hpp"
+#include "fchps/framework/recorder.hpp"
+#include "fchps/systems/battery_systems.hpp"
 
 namespace fchps {
 namespace {

@@ -9,14 +9,14 @@
 #include <cmath>
 #include <string>
 
-#include "components/battery/ocv_table.hpp"
-#include "components/battery/pack.hpp"
-#include "components/battery/smith_cell.hpp"
-#include "components/electrical/sources.hpp"
+#include "fchps/components/battery/ocv_table.hpp"
+#include "fchps/components/battery/pack.hpp"
+#include "fchps/components/battery/smith_cell.hpp"
+#include "fchps/components/electrical/sources.hpp"
 #include "battery_support.hpp"
 #include "support.hpp"
-#include "systems/battery_systems.hpp"
-#include "systems/battery_systems.hpp"
+#include "fchps/systems/battery_systems.hpp"
+#include "fchps/systems/battery_systems.hpp"
 
 namespace fchps {
 namespace {

@@ -10,7 +10,7 @@
 #include <iostream>
 #include <vector>
 
-#include "components/battery/radial_grid.hpp"
+#include "fchps/components/battery/radial_grid.hpp"
 
 namespace fchps {
 namespace {

@@ -8,15 +8,15 @@
 #include <cmath>
 #include <string>
 
-#include "components/battery/ocv_table.hpp"
-#include "components/battery/smith_cell.hpp"
-#include "components/battery/soc_sensitivity.hpp"
-#include "components/battery/spm.hpp"
-#include "components/control/ekf.hpp"
+#include "fchps/components/battery/ocv_table.hpp"
+#include "fchps/components/battery/smith_cell.hpp"
+#include "fchps/components/battery/soc_sensitivity.hpp"
+#include "fchps/components/battery/spm.hpp"
+#include "fchps/components/control/ekf.hpp"
 #include "battery_support.hpp"
 #include "support.hpp"
-#include "systems/battery_systems.hpp"
-#include "systems/battery_systems.hpp"
+#include "fchps/systems/battery_systems.hpp"
+#include "fchps/systems/battery_systems.hpp"
 
 namespace fchps {
 namespace {

@@ -11,12 +11,12 @@
 #include <cmath>
 #include <iostream>
 
-#include "components/battery/smith_cell.hpp"
-#include "components/battery/spme.hpp"
-#include "framework/dual.hpp"
+#include "fchps/components/battery/smith_cell.hpp"
+#include "fchps/components/battery/spme.hpp"
+#include "fchps/framework/dual.hpp"
 #include "battery_support.hpp"
 #include "support.hpp"
-#include "systems/battery_systems.hpp"
+#include "fchps/systems/battery_systems.hpp"
 
 namespace fchps {
 namespace {

@@ -7,9 +7,9 @@
 #include <string>
 #include <vector>
 
-#include "components/battery/p2d_cell.hpp"
-#include "framework/assembly.hpp"
-#include "framework/solver.hpp"
+#include "fchps/components/battery/p2d_cell.hpp"
+#include "fchps/framework/assembly.hpp"
+#include "fchps/framework/solver.hpp"
 
 namespace fchps::battery_testing {
 

@@ -11,11 +11,11 @@
 #include <random>
 #include <string>
 
-#include "components/battery/p2d_cell.hpp"
-#include "components/battery/smith_cell.hpp"
+#include "fchps/components/battery/p2d_cell.hpp"
+#include "fchps/components/battery/smith_cell.hpp"
 #include "battery_support.hpp"
 #include "support.hpp"
-#include "systems/battery_systems.hpp"
+#include "fchps/systems/battery_systems.hpp"
 
 namespace fchps {
 namespace {

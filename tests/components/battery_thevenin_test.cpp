@@ -4,9 +4,9 @@
 
 #include <cmath>
 
-#include "components/battery/thevenin_cell.hpp"
-#include "components/electrical/basic.hpp"
-#include "components/electrical/sources.hpp"
+#include "fchps/components/battery/thevenin_cell.hpp"
+#include "fchps/components/electrical/basic.hpp"
+#include "fchps/components/electrical/sources.hpp"
 #include "support.hpp"
 
 namespace fchps {

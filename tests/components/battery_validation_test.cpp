@@ -16,16 +16,16 @@
 #include <string>
 #include <vector>
 
-#include "components/battery/ocv_table.hpp"
-#include "components/battery/p2d_cell.hpp"
-#include "components/battery/smith_cell.hpp"
-#include "components/battery/spm.hpp"
-#include "components/electrical/basic.hpp"
-#include "components/electrical/sources.hpp"
+#include "fchps/components/battery/ocv_table.hpp"
+#include "fchps/components/battery/p2d_cell.hpp"
+#include "fchps/components/battery/smith_cell.hpp"
+#include "fchps/components/battery/spm.hpp"
+#include "fchps/components/electrical/basic.hpp"
+#include "fchps/components/electrical/sources.hpp"
 #include "battery_support.hpp"
 #include "support.hpp"
-#include "systems/battery_systems.hpp"
-#include "systems/battery_systems.hpp"
+#include "fchps/systems/battery_systems.hpp"
+#include "fchps/systems/battery_systems.hpp"
 
 namespace fchps {
 namespace {

@@ -7,7 +7,7 @@
 #include <initializer_list>
 #include <string>
 
-#include "components/control/care.hpp"
+#include "fchps/components/control/care.hpp"
 
 namespace fchps::control {
 namespace {

@@ -3,9 +3,9 @@
 
 #include <map>
 
-#include "components/control/sampled_pi.hpp"
-#include "components/control/sources.hpp"
-#include "framework/assembly.hpp"
+#include "fchps/components/control/sampled_pi.hpp"
+#include "fchps/components/control/sources.hpp"
+#include "fchps/framework/assembly.hpp"
 
 namespace fchps::control {
 namespace {
@@ -70,11 +70,11 @@ TEST(Constant, HoldsItsValue) {
 #include <filesystem>
 #include <fstream>
 
-#include "components/control/continuous.hpp"
-#include "components/control/math.hpp"
-#include "components/control/nonlinear.hpp"
-#include "components/control/profiles.hpp"
-#include "components/control/sampled.hpp"
+#include "fchps/components/control/continuous.hpp"
+#include "fchps/components/control/math.hpp"
+#include "fchps/components/control/nonlinear.hpp"
+#include "fchps/components/control/profiles.hpp"
+#include "fchps/components/control/sampled.hpp"
 #include "support.hpp"
 
 namespace fchps::control {

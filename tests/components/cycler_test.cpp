@@ -6,9 +6,9 @@
 
 #include <cmath>
 
-#include "components/battery/p2d_cell.hpp"
-#include "components/electrical/basic.hpp"
-#include "components/electrical/cycler.hpp"
+#include "fchps/components/battery/p2d_cell.hpp"
+#include "fchps/components/electrical/basic.hpp"
+#include "fchps/components/electrical/cycler.hpp"
 #include "support.hpp"
 
 namespace fchps {

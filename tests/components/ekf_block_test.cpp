@@ -5,12 +5,12 @@
 
 #include <cmath>
 
-#include "components/control/ekf_block.hpp"
-#include "components/control/sampled.hpp"
-#include "components/control/sources.hpp"
-#include "components/electrical/basic.hpp"
-#include "components/electrical/sensors.hpp"
-#include "components/electrical/sources.hpp"
+#include "fchps/components/control/ekf_block.hpp"
+#include "fchps/components/control/sampled.hpp"
+#include "fchps/components/control/sources.hpp"
+#include "fchps/components/electrical/basic.hpp"
+#include "fchps/components/electrical/sensors.hpp"
+#include "fchps/components/electrical/sources.hpp"
 #include "support.hpp"
 
 namespace fchps::control {

@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "components/control/ekf.hpp"
+#include "fchps/components/control/ekf.hpp"
 
 namespace fchps::control {
 namespace {

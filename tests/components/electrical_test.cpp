@@ -1,13 +1,13 @@
 // Electrical components: each residual is its constitutive law.
 #include <gtest/gtest.h>
 
-#include "components/electrical/basic.hpp"
-#include "components/electrical/sensors.hpp"
-#include "components/electrical/sources.hpp"
+#include "fchps/components/electrical/basic.hpp"
+#include "fchps/components/electrical/sensors.hpp"
+#include "fchps/components/electrical/sources.hpp"
 #include <cmath>
 #include <map>
 
-#include "framework/assembly.hpp"
+#include "fchps/framework/assembly.hpp"
 #include "support.hpp"
 
 namespace fchps::electrical {
@@ -77,7 +77,7 @@ TEST(Ground, IsTheReference) {
 }  // namespace
 }  // namespace fchps::electrical
 
-#include "components/electrical/diode.hpp"
+#include "fchps/components/electrical/diode.hpp"
 
 namespace fchps::electrical {
 namespace {
@@ -95,10 +95,10 @@ TEST(Diode, ShockleyLaw) {
 }  // namespace
 }  // namespace fchps::electrical
 
-#include "components/control/profiles.hpp"
-#include "components/control/sources.hpp"
-#include "components/electrical/dcdc_converter.hpp"
-#include "components/electrical/power_load.hpp"
+#include "fchps/components/control/profiles.hpp"
+#include "fchps/components/control/sources.hpp"
+#include "fchps/components/electrical/dcdc_converter.hpp"
+#include "fchps/components/electrical/power_load.hpp"
 #include "support.hpp"
 
 namespace fchps::electrical {

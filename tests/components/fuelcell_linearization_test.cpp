@@ -13,7 +13,7 @@
 #include <complex>
 
 #include "support.hpp"
-#include "systems/fuelcell_systems.hpp"
+#include "fchps/systems/fuelcell_systems.hpp"
 
 namespace fchps {
 namespace {

@@ -7,13 +7,13 @@
 #include <cmath>
 #include <random>
 
-#include "components/control/continuous.hpp"
-#include "components/fuelcell/fuel_cell_system.hpp"
-#include "framework/assembly.hpp"
-#include "framework/solver.hpp"
+#include "fchps/components/control/continuous.hpp"
+#include "fchps/components/fuelcell/fuel_cell_system.hpp"
+#include "fchps/framework/assembly.hpp"
+#include "fchps/framework/solver.hpp"
 #include "support.hpp"
-#include "systems/fuelcell_systems.hpp"
-#include "systems/circuits.hpp"
+#include "fchps/systems/fuelcell_systems.hpp"
+#include "fchps/systems/circuits.hpp"
 
 namespace fchps {
 namespace {

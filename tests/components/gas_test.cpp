@@ -10,15 +10,15 @@
 #include <memory>
 #include <random>
 
-#include "components/control/continuous.hpp"
-#include "components/fuelcell/pukrushpan2004.hpp"
-#include "components/gas/boundaries.hpp"
-#include "components/gas/compressor.hpp"
-#include "components/gas/conditioning.hpp"
-#include "components/gas/restrictions.hpp"
-#include "components/gas/sensors.hpp"
-#include "components/gas/volumes.hpp"
-#include "framework/assembly.hpp"
+#include "fchps/components/control/continuous.hpp"
+#include "fchps/components/fuelcell/pukrushpan2004.hpp"
+#include "fchps/components/gas/boundaries.hpp"
+#include "fchps/components/gas/compressor.hpp"
+#include "fchps/components/gas/conditioning.hpp"
+#include "fchps/components/gas/restrictions.hpp"
+#include "fchps/components/gas/sensors.hpp"
+#include "fchps/components/gas/volumes.hpp"
+#include "fchps/framework/assembly.hpp"
 #include "support.hpp"
 
 namespace fchps {

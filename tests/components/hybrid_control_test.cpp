@@ -7,19 +7,19 @@
 
 #include <cmath>
 
-#include "components/battery/pack.hpp"
-#include "components/battery/spm.hpp"
-#include "components/control/continuous.hpp"
-#include "components/control/ekf_block.hpp"
-#include "components/control/sampled.hpp"
-#include "components/control/sources.hpp"
-#include "components/electrical/basic.hpp"
-#include "components/electrical/sources.hpp"
-#include "components/fuelcell/air_flow_controller.hpp"
-#include "components/fuelcell/fuel_cell_system.hpp"
-#include "components/hybrid/power_split.hpp"
+#include "fchps/components/battery/pack.hpp"
+#include "fchps/components/battery/spm.hpp"
+#include "fchps/components/control/continuous.hpp"
+#include "fchps/components/control/ekf_block.hpp"
+#include "fchps/components/control/sampled.hpp"
+#include "fchps/components/control/sources.hpp"
+#include "fchps/components/electrical/basic.hpp"
+#include "fchps/components/electrical/sources.hpp"
+#include "fchps/components/fuelcell/air_flow_controller.hpp"
+#include "fchps/components/fuelcell/fuel_cell_system.hpp"
+#include "fchps/components/hybrid/power_split.hpp"
 #include "support.hpp"
-#include "systems/fuelcell_systems.hpp"
+#include "fchps/systems/fuelcell_systems.hpp"
 
 namespace fchps {
 namespace {

@@ -6,8 +6,8 @@
 
 #include <cmath>
 
-#include "components/control/lqr_block.hpp"
-#include "components/control/profiles.hpp"
+#include "fchps/components/control/lqr_block.hpp"
+#include "fchps/components/control/profiles.hpp"
 #include "support.hpp"
 
 namespace fchps::control {

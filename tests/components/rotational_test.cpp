@@ -3,11 +3,11 @@
 
 #include <cmath>
 
-#include "components/control/sources.hpp"
-#include "components/electrical/basic.hpp"
-#include "components/electrical/sources.hpp"
-#include "components/rotational/basic.hpp"
-#include "components/rotational/dc_motor.hpp"
+#include "fchps/components/control/sources.hpp"
+#include "fchps/components/electrical/basic.hpp"
+#include "fchps/components/electrical/sources.hpp"
+#include "fchps/components/rotational/basic.hpp"
+#include "fchps/components/rotational/dc_motor.hpp"
 #include "support.hpp"
 
 namespace fchps::rotational {

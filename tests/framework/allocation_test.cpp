@@ -5,9 +5,9 @@
 #include <cstdlib>
 #include <new>
 
-#include "framework/assembly.hpp"
+#include "fchps/framework/assembly.hpp"
 #include "support.hpp"
-#include "systems/circuits.hpp"
+#include "fchps/systems/circuits.hpp"
 
 // A replacement operator new that counts while `counting` is set (GCC's
 // mismatched-new-delete warning does not understand replacement pairs).

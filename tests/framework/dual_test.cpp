@@ -3,8 +3,8 @@
 
 #include <cmath>
 
-#include "framework/dual_eigen.hpp"
-#include "framework/scalar.hpp"
+#include "fchps/framework/dual_eigen.hpp"
+#include "fchps/framework/scalar.hpp"
 
 namespace fchps {
 namespace {

@@ -6,7 +6,7 @@
 #include <cmath>
 
 #include "support.hpp"
-#include "systems/circuits.hpp"
+#include "fchps/systems/circuits.hpp"
 
 namespace fchps {
 namespace {

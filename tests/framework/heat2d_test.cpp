@@ -6,9 +6,9 @@
 #include <algorithm>
 #include <cmath>
 
-#include "components/reference/heat2d.hpp"
+#include "fchps/components/reference/heat2d.hpp"
 #include "support.hpp"
-#include "systems/circuits.hpp"
+#include "fchps/systems/circuits.hpp"
 
 namespace fchps {
 namespace {

@@ -8,9 +8,9 @@
 #include <random>
 
 #include "library_instances.hpp"
-#include "framework/assembly.hpp"
+#include "fchps/framework/assembly.hpp"
 #include "support.hpp"
-#include "systems/circuits.hpp"
+#include "fchps/systems/circuits.hpp"
 
 namespace fchps {
 namespace {

@@ -1,11 +1,11 @@
 // Modelling concepts: parameters by path, connection sets, naming.
 #include <gtest/gtest.h>
 
-#include "components/control/sources.hpp"
-#include "components/electrical/basic.hpp"
-#include "components/electrical/sources.hpp"
-#include "framework/assembly.hpp"
-#include "systems/circuits.hpp"
+#include "fchps/components/control/sources.hpp"
+#include "fchps/components/electrical/basic.hpp"
+#include "fchps/components/electrical/sources.hpp"
+#include "fchps/framework/assembly.hpp"
+#include "fchps/systems/circuits.hpp"
 
 namespace fchps {
 namespace {

@@ -7,7 +7,7 @@
 #include <cmath>
 #include <string>
 
-#include "framework/recorder.hpp"
+#include "fchps/framework/recorder.hpp"
 #include "support.hpp"
 
 namespace fchps {

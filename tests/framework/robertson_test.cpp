@@ -3,9 +3,9 @@
 // y' given at t0, no IDACalcIC, roots g1 = y1 - 1e-4 and g2 = y3 - 0.01.
 #include <gtest/gtest.h>
 
-#include "components/reference/robertson.hpp"
+#include "fchps/components/reference/robertson.hpp"
 #include "support.hpp"
-#include "systems/circuits.hpp"
+#include "fchps/systems/circuits.hpp"
 
 namespace fchps {
 namespace {

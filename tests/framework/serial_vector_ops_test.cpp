@@ -12,7 +12,7 @@
 #include <random>
 #include <vector>
 
-#include "framework/serial_vector_ops.hpp"
+#include "fchps/framework/serial_vector_ops.hpp"
 
 namespace fchps {
 namespace {

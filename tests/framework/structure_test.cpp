@@ -1,9 +1,9 @@
 // Structural checks before any numerics: each error names what is wrong.
 #include <gtest/gtest.h>
 
-#include "components/electrical/basic.hpp"
-#include "components/electrical/sources.hpp"
-#include "framework/solver.hpp"
+#include "fchps/components/electrical/basic.hpp"
+#include "fchps/components/electrical/sources.hpp"
+#include "fchps/framework/solver.hpp"
 
 namespace fchps {
 namespace {

@@ -11,12 +11,12 @@
 #include <fstream>
 #include <memory>
 
-#include "components/battery/pack.hpp"
-#include "components/battery/spm.hpp"
-#include "components/control/care.hpp"
-#include "components/control/lqr_block.hpp"
-#include "components/hybrid/power_split.hpp"
-#include "framework/recorder.hpp"
+#include "fchps/components/battery/pack.hpp"
+#include "fchps/components/battery/spm.hpp"
+#include "fchps/components/control/care.hpp"
+#include "fchps/components/control/lqr_block.hpp"
+#include "fchps/components/hybrid/power_split.hpp"
+#include "fchps/framework/recorder.hpp"
 #include "support.hpp"
 
 namespace fchps {

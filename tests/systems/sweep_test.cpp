@@ -18,8 +18,8 @@
 #include <sstream>
 #include <thread>
 
-#include "app/studies.hpp"
-#include "app/sweep.hpp"
+#include "fchps/app/studies.hpp"
+#include "fchps/app/sweep.hpp"
 
 namespace {
 

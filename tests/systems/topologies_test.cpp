@@ -7,7 +7,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "components/battery/battery_args.hpp"
+#include "fchps/components/battery/battery_args.hpp"
 #include "support.hpp"
 
 namespace fchps {

@@ -1,8 +1,8 @@
 // `fchps tune`: a 2-generation smoke run of the GA (shortened manoeuvre), its
 // restart from stored rows, its reproducibility by seed, and bad input.
-#include "app/tune.hpp"
+#include "fchps/app/tune.hpp"
 
-#include "app/cli.hpp"
+#include "fchps/app/cli.hpp"
 
 #include <gtest/gtest.h>
 

@@ -23,9 +23,9 @@
 #include <string>
 #include <vector>
 
-#include "framework/recorder.hpp"
-#include "framework/solver.hpp"
-#include "systems/battery_systems.hpp"
+#include "fchps/framework/recorder.hpp"
+#include "fchps/framework/solver.hpp"
+#include "fchps/systems/battery_systems.hpp"
 
 using namespace fchps;
 
