@@ -137,8 +137,10 @@ class P2DCell : public Atomic<P2DCell> {
 
  public:
   // c_s_n[i * N_r + k]: radial node k (0 = centre, N_r - 1 = surface) of the particle of negative cell i (0 at x = 0).
-  VarArray c_s_n = variable_array("c_s_n", Nn * Nr, {.unit = "mol/m3", .nominal = 1e4});
-  VarArray c_s_p = variable_array("c_s_p", Np * Nr, {.unit = "mol/m3", .nominal = 1e4});
+  // Physical ranges, checked at outputs: the surface nodes and c_e have roots
+  // that stop the run first; these catch the particles' inner nodes.
+  VarArray c_s_n = variable_array("c_s_n", Nn * Nr, {.unit = "mol/m3", .nominal = 1e4, .min = 0.0});
+  VarArray c_s_p = variable_array("c_s_p", Np * Nr, {.unit = "mol/m3", .nominal = 1e4, .min = 0.0});
   VarArray c_e = variable_array("c_e", Nx, {.unit = "mol/m3", .nominal = 1e3});  // all cells, x = 0 .. L
   VarArray phi_e = variable_array("phi_e", Nx, {.unit = "V"});
   VarArray phi_s_n = variable_array("phi_s_n", Nn, {.unit = "V"});
@@ -148,8 +150,8 @@ class P2DCell : public Atomic<P2DCell> {
   VarArray i_int_p = variable_array("i_int_p", Np, {.unit = "A/m2", .nominal = 1.0});
   VarArray theta_se_n = variable_array("theta_se_n", Nn, {.nominal = 0.5, .description = "surface stoichiometry c_se / c_s_max"});
   VarArray theta_se_p = variable_array("theta_se_p", Np, {.nominal = 0.5, .description = "surface stoichiometry c_se / c_s_max"});
-  VarArray theta_n = variable_array("theta_n", Nn, {.nominal = 0.5, .description = "particle bulk stoichiometry"});
-  VarArray theta_p = variable_array("theta_p", Np, {.nominal = 0.5, .description = "particle bulk stoichiometry"});
+  VarArray theta_n = variable_array("theta_n", Nn, {.nominal = 0.5, .min = 0.0, .max = 1.0, .description = "particle bulk stoichiometry"});
+  VarArray theta_p = variable_array("theta_p", Np, {.nominal = 0.5, .min = 0.0, .max = 1.0, .description = "particle bulk stoichiometry"});
   Var v = variable("v", {.unit = "V", .description = "terminal voltage p.v - n.v"});
   Var i = variable("i", {.unit = "A", .description = "discharge current n.i = -p.i"});
   Var soc = variable("soc", {.description = "SOC from the cathode bulk stoichiometry"});

@@ -64,7 +64,9 @@ class Stack : public Atomic<Stack> {
   electrical::Pin p{*this, "p"}, n{*this, "n"};
   gas::GasPort cathode{*this, "cathode"}, anode{*this, "anode"};
   RealOutput I_st{*this, "I_st", {.unit = "A", .nominal = 100.0}};
-  RealOutput v_st{*this, "v_st", {.unit = "V", .nominal = 100.0}};
+  // A stack delivers power: a negative stack voltage is a current density
+  // past the polarisation curve's limit (i_max), outside the model.
+  RealOutput v_st{*this, "v_st", {.unit = "V", .nominal = 100.0, .min = 0.0}};
   RealOutput P_st{*this, "P_st", {.unit = "W", .nominal = 1e4}};
   RealOutput W_O2_rct{*this, "W_O2_rct", {.unit = "kg/s", .nominal = 1e-3}};
   RealOutput W_v_membr{*this, "W_v_membr", {.unit = "kg/s", .nominal = 1e-3}};  // anode -> cathode (water balances)

@@ -31,7 +31,9 @@ class IsothermalVolume : public Atomic<IsothermalVolume> {
         p_start(*this, "p_start", p0, "Pa", "initial pressure", Bounds::positive()) {}
   std::string type_name() const override { return "gas.IsothermalVolume"; }
   GasPort port{*this, "port"};
-  Var p = variable("p", {.unit = "Pa", .nominal = 1e5, .description = "total pressure"});
+  // Physical ranges (checked at outputs, VarOptions::min): a pressure below
+  // zero means the volume was emptied by more than it held.
+  Var p = variable("p", {.unit = "Pa", .nominal = 1e5, .min = 0.0, .description = "total pressure"});
 
   template <class U> void equations(Local<U>& e) const {
     set_state(e, state, port, U(T()), humid_air(e(p), y_O2_dry(), y_v()));
@@ -73,8 +75,8 @@ class ManifoldVolume : public Atomic<ManifoldVolume> {
         m_start(*this, "m_start", m0, "kg", "initial air mass", Bounds::positive()) {}
   std::string type_name() const override { return "gas.ManifoldVolume"; }
   GasPort port{*this, "port"};
-  Var p = variable("p", {.unit = "Pa", .nominal = 1e5, .description = "pressure"});
-  Var m = variable("m", {.unit = "kg", .nominal = 1e-2, .description = "gas mass"});
+  Var p = variable("p", {.unit = "Pa", .nominal = 1e5, .min = 0.0, .description = "pressure"});
+  Var m = variable("m", {.unit = "kg", .nominal = 1e-2, .min = 0.0, .description = "gas mass"});
 
   template <class U> void equations(Local<U>& e) const {
     const U temperature = e(p) * V() / (R_gas() * e(m));
@@ -121,7 +123,9 @@ class MoistVolume : public Atomic<MoistVolume> {
     for (int i = 0; i < kSpecies; ++i) {
       if (i < 3 && !holds[i]) continue;
       const std::string s = i == H2O ? "w" : kSpeciesName[i];
-      m[i] = variable("m_" + s, {.unit = "kg", .nominal = 1e-3, .description = "mass of " + s});
+      // A mass below zero: more of the species left than the volume held (a
+      // load beyond what the supply delivers); the run fails naming it.
+      m[i] = variable("m_" + s, {.unit = "kg", .nominal = 1e-3, .min = 0.0, .description = "mass of " + s});
       balance[i] = equation("balance_" + s);
       m_start[i] = std::make_unique<Parameter>(*this, "m_" + s + "_start", m0[i], "kg", "initial mass",
                                                Bounds::non_negative());

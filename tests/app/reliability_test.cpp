@@ -11,10 +11,14 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <sstream>
 #include <thread>
 
 #include <nlohmann/json.hpp>
+
+#include "framework/assembly.hpp"
+#include "systems/library.hpp"
 
 namespace {
 
@@ -208,6 +212,46 @@ TEST(Reliability, UnboundedOutputAndUnphysicalValuesAreRefusedByName) {
               std::string::npos)
         << set << ": " << r.output;
   }
+}
+
+TEST(Reliability, AStateOutsideItsPhysicalRangeIsAFailureNamingIt) {
+  // 1000 A is far past what the B1 air supply can feed: the steady start has
+  // a negative oxygen mass in the cathode. That was written as "ok".
+  const fs::path dir = scratch("range");
+  const auto r = fchps("run fc-steady --set load.I_A=1000 --out " + dir.string());
+  EXPECT_EQ(r.status, 1) << r.output;
+  const auto s = summary(dir);
+  EXPECT_EQ(s["status"], "failed");
+  const std::string message = s["message"];
+  EXPECT_NE(message.find("'fc.ca.m_O2' = -0.00482"), std::string::npos) << message;
+  EXPECT_NE(message.find("kg left its physical range [0, inf]"), std::string::npos) << message;
+  EXPECT_NE(message.find("after the initialisation"), std::string::npos) << message;
+  // The B1 point itself is inside every range.
+  EXPECT_EQ(fchps("run fc-steady --out " + scratch("range_ok").string()).status, 0);
+}
+
+// The declared ranges of the states a domain expert bounds (checked at
+// outputs; equations unchanged).
+TEST(Reliability, StatesWithAPhysicalBoundDeclareIt) {
+  const double inf = std::numeric_limits<double>::infinity();
+  auto expect_range = [](const fchps::Assembly& a, const std::string& name, double lo, double hi) {
+    const int k = a.find(name);
+    ASSERT_GE(k, 0) << name;
+    EXPECT_EQ(a.unknowns()[k].min, lo) << name;
+    EXPECT_EQ(a.unknowns()[k].max, hi) << name;
+  };
+  const fchps::GivenValues none;
+  const auto fc = fchps::system_library().at("fc-steady").build(none);
+  const fchps::Assembly a(*fc.model);
+  for (const char* mass : {"fc.ca.m_O2", "fc.ca.m_N2", "fc.ca.m_w", "fc.an.m_H2", "fc.an.m_w", "fc.sm.m"})
+    expect_range(a, mass, 0.0, inf);
+  for (const char* pressure : {"fc.sm.p", "fc.rm.p"}) expect_range(a, pressure, 0.0, inf);
+  expect_range(a, "fc.v_st", 0.0, inf);
+  expect_range(a, "fc.shaft.w", -inf, inf);  // none where none is obvious
+  const auto cell = fchps::system_library().at("cell-discharge").build(none);
+  const fchps::Assembly b(*cell.model);
+  for (const char* c : {"cell.c_s_n[0]", "cell.c_s_n[131]", "cell.c_s_p[5]"}) expect_range(b, c, 0.0, inf);
+  for (const char* theta : {"cell.theta_n[0]", "cell.theta_p[11]"}) expect_range(b, theta, 0.0, 1.0);
 }
 
 TEST(Reliability, TheSummaryHasItsFiguresWhateverIsRecorded) {
