@@ -8,6 +8,7 @@
 #include "components/library.hpp"
 #include "framework/connectivity.hpp"
 #include "framework/text.hpp"
+#include "systems/battery_systems.hpp"
 #include "systems/figures.hpp"
 #include "systems/hybrid_parts.hpp"
 
@@ -231,6 +232,7 @@ SystemBuild build_model_file(const std::string& path, GivenValues& given) {
   }
   if (!problems.empty()) throw SettingError(problems);
   b.model = std::move(root);
+  b.start_checks.push_back(check_cell_cut_offs);  // P2D cells anywhere in the file's topology
   b.record = f.texts("model.record");
   if (b.record.empty()) b.record = {"*"};
 

@@ -293,6 +293,7 @@ PreparedRun prepare_run(const RunRequest& request) {
     for (const auto& s : limit_fields().specs("run.")) known.push_back(s.key);
     for (const auto& s : addon_specs()) known.push_back(s.key);
     reject_unknown(p.given, model, known, owner);
+    for (const auto& check : p.build.start_checks) check(model, p.given);
   } catch (const SettingError& e) {
     throw UsageError(e.what());
   }

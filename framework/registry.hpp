@@ -99,6 +99,11 @@ struct SystemBuild {
   // discharge to its cut-off); otherwise a stop before t_end is a
   // protective stop, reported as such.
   bool stop_ends_run = false;
+  // Checks of the start across settings and parameters (a discharge whose
+  // cut-off lies above the cell's start voltage), run once every given
+  // value is set and before anything runs: a SettingError naming the key and
+  // where it was given refuses the run.
+  std::vector<std::function<void(const Component& model, const GivenValues& given)>> start_checks;
   std::vector<SettingRow> settings;  // the system's settings with the values used
 };
 

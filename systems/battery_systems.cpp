@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <sstream>
 
 #include "components/battery/battery_args.hpp"
 #include "components/battery/pack.hpp"
@@ -29,6 +30,29 @@ void load_and_ground(Composite& sys, Port& p, Port& n, double ampere) {
 }
 
 }  // namespace
+
+void check_cell_cut_offs(const Component& model, const GivenValues& given) {
+  model.visit([&](const Component& c) {
+    const auto* cell = dynamic_cast<const battery::P2DCell*>(&c);
+    if (!cell) return;
+    // The voltage the cell's own start sets (not on a hot path: allocates).
+    std::vector<double> x(cell->variable_count(), 0.0), xp(x.size(), 0.0);
+    cell->start(x.data(), xp.data());
+    const double v0 = x[cell->v.index];
+    auto refuse = [&](const Parameter& cut_off, const char* relation) {
+      const std::string key = cut_off.key_path(), origin = given.origin(key);
+      std::ostringstream msg;
+      if (origin != "default") msg << origin << ": ";
+      msg << "'" << key << "' = " << number_text(cut_off()) << " V" << (origin == "default" ? " (its default)" : "")
+          << " is not " << relation << " the start voltage of '" << cell->path() << "', " << number_text(v0)
+          << " V (the open-circuit voltage at " << cell->soc0.key_path() << " = " << number_text(cell->soc0())
+          << "): the run would start past its cut-off, which then never stops it";
+      throw SettingError(msg.str());
+    };
+    if (!(cell->v_min() < v0)) refuse(cell->v_min, "below");
+    if (!(cell->v_max() > v0)) refuse(cell->v_max, "above");
+  });
+}
 
 std::unique_ptr<Component> build_cell_discharge(double c_rate, double soc0, battery::P2DMesh mesh) {
   const battery::CellParams params = battery::smith_cell();
@@ -139,6 +163,7 @@ SystemBuild discharge(std::unique_ptr<Component> model, SolverOptions options, s
   b.options = std::move(options);
   b.record = std::move(record);
   b.stop_ends_run = true;  // the cut-off is how a discharge ends
+  b.start_checks.push_back(check_cell_cut_offs);
   b.roles = {{"discharge.current", {current}}};
   if (!voltage.empty()) b.roles.push_back({"discharge.voltage", {voltage}});
   add_role_figures(b);

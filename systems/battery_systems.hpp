@@ -9,6 +9,7 @@
 
 #include "components/battery/p2d_cell.hpp"
 #include "framework/model.hpp"
+#include "framework/settings.hpp"
 
 namespace fchps {
 
@@ -53,5 +54,13 @@ std::unique_ptr<Component> build_spm_discharge(double c_rate = 1.0, double soc0 
 // value charges it; 0 is rest. `ground` at cell.n.
 std::unique_ptr<Component> build_cell_profile(const std::string& csv_path, double soc0 = 1.0,
                                               battery::P2DMesh mesh = {});
+
+// Refuses (SettingError naming the key, its value, where it was given and
+// the start voltage) a model with a P2D cell whose cut-offs do not bracket
+// its start voltage, the open-circuit voltage at soc0: a discharge's v_min at
+// or above it (or a v_max at or below it) is never crossed, since a root
+// fires on a change of sign, and the run would integrate far past every
+// physical limit. Registered as a start check of every system with P2D cells.
+void check_cell_cut_offs(const Component& model, const GivenValues& given);
 
 }  // namespace fchps

@@ -6,6 +6,7 @@
 #include "components/electrical/dcdc_converter.hpp"
 #include "components/electrical/power_load.hpp"
 #include "components/electrical/sensors.hpp"
+#include "systems/battery_systems.hpp"
 #include "systems/figures.hpp"
 
 namespace fchps {
@@ -109,6 +110,7 @@ SystemBuild fchps_system(const FchpsConfig& c) {
                                  {"counter.riccati_failures", {"power_ctrl.failed_solves"}},
                                  {"counter.ekf_updates", {"ekf.filter.updates"}}});
   add_role_figures(b);
+  b.start_checks.push_back(check_cell_cut_offs);
   return b;
 }
 

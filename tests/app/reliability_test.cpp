@@ -254,6 +254,31 @@ TEST(Reliability, StatesWithAPhysicalBoundDeclareIt) {
   for (const char* theta : {"cell.theta_n[0]", "cell.theta_p[11]"}) expect_range(b, theta, 0.0, 1.0);
 }
 
+TEST(Reliability, ADischargeThatWouldStartPastItsCutOffIsRefusedBeforeItRuns) {
+  // A cut-off above the start voltage never fires (a root is a change of
+  // sign): the discharge went on to -78 V and failed an hour later.
+  const fs::path dir = scratch("cut_off");
+  auto r = fchps("run cell-discharge --set cell.v_min_V=5 --out " + dir.string());
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("--set cell.v_min_V: 'cell.v_min_V' = 5 V is not below the start voltage of 'cell', 3.89"),
+            std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("(the open-circuit voltage at cell.soc0 = 1)"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "results.csv"));
+  // The charge cut-off below the start, and the same in the FCHPS's pack.
+  r = fchps("info cell-discharge --set cell.v_max_V=3");
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("--set cell.v_max_V: 'cell.v_max_V' = 3 V is not above the start voltage"), std::string::npos)
+      << r.output;
+  r = fchps("info sim1 --set battery.cell.v_min_V=4.2");
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("'battery.cell.v_min_V' = 4.2 V is not below the start voltage of 'battery.cell'"),
+            std::string::npos)
+      << r.output;
+  // A cut-off below the start is a normal discharge.
+  EXPECT_EQ(fchps("info cell-discharge --set cell.v_min_V=3.5").status, 0);
+}
+
 TEST(Reliability, TheSummaryHasItsFiguresWhateverIsRecorded) {
   const fs::path dir = scratch("record");
   const auto r = fchps("run sim1 --set run.t_end_s=10 --record fc.v_st --out " + dir.string());
