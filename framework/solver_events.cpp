@@ -7,18 +7,31 @@
 #include <cmath>
 #include <limits>
 
+#include "framework/settings.hpp"
 #include "framework/solver_impl.hpp"
 
 namespace fchps {
 
 namespace {
 
-// A component's event handler; the failure it reports becomes the solver's.
+// "'power_ctrl' (hybrid.PowerSplitLQR): " unless the message names the component already.
+std::string named(const AtomicComponent& component, const std::string& what) {
+  const std::string quoted = "'" + component.path() + "'";
+  if (what.find(quoted) != std::string::npos) return what;
+  return quoted + " (" + component.type_name() + "): " + what;
+}
+
+// A component's event handler; the failure it reports becomes the solver's,
+// and its message names the component whatever the component wrote.
 void handle(const AtomicComponent& component, EventContext& ctx) {
   try {
     component.on_event(ctx);
   } catch (const ComponentError& e) {
-    throw SolverError(e.what(), e.time);
+    throw SolverError(named(component, e.what()), e.time);
+  } catch (const SolverError& e) {
+    throw SolverError(named(component, e.what()), e.time);
+  } catch (const std::exception& e) {
+    throw SolverError(named(component, std::string(e.what()) + " at t = " + number_text(ctx.t) + " s"), ctx.t);
   }
 }
 

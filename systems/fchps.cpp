@@ -31,7 +31,31 @@ const Fields<FchpsConfig>& fchps_fields() {
   return fields;
 }
 
-std::unique_ptr<Component> build_fchps(const FchpsConfig& c) {
+namespace {
+
+// The settings the LQ split's first design reads, with their values: what a
+// failed design (no gain at the first operating point) depends on.
+std::string design_settings(const FchpsConfig& c, const GivenValues* given) {
+  const GivenValues none;
+  std::string out;
+  for (const SettingRow& row : fchps_fields().rows(c, given ? *given : none)) {
+    const std::string& key = row.spec.key;
+    const bool read = key == "converter.L_H" || key == "battery.cell.soc0" || key == "load.power_W" ||
+                      key.rfind("power_ctrl.", 0) == 0 || (key.rfind("model_error.", 0) == 0 && row.value != "0");
+    if (!read) continue;
+    const std::string at = row.origin == "default" ? "" : " (" + row.origin + ")";
+    if (key == "load.power_W") {  // the first load is the design point
+      out += std::string(out.empty() ? "" : ", ") + "load.power_W[0] = " + number_text(c.load.power_W.front()) + " W" + at;
+      continue;
+    }
+    out += (out.empty() ? "" : ", ") + key + " = " + row.value + (row.spec.unit == "1" ? "" : " " + row.spec.unit) + at;
+  }
+  return out;
+}
+
+}  // namespace
+
+std::unique_ptr<Component> build_fchps(const FchpsConfig& c, const GivenValues* given) {
   const battery::PackParams pack = battery::paper_pack();
   const double P0 = c.load.power_W.front();
   auto sys = std::make_unique<Composite>("fchps");
@@ -69,9 +93,15 @@ std::unique_ptr<Component> build_fchps(const FchpsConfig& c) {
   sys->connect(v_measured, *ekf.v);
 
   // ---- LQ power split (§2.2): first designed at the first load and a typical stack voltage.
-  auto& power_ctrl = sys->add<hybrid::PowerSplitController>(
-      "power_ctrl", hybrid::paper_pack_split_model(c.soc0, c.model_error, c.inductance_H), c.power_ctrl,
-      std::vector<double>{P0, 250.0});
+  hybrid::PowerSplitController* designed = nullptr;
+  try {
+    designed = &sys->add<hybrid::PowerSplitController>(
+        "power_ctrl", hybrid::paper_pack_split_model(c.soc0, c.model_error, c.inductance_H), c.power_ctrl,
+        std::vector<double>{P0, 250.0});
+  } catch (const ModelError& e) {
+    throw ModelError(std::string(e.what()) + "; the design reads " + design_settings(c, given));
+  }
+  auto& power_ctrl = *designed;
   sys->connect(measured(*sys, conv_current.i, "I_conv_noise", c.noise.current_A, c.noise, 4), power_ctrl.x(0));
   sys->connect(*ekf.soc, power_ctrl.x(1));
   sys->connect(demand.y, power_ctrl.s(0));
@@ -82,9 +112,9 @@ std::unique_ptr<Component> build_fchps(const FchpsConfig& c) {
   return sys;
 }
 
-SystemBuild fchps_system(const FchpsConfig& c) {
+SystemBuild fchps_system(const FchpsConfig& c, const GivenValues* given) {
   SystemBuild b;
-  b.model = build_fchps(c);
+  b.model = build_fchps(c, given);
   b.options = fuel_cell_start(c.load.power_W.front(), {"converter.I_conv", "air_ctrl.I"});
   b.options.t_end = 500.0;
   b.options.output_interval = 0.5;
@@ -118,7 +148,7 @@ void register_fchps(SystemRegistry& registry) {
   registry.add("fchps",
                "the paper's fuel cell hybrid power system: 9-state PEM fuel cell, averaged DC/DC converter, 28-cell P2D "
                "pack (310 plant states), air-flow PI, LQ power split, EKF",
-               fchps_fields(), [](const FchpsConfig& c, const GivenValues&) { return fchps_system(c); });
+               fchps_fields(), [](const FchpsConfig& c, const GivenValues& given) { return fchps_system(c, &given); });
 }
 
 }  // namespace fchps

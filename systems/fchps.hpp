@@ -38,8 +38,10 @@ struct FchpsConfig {
 const Fields<FchpsConfig>& fchps_fields();
 
 // The schematic alone, and with its solver start, outputs and roles.
-std::unique_ptr<Component> build_fchps(const FchpsConfig& config);
-SystemBuild fchps_system(const FchpsConfig& config);
+// With `given`, refusals (a controller design or a warm start that fails)
+// name where the settings they read were given.
+std::unique_ptr<Component> build_fchps(const FchpsConfig& config, const GivenValues* given = nullptr);
+SystemBuild fchps_system(const FchpsConfig& config, const GivenValues* given = nullptr);
 
 void register_fchps(SystemRegistry& registry);
 

@@ -94,8 +94,8 @@ Problem check(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, const Mat
   if (Q.rows() != n || Q.cols() != n) fail("bad dimensions: Q must be " + shape(A) + ", is " + shape(Q));
   if (R.rows() != m || R.cols() != m)
     fail("bad dimensions: R must be " + std::to_string(m) + "x" + std::to_string(m) + ", is " + shape(R));
-  if (!A.allFinite() || !B.allFinite() || !Q.allFinite() || !R.allFinite())
-    fail("A, B, Q or R has a non-finite entry");
+  for (const auto& [M, name] : {std::pair<const MatrixXd&, const char*>{A, "A"}, {B, "B"}, {Q, "Q"}, {R, "R"}})
+    if (!M.allFinite()) fail(std::string(name) + " has a non-finite entry");
   require_symmetric(Q, "Q");
   require_symmetric(R, "R");
   Problem p{A, B, (Q + Q.transpose()) / 2, (R + R.transpose()) / 2, {}, {}};
@@ -106,6 +106,11 @@ Problem check(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, const Mat
   // G = W^T W with W = L^-1 B^T: symmetric positive semidefinite by construction.
   const MatrixXd W = p.R_chol.matrixL().solve(B.transpose());
   p.G = W.transpose() * W;
+  // Finite data whose product overflows (an inductance of 1e-300 H puts 1e300
+  // into B): LAPACK would only report an invalid argument.
+  if (!p.G.allFinite())
+    fail("B R^-1 B^T overflows (B has entries up to " + num(B.cwiseAbs().maxCoeff()) + ", R's smallest eigenvalue is " +
+         num(r(0)) + "): the problem is scaled beyond double precision");
   return p;
 }
 
@@ -188,6 +193,9 @@ CareSolution solve_care(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q,
   const double s = (qn > 0 && gn > 0) ? std::sqrt(qn / gn) : 1.0;
   H << Ab, -s * Gb, -Qb / s, -Ab.transpose();
   const double h_norm = norm1(H);
+  if (!H.allFinite() || !std::isfinite(h_norm))
+    fail("the balanced Hamiltonian has a non-finite entry: A, B, Q or R is scaled beyond double precision (entries of A "
+         "up to " + num(p.A.cwiseAbs().maxCoeff()) + ", of B up to " + num(p.B.cwiseAbs().maxCoeff()) + ")");
 
   const Schur S = schur(std::move(H), true);
   // Backward-stable eigenvalues are exact for H + E, ||E|| ~ eps ||H||. A

@@ -21,6 +21,7 @@
 
 #include <cmath>
 #include <memory>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -55,7 +56,14 @@ class LQRBlock : public Atomic<LQRBlock<Model>> {
       throw ModelError("LQR '" + this->name() + "': give one u_min and one u_max per input");
     if (!s_design.empty() && static_cast<int>(s_design.size()) != ns)
       throw ModelError("LQR '" + this->name() + "': s_design needs " + std::to_string(ns) + " values");
-    if (!s_design.empty()) initial_ = design(s_design.data(), nullptr);
+    if (!s_design.empty()) {
+      try {
+        initial_ = design(s_design.data(), nullptr);
+      } catch (const CareError& e) {
+        throw ModelError("LQR '" + this->name() + "': no first gain at the design point s = " + row(s_design.data(), ns) +
+                         ": " + e.what());
+      }
+    }
     for (int k = 0; k < nx; ++k) x_.push_back(std::make_unique<RealInput>(*this, "x" + std::to_string(k)));
     for (int k = 0; k < ns; ++k) s_.push_back(std::make_unique<RealInput>(*this, "s" + std::to_string(k)));
     for (int k = 0; k < nu; ++k) {
@@ -149,6 +157,21 @@ class LQRBlock : public Atomic<LQRBlock<Model>> {
     Eigen::MatrixXd A, B;
     linearize(out.x_bar, out.u_bar, s, A, B);
     CareSolution solution;
+    try {
+      solution = care(A, B, P0);
+    } catch (const CareError& e) {
+      // What the solver was given: the block's Q and R, the model's linearisation at s.
+      throw CareError(std::string(e.what()) + "; the linearisation at the equilibrium x = " + row(out.x_bar, nx) +
+                      ", u = " + row(out.u_bar, nu) + " gives A = " + matrix(A) + ", B = " + matrix(B) +
+                      ", with Q = " + matrix(Q_) + ", R = " + matrix(R_));
+    }
+    out.K = solution.K;
+    out.P = solution.X;
+    out.valid = true;
+    return out;
+  }
+  CareSolution care(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const double* P0) const {
+    CareSolution solution;
     if (P0) {
       Eigen::MatrixXd P(nx, nx);
       for (int k = 0; k < nx * nx; ++k) P(k / nx, k % nx) = P0[k];
@@ -160,10 +183,26 @@ class LQRBlock : public Atomic<LQRBlock<Model>> {
     } else {
       solution = solve_care(A, B, Q_, R_);
     }
-    out.K = solution.K;
-    out.P = solution.X;
-    out.valid = true;
-    return out;
+    return solution;
+  }
+  static std::string row(const double* v, int n) {
+    std::ostringstream s;
+    s.precision(6);
+    s << "(";
+    for (int k = 0; k < n; ++k) s << (k ? ", " : "") << v[k];
+    s << ")";
+    return s.str();
+  }
+  static std::string matrix(const Eigen::MatrixXd& M) {
+    std::ostringstream s;
+    s.precision(6);
+    s << "[";
+    for (Eigen::Index i = 0; i < M.rows(); ++i) {
+      s << (i ? "; " : "");
+      for (Eigen::Index j = 0; j < M.cols(); ++j) s << (j ? ", " : "") << M(i, j);
+    }
+    s << "]";
+    return s.str();
   }
   template <class Set> void write(const Design& g, Set set) const {
     for (int k = 0; k < nx; ++k) set(x_bar_[k], g.x_bar[k]);

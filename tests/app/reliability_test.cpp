@@ -279,6 +279,23 @@ TEST(Reliability, ADischargeThatWouldStartPastItsCutOffIsRefusedBeforeItRuns) {
   EXPECT_EQ(fchps("info cell-discharge --set cell.v_min_V=3.5").status, 0);
 }
 
+TEST(Reliability, AFailedControllerDesignNamesTheBlockAndTheSettingsItRead) {
+  // 1e-300 H puts 1e302 into the controller model's B: LAPACK answered
+  // "CARE: internal error: dgees argument 6 invalid", naming nothing.
+  const auto r = fchps("info sim1 --set converter.L_H=1e-300");
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("LQR 'power_ctrl': no first gain at the design point s = (20000, 250): CARE: B R^-1 B^T "
+                          "overflows"),
+            std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("gives A = ["), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("; the design reads load.power_W[0] = 20000 W ("), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("sim1.toml:20), battery.cell.soc0 = 0.5 ("), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("converter.L_H = 1e-300 H (--set converter.L_H)"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("power_ctrl.r_D = 1e+06"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("dgees"), std::string::npos) << r.output;
+}
+
 TEST(Reliability, TheSummaryHasItsFiguresWhateverIsRecorded) {
   const fs::path dir = scratch("record");
   const auto r = fchps("run sim1 --set run.t_end_s=10 --record fc.v_st --out " + dir.string());

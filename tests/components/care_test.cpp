@@ -244,7 +244,9 @@ TEST(CareFails, BadInput) {
   expect_care_error([&] { solve_care(p.A, p.B, p.Q, R); }, "R is not symmetric");
   MatrixXd A = p.A;
   A(2, 3) = std::nan("");
-  expect_care_error([&] { solve_care(A, p.B, p.Q, p.R); }, "non-finite");
+  expect_care_error([&] { solve_care(A, p.B, p.Q, p.R); }, "A has a non-finite entry");
+  // Finite, but past what double precision can square: named, not LAPACK's "invalid argument".
+  expect_care_error([&] { solve_care(p.A, 1e300 * p.B, p.Q, p.R); }, "B R^-1 B^T overflows");
   expect_care_error([&] { refine_care(p.A, p.B, p.Q, p.R, MatrixXd::Zero(3, 3)); }, "bad dimensions: X0");
 }
 

@@ -122,5 +122,51 @@ TEST(StateEvents, AComponentErrorIsReportedAsASolverFailureWithItsTime) {
   }
 }
 
+// The same, but the failure comes from a library the component calls (an
+// EKF update, a Riccati solver): a plain exception that knows no block.
+class Blunt : public Atomic<Blunt> {
+ public:
+  explicit Blunt(std::string name) : Atomic(std::move(name)) {}
+  std::string type_name() const override { return "test.Blunt"; }
+  Var x = variable("x");
+  template <class T> void equations(Local<T>& e) const { e[rate] = e.der(x) - 1.0; }
+  int root_count() const override { return 1; }
+  void roots(const Local<double>& e, double* g) const override { g[0] = e(x) - 0.25; }
+  void on_event(EventContext&) const override {
+    if (thrown_as_component_error) throw ComponentError("no gain", 0.25);
+    throw std::runtime_error("innovation covariance is not positive definite");
+  }
+  bool thrown_as_component_error = false;
+  Eq rate = equation("rate");
+};
+
+TEST(StateEvents, AFailureFromInsideAComponentNamesTheComponent) {
+  for (const bool as_component_error : {false, true}) {
+    auto sys = std::make_unique<Composite>("sys");
+    auto& inner = sys->add<Composite>("estimator");
+    inner.add<Blunt>("filter").thrown_as_component_error = as_component_error;
+    try {
+      testing::simulate(std::move(sys), tight(1.0, 0.1), {"estimator.filter.x"});
+      FAIL() << "the component's failure should end the run";
+    } catch (const SolverError& e) {
+      const std::string what = e.what();
+      const std::string expected = as_component_error ? "'estimator.filter' (test.Blunt): no gain"
+                                                      : "'estimator.filter' (test.Blunt): innovation covariance is not "
+                                                        "positive definite at t = 0.25";
+      EXPECT_EQ(what.rfind(expected, 0), 0u) << what;
+      EXPECT_NEAR(e.time, 0.25, 1e-8);
+    }
+  }
+  // A message that names its component already is left as it is.
+  try {
+    auto sys = std::make_unique<Composite>("sys");
+    sys->add<GivesUp>("quitter");
+    testing::simulate(std::move(sys), tight(1.0, 0.1), {"quitter.x"});
+    FAIL();
+  } catch (const SolverError& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("'quitter' gave up at x = 0.25", 0), 0u) << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace fchps
