@@ -4,6 +4,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "framework/settings.hpp"  // number_text
 #include "framework/text.hpp"
 
 namespace fchps {
@@ -33,19 +34,34 @@ std::string Parameter::key_path() const {
   return base.empty() ? key() : base + "." + key();
 }
 
+namespace {
+
+// "(0, inf)", "[0, 1]": the bounds as an interval (the upper end is closed when finite).
+std::string interval(const Bounds& b) {
+  std::ostringstream s;
+  s << (b.lo_open || !std::isfinite(b.lo) ? "(" : "[") << number_text(b.lo) << ", " << number_text(b.hi)
+    << (std::isfinite(b.hi) ? "]" : ")");
+  return s.str();
+}
+
+}  // namespace
+
 void Parameter::set(double value) {
   std::ostringstream why;
   if (!std::isfinite(value)) {
     why << "is not a finite number";
   } else if (value < bounds_.lo || (bounds_.lo_open && value == bounds_.lo)) {
-    why << "must be " << (bounds_.lo_open ? "> " : ">= ") << bounds_.lo;
+    why << "must be " << (bounds_.lo_open ? "> " : ">= ") << number_text(bounds_.lo);
   } else if (value > bounds_.hi) {
-    why << "must be <= " << bounds_.hi;
+    why << "must be <= " << number_text(bounds_.hi);
   }
   if (!why.str().empty()) {
+    // By the key users write (r.R_Ohm), with the value, the bounds and what it is.
+    const std::string unit = unit_ == "1" ? "" : " " + unit_;
     std::ostringstream msg;
-    msg << "parameter '" << path() << "' (" << owner_.type_name() << ", " << unit_ << ") = " << value
-        << " " << why.str();
+    msg << "parameter '" << key_path() << "' (" << owner_.type_name() << (description_.empty() ? "" : ": ")
+        << description_ << ") = " << number_text(value) << unit << " is outside " << interval(bounds_) << unit << ": it "
+        << why.str();
     throw ModelError(msg.str());
   }
   value_ = value;

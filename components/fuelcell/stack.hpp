@@ -55,11 +55,11 @@ class Stack : public Atomic<Stack> {
         M_m(*this, "M_m", b1::M_m_dry, "kg/mol", "membrane dry equivalent weight", Bounds::positive()),
         lambda_v(*this, "lambda_v", b1::lambda_m_voltage, "1", "membrane water content in sigma_m", Bounds::positive()),
         i_max(*this, "i_max", b1::i_max, "A/cm2", "limiting current density", Bounds::positive()),
-        c1(*this, "c1", b1::c1, "cm2/A", "activation-loss exponent"),
+        c1(*this, "c1", b1::c1, "cm2/A", "activation-loss exponent", Bounds::positive()),
         c3(*this, "c3", b1::c3, "1", "concentration-loss exponent", Bounds::positive()),
         b11(*this, "b11", b1::b11, "S/cm", "membrane conductivity slope"),
         b12(*this, "b12", b1::b12, "S/cm", "membrane conductivity offset"),
-        b2(*this, "b2", b1::b2, "K", "membrane conductivity activation") {}
+        b2(*this, "b2", b1::b2, "K", "membrane conductivity activation", Bounds::positive()) {}
   std::string type_name() const override { return "fuelcell.Stack"; }
   electrical::Pin p{*this, "p"}, n{*this, "n"};
   gas::GasPort cathode{*this, "cathode"}, anode{*this, "anode"};

@@ -184,7 +184,10 @@ TEST(ModelFile, EveryMistakeIsNamedWithItsFileAndLine) {
   e = refusal(write("table.toml", kCircuit + "[stray]\nx = 1\n"));
   EXPECT_NE(e.find("table.toml:12: table [stray] is no component"), std::string::npos) << e;
   e = refusal(write("ok2.toml", kCircuit), {{"r.R_Ohm", "-1"}});
-  EXPECT_NE(e.find("--set r.R_Ohm: parameter 'r.R' (electrical.Resistor, Ohm) = -1 must be > 0"), std::string::npos) << e;
+  EXPECT_NE(e.find("--set r.R_Ohm: parameter 'r.R_Ohm' (electrical.Resistor: resistance) = -1 Ohm is outside (0, inf) "
+                   "Ohm: it must be > 0"),
+            std::string::npos)
+      << e;
 }
 
 TEST(ModelFile, AMissingGroundIsNamedBeforeSolving) {

@@ -296,6 +296,45 @@ TEST(Reliability, AFailedControllerDesignNamesTheBlockAndTheSettingsItRead) {
   EXPECT_EQ(r.output.find("dgees"), std::string::npos) << r.output;
 }
 
+TEST(Reliability, AParameterOutsideItsBoundsIsRefusedWithKeyValueBoundsAndOrigin) {
+  auto r = fchps("info rc --set r.R_Ohm=nan");
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("--set r.R_Ohm: parameter 'r.R_Ohm' (electrical.Resistor: resistance) = nan Ohm is outside "
+                          "(0, inf) Ohm: it is not a finite number"),
+            std::string::npos)
+      << r.output;
+  // A parameter with no declared bounds still takes finite values only.
+  r = fchps("info fc-steady --set load.I_A=-inf");
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("--set load.I_A: parameter 'load.I_A' (electrical.ConstantCurrent: source current) = -inf A "
+                          "is outside (-inf, inf) A: it is not a finite number"),
+            std::string::npos)
+      << r.output;
+  r = fchps("info rc --set c.C_F=1e400");  // reads as inf
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("parameter 'c.C_F'"), std::string::npos) << r.output;
+  // In a model file: the file and line of the value.
+  const fs::path dir = scratch("parameter");
+  std::ofstream(dir / "bad.toml") << "[model]\nconnect = [[\"s.p\", \"c.p\"], [\"c.n\", \"s.n\"], [\"s.n\", \"g.p\"]]\n"
+                                     "[s]\ntype = \"electrical.ConstantVoltage\"\nV_V = 1.0\n"
+                                     "[c]\ntype = \"electrical.Capacitor\"\nC_F = -1e-3\n"
+                                     "[g]\ntype = \"electrical.Ground\"\n";
+  r = fchps("info " + (dir / "bad.toml").string());
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("bad.toml:7: parameter 'c.C_F' (electrical.Capacitor: capacitance) = -0.001 F is outside "
+                          "(0, inf) F: it must be > 0"),
+            std::string::npos)
+      << r.output;
+  std::ofstream(dir / "nan.toml") << "[model]\nconnect = [[\"s.p\", \"c.p\"], [\"c.n\", \"s.n\"], [\"s.n\", \"g.p\"]]\n"
+                                     "[s]\ntype = \"electrical.ConstantVoltage\"\nV_V = nan\n"
+                                     "[c]\ntype = \"electrical.Capacitor\"\nC_F = 1e-3\n"
+                                     "[g]\ntype = \"electrical.Ground\"\n";
+  r = fchps("info " + (dir / "nan.toml").string());
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("nan.toml:5: parameter 's.V_V'"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("it is not a finite number"), std::string::npos) << r.output;
+}
+
 TEST(Reliability, TheSummaryHasItsFiguresWhateverIsRecorded) {
   const fs::path dir = scratch("record");
   const auto r = fchps("run sim1 --set run.t_end_s=10 --record fc.v_st --out " + dir.string());

@@ -21,7 +21,7 @@ TEST(Parameters, SetByPathAndValidated) {
     FAIL();
   } catch (const ModelError& e) {
     const std::string msg = e.what();
-    EXPECT_NE(msg.find("'c.C'"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("'c.C_F'"), std::string::npos) << msg;
     EXPECT_NE(msg.find("must be > 0"), std::string::npos) << msg;
   }
   EXPECT_DOUBLE_EQ(rc->parameter("c.C")(), 1e-3);  // a refused value leaves the old one
