@@ -237,16 +237,26 @@ SystemBuild build_model_file(const std::string& path, GivenValues& given) {
   if (b.record.empty()) b.record = {"*"};
 
   // Roles: roles.<name> = "column" or ["a", "b"].
+  std::vector<std::pair<std::string, std::string>> role_origins;  // name, where it was written
   for (const auto& key : given.keys()) {
     if (key.rfind("roles.", 0) != 0) continue;
     const Given* g = given.find(key);
     const SettingSpec spec{key, "1", "a role's columns", SettingKind::Texts, {}, {}, 1};
     b.roles.push_back({key.substr(6), read_texts(spec, *g)});
+    role_origins.emplace_back(key.substr(6), g->origin);
   }
   try {
     add_role_figures(b);
   } catch (const SettingError& e) {
-    throw SettingError(path + ": [roles]: " + e.what());
+    // At the line of the role the message is about, else at the [roles] table.
+    std::string where = path + ":" + std::to_string(std::max(f.line("roles"), 1));
+    const std::string what = e.what();
+    for (const auto& [name, origin] : role_origins)
+      if (what.find("'" + name + "'") != std::string::npos) {
+        where = origin;
+        break;
+      }
+    throw SettingError(where + ": [roles]: " + what);
   }
 
   // The start: steady_states and init are run.* settings; a fuel cell in the
@@ -259,7 +269,11 @@ SystemBuild build_model_file(const std::string& path, GivenValues& given) {
            "a warm start needs both run.warm_start.fuel_cell (the part) and run.warm_start.power_W (its first load)");
     const std::string part = read_text({"run.warm_start.fuel_cell", "1", "", SettingKind::Text, {}, {}, 0}, *fuel_cell);
     const double P = read_real({"run.warm_start.power_W", "W", "", SettingKind::Real, Range::above(0, 1e7), {}, 0}, *power);
-    b.options.start_values = fuel_cell_start(P, {}).start_values;
+    try {
+      b.options.start_values = fuel_cell_start(P, {}).start_values;
+    } catch (const ModelError& e) {
+      fail(power->origin, "'run.warm_start.power_W': " + std::string(e.what()));
+    }
     if (part != "fc")
       for (auto& [n, v] : b.options.start_values) n = part + n.substr(2);
   }

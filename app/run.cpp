@@ -250,7 +250,12 @@ PreparedRun prepare_run(const RunRequest& request) {
       const InputFile f = InputFile::load(t.path);
       const std::string system = f.text("scenario.system", "");
       f.text("scenario.description", "");
-      if (system.empty()) throw SettingError(t.path + ": names no system ([scenario] system = \"...\")");
+      if (system.empty()) {
+        // At the [scenario] table if there is one, else at the top: a file that is neither kind.
+        const int line = std::max(f.line("scenario"), 1);
+        throw SettingError(t.path + ":" + std::to_string(line) +
+                           ": names no system ([scenario] system = \"...\") and is no model file (no [model] table)");
+      }
       if (!system_library().find(system)) {
         const int line = f.line("scenario.system");
         try {
@@ -330,7 +335,19 @@ std::unique_ptr<Recorder> make_recorder(const PreparedRun& p, const Assembly& as
   for (const auto& name : p.record)
     if (std::none_of(derived.begin(), derived.end(), [&](const Recorder::Derived& d) { return d.name == name; }))
       patterns.push_back(name);
-  return std::make_unique<Recorder>(assembly, patterns, csv, std::move(derived));
+  try {
+    return std::make_unique<Recorder>(assembly, patterns, csv, std::move(derived));
+  } catch (const ModelError& e) {
+    // A name that matches nothing: where it was written (a model file's
+    // model.record, or the command line's --record).
+    const bool own = p.record.size() >= p.build.record.size() &&
+                     std::equal(p.build.record.begin(), p.build.record.end(), p.record.begin());
+    if (!own) throw ModelError(std::string("--record: ") + e.what());
+    if (p.target.kind == Target::Kind::Model)
+      throw ModelError(p.target.path + ":" + std::to_string(std::max(InputFile::load(p.target.path).line("model.record"), 1)) +
+                       ": " + e.what());
+    throw;
+  }
 }
 
 void check_run(const RunRequest& request) {

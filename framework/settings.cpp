@@ -223,7 +223,17 @@ std::string number_text(double v) {
 
 void Where::fail(const std::string& key, const std::string& why) const {
   const std::string full = prefix_ + key;
-  throw SettingError(given_.origin(full) + ": '" + full + "' " + why);
+  std::string origin = given_.origin(full);
+  if (origin == "default" && !prefix_.empty()) {
+    // The key kept its default and the mistake is in a key given with it
+    // (a time_s of three entries against the default power_W): say where that was.
+    for (const auto& k : given_.keys())
+      if (k.rfind(prefix_, 0) == 0) {
+        origin = given_.origin(k);
+        throw SettingError(origin + ": '" + full + "' (its default) " + why + " ('" + k + "' is given here)");
+      }
+  }
+  throw SettingError(origin + ": '" + full + "' " + why);
 }
 
 void check_declaration(const SettingSpec& spec, const std::vector<std::string>& earlier) {

@@ -82,11 +82,12 @@ std::unique_ptr<Component> build_fc_supercap(const SupercapConfig& c) {
   return sys;
 }
 
-SystemBuild fc_supercap_system(const SupercapConfig& c) {
+SystemBuild fc_supercap_system(const SupercapConfig& c, const GivenValues& given) {
   SystemBuild b;
   b.model = build_fc_supercap(c);
   b.options = fuel_cell_start(c.load.power_W.front(),
-                              {"converter.I_conv", "air_ctrl.I", "voltage_ctrl.I", "current_ctrl.I"});
+                              {"converter.I_conv", "air_ctrl.I", "voltage_ctrl.I", "current_ctrl.I"}, given,
+                              "load.power_W");
   b.options.t_end = 120.0;
   b.options.output_interval = 0.1;
   b.record = {"fc.P_st", "fc.lambda_O2", "fc.I_st", "fc.W_cp", "air_ctrl.W_cp_ref", "fc.v_st", "fc.v_cm",
@@ -109,7 +110,7 @@ SystemBuild fc_supercap_system(const SupercapConfig& c) {
 void register_fc_supercap(SystemRegistry& registry) {
   registry.add("fc-supercap",
                "second topology: fuel cell + DC/DC + ultracapacitor bank (supercap, esr), PI cascade power split",
-               supercap_fields(), [](const SupercapConfig& c, const GivenValues&) { return fc_supercap_system(c); });
+               supercap_fields(), [](const SupercapConfig& c, const GivenValues& given) { return fc_supercap_system(c, given); });
 }
 
 }  // namespace fchps

@@ -115,7 +115,9 @@ std::unique_ptr<Component> build_fchps(const FchpsConfig& c, const GivenValues* 
 SystemBuild fchps_system(const FchpsConfig& c, const GivenValues* given) {
   SystemBuild b;
   b.model = build_fchps(c, given);
-  b.options = fuel_cell_start(c.load.power_W.front(), {"converter.I_conv", "air_ctrl.I"});
+  const GivenValues none;
+  b.options = fuel_cell_start(c.load.power_W.front(), {"converter.I_conv", "air_ctrl.I"}, given ? *given : none,
+                              "load.power_W");
   b.options.t_end = 500.0;
   b.options.output_interval = 0.5;
   b.options.rtol = 1e-6;

@@ -69,12 +69,27 @@ SolverOptions fuel_cell_start(double first_load_W, std::vector<std::string> more
   o.steady_states = fuelcell::FuelCellSystem::steady_state_names("fc.");
   o.steady_states.insert(o.steady_states.end(), more.begin(), more.end());
   double v_st = 250.0;  // V, a first guess
-  for (int pass = 0; pass < 3; ++pass) {
-    o.start_values = fc_steady_values(first_load_W / v_st);
-    for (const auto& [name, value] : o.start_values)
-      if (name == "fc.v_st") v_st = value;
+  try {
+    for (int pass = 0; pass < 3; ++pass) {
+      o.start_values = fc_steady_values(first_load_W / v_st);
+      for (const auto& [name, value] : o.start_values)
+        if (name == "fc.v_st") v_st = value;
+    }
+  } catch (const std::exception& e) {
+    throw ModelError("the fuel cell has no steady state at the first load, " + number_text(first_load_W) +
+                     " W (stack current " + number_text(first_load_W / v_st) + " A), to start from: " + e.what());
   }
   return o;
+}
+
+SolverOptions fuel_cell_start(double first_load_W, std::vector<std::string> more, const GivenValues& given,
+                              const std::string& key) {
+  try {
+    return fuel_cell_start(first_load_W, std::move(more));
+  } catch (const ModelError& e) {
+    const std::string origin = given.origin(key);
+    throw SettingError((origin == "default" ? "" : origin + ": ") + "'" + key + "': " + e.what());
+  }
 }
 
 void add_fuel_cell_roles(Roles& roles, const std::string& plateaus, double cost_from_s) {

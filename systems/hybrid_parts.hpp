@@ -44,7 +44,12 @@ void add_lambda_cost(Composite& sys, fuelcell::FuelCellSystem& fc);
 // cell alone at the first load's current I_st = P_load / v_st (fixed point
 // on v_st), which the coupled Newton would not find from the book's 191 A
 // reference state.
+// A fuel cell with no steady state at that load (its supply cannot feed
+// it: a gas mass would go negative) is a ModelError naming the load.
 SolverOptions fuel_cell_start(double first_load_W, std::vector<std::string> more);
+// The same, refused (SettingError) at the origin of `key`, the setting that gave the first load.
+SolverOptions fuel_cell_start(double first_load_W, std::vector<std::string> more, const GivenValues& given,
+                              const std::string& key);
 
 // The roles of a fuel cell system `fc` with a lambda cost: lambda_O2, hydrogen, cost.
 void add_fuel_cell_roles(Roles& roles, const std::string& plateaus, double cost_from_s);

@@ -59,8 +59,10 @@ inline const Fields<SocFilterDesign>& soc_filter_fields() {
     Fields<D> f;
     f.real("sample_time_s", &D::sample_time_s, "s", Range::closed(1e-3, 3600), "the EKF's sample time")
         .real("soc0", &D::soc0, "1", Range{0, 1, true, true}, "the filter's initial SOC estimate")
-        .real("sigma_soc0", &D::sigma_soc0, "1", Range::above(0, 1), "standard deviation of the initial estimate")
-        .real("sigma_v_V", &D::sigma_v_V, "V", Range::above(0, 10), "cell-voltage noise the filter assumes")
+        // Lower ends where the variance sigma^2 is still a positive double
+        // (1e-308 squares to 0: a covariance that is not positive definite).
+        .real("sigma_soc0", &D::sigma_soc0, "1", Range::closed(1e-9, 1), "standard deviation of the initial estimate")
+        .real("sigma_v_V", &D::sigma_v_V, "V", Range::closed(1e-9, 10), "cell-voltage noise the filter assumes")
         .real("q_theta_per_s", &D::q_theta_per_s, "1/s", Range::closed(0, 1),
               "process-noise intensity per radial node");
     return f;

@@ -204,6 +204,9 @@ TEST(Reliability, UnboundedOutputAndUnphysicalValuesAreRefusedByName) {
       {"noise.seed=1e300", "'noise.seed' = 1e+300 is outside"},
       {"run.max_steps=1e300", "'run.max_steps' = 1e+300 is outside"},
       {"ekf.sample_time_s=1e-308", "'ekf.sample_time_s' = 1e-308 s is outside"},
+      // A standard deviation whose square underflows to 0 (found by tests/fuzz).
+      {"ekf.sigma_v_V=1e-308", "'ekf.sigma_v_V' = 1e-308 V is outside [1e-09, 10] V"},
+      {"ekf.sigma_soc0=1e-200", "'ekf.sigma_soc0' = 1e-200 is outside [1e-09, 1]"},
   };
   for (const auto& [set, message] : refused) {
     r = fchps("info sim1 --set " + std::string(set));
@@ -333,6 +336,49 @@ TEST(Reliability, AParameterOutsideItsBoundsIsRefusedWithKeyValueBoundsAndOrigin
   EXPECT_EQ(r.status, 2) << r.output;
   EXPECT_NE(r.output.find("nan.toml:5: parameter 's.V_V'"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("it is not a finite number"), std::string::npos) << r.output;
+}
+
+// Refusals the mutation campaign (tests/fuzz) found naming no file:line.
+TEST(Reliability, EveryRefusalOfAMutatedFileNamesItsLine) {
+  const fs::path dir = scratch("fuzz_findings");
+  // A file that is neither a model nor a scenario (a [model] line deleted).
+  std::ofstream(dir / "neither.toml") << "# a comment\n[scenario]\ndescription = \"d\"\n";
+  auto r = fchps("info " + (dir / "neither.toml").string());
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("neither.toml:2: names no system ([scenario] system = \"...\") and is no model file"),
+            std::string::npos)
+      << r.output;
+  // A check across two settings where the one it names kept its default:
+  // the other one's line (time_s moved out of [load] by a line swap).
+  std::ofstream(dir / "three.toml") << "[scenario]\nsystem = \"fchps\"\n[load]\ntime_s = [0, 10, 20]\n";
+  r = fchps("info " + (dir / "three.toml").string());
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("three.toml:4: 'load.power_W' (its default) needs one power per entry of time_s "
+                          "('load.time_s' is given here)"),
+            std::string::npos)
+      << r.output;
+  // A model file's record and roles naming nothing: at their lines.
+  const std::string circuit = "[s]\ntype = \"electrical.ConstantVoltage\"\nV_V = 1.0\n[r]\ntype = \"electrical.Resistor\"\n"
+                              "R_Ohm = 1.0\n[g]\ntype = \"electrical.Ground\"\n";
+  std::ofstream(dir / "record.toml") << "[model]\nconnect = [[\"s.p\", \"r.p\"], [\"r.n\", \"s.n\"], [\"s.n\", \"g.p\"]]\n"
+                                        "record = [\"r.nothing\"]\n"
+                                     << circuit;
+  r = fchps("info " + (dir / "record.toml").string());
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("record.toml:3: record: no variable or observable matches 'r.nothing'"), std::string::npos)
+      << r.output;
+  std::ofstream(dir / "roles.toml") << "[model]\nconnect = [[\"s.p\", \"r.p\"], [\"r.n\", \"s.n\"], [\"s.n\", \"g.p\"]]\n"
+                                    << circuit << "[roles]\nsoc = \"r.v\"\nnot_a_role = \"r.v\"\n";
+  r = fchps("info " + (dir / "roles.toml").string());
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("roles.toml:13: [roles]: unknown role 'not_a_role'"), std::string::npos) << r.output;
+  // A first load the fuel cell cannot carry: its warm start fails, named by the setting.
+  r = fchps("info sim1 --set load.time_s=0 --set load.power_W=1e6");
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("--set load.power_W: 'load.power_W': the fuel cell has no steady state at the first load, "
+                          "1000000 W"),
+            std::string::npos)
+      << r.output;
 }
 
 TEST(Reliability, TheSummaryHasItsFiguresWhateverIsRecorded) {
