@@ -55,3 +55,12 @@ if(NOT FCHPS_SANITIZE)
   target_include_directories(fchps_allocation_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   gtest_discover_tests(fchps_allocation_tests DISCOVERY_TIMEOUT 60)
 endif()
+
+# Mutation fuzzing of the shipped scenario and model files, in this process
+# (docs/reliability.md): a fixed seed and a bounded number of mutants, so
+# that a failure replays; a long campaign takes another seed and more files.
+add_executable(fchps_fuzz fuzz/fuzz_inputs.cpp)
+target_link_libraries(fchps_fuzz PRIVATE fchps_app)
+target_include_directories(fchps_fuzz PRIVATE ${PROJECT_SOURCE_DIR})
+add_test(NAME Fuzz.InputFiles COMMAND fchps_fuzz --seed 19 --files 2000)
+set_tests_properties(Fuzz.InputFiles PROPERTIES TIMEOUT 1200)
