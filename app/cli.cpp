@@ -106,7 +106,8 @@ int cmd_types(std::ostream& out, const std::string& type) {
 
 int cmd_info(std::ostream& out, const std::string& target, const KeyValues& sets, bool parameters) {
   PreparedRun p = prepare_run({target, sets, {}, ""});
-  Assembly a(*p.build.model);
+  Assembly a = assemble(p);  // what run checks before it runs: the structure and the recorded names
+  make_recorder(p, a, "");
   out << "target              " << p.target.name << " (" << p.target.kind_name() << ")  " << p.target.description
       << "\n"
       << "components          " << a.component_count() << "\n"

@@ -11,7 +11,11 @@
 #                             instrumented build needs about 2 GB per job)
 #   FCHPS_SANITIZE_TESTS      a ctest -R regular expression to run a subset
 #                             (default: the whole suite)
-# e.g. scripts/test-sanitize.sh -R 'Reliability|Fuzz' for the input-facing tests only.
+#   FCHPS_SANITIZE_TARGETS    the targets to build (default: all); e.g.
+#                             "fchps fchps_fuzz" with FCHPS_SANITIZE_TESTS=Fuzz
+#                             runs the fuzzing harness alone, without building
+#                             the GoogleTest suite
+# e.g. FCHPS_SANITIZE_TESTS='Reliability|Fuzz' scripts/test-sanitize.sh for the input-facing tests only.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${FCHPS_SANITIZE_BUILD_DIR:-$root/build/sanitize}"
@@ -19,7 +23,12 @@ jobs="${FCHPS_SANITIZE_JOBS:-1}"
 # RelWithDebInfo: -O2 keeps the instrumented suite within reach of a short
 # session, -g gives the reports file and line.
 cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DFCHPS_SANITIZE=ON -DFCHPS_BUILD_BENCH=OFF >/dev/null
-cmake --build "$build" -j"$jobs"
+if [[ -n "${FCHPS_SANITIZE_TARGETS:-}" ]]; then
+  # shellcheck disable=SC2086  # a list of target names
+  cmake --build "$build" -j"$jobs" --target ${FCHPS_SANITIZE_TARGETS}
+else
+  cmake --build "$build" -j"$jobs"
+fi
 
 # halt_on_error: the first report ends the program with a non-zero status
 # (UBSan otherwise prints and goes on). detect_leaks: LeakSanitizer runs at

@@ -31,7 +31,8 @@ const Fields<SupercapConfig>& supercap_fields() {
     Fields<C> f;
     f.nest("load.", &C::load, load_fields())
         .nest("noise.", &C::noise, noise_fields())
-        .real("supercap.v_ref_V", &C::v_ref_V, "V", Range::above(0, 1e4),
+        // From 1 V: the first load over a 1e-308 V bus put an infinite current into the converter's start.
+        .real("supercap.v_ref_V", &C::v_ref_V, "V", Range::closed(1, 1e4),
               "the bank's voltage set-point and start voltage")
         .real("metric.cost_from_s", &C::cost_from_s, "s", Range::closed(-1e9, 1e9),
               "the lambda_O2 cost integral counts from here");

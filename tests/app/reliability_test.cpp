@@ -324,7 +324,7 @@ TEST(Reliability, AParameterOutsideItsBoundsIsRefusedWithKeyValueBoundsAndOrigin
                                      "[g]\ntype = \"electrical.Ground\"\n";
   r = fchps("info " + (dir / "bad.toml").string());
   EXPECT_EQ(r.status, 2) << r.output;
-  EXPECT_NE(r.output.find("bad.toml:7: parameter 'c.C_F' (electrical.Capacitor: capacitance) = -0.001 F is outside "
+  EXPECT_NE(r.output.find("bad.toml:8: parameter 'c.C_F' (electrical.Capacitor: capacitance) = -0.001 F is outside "
                           "(0, inf) F: it must be > 0"),
             std::string::npos)
       << r.output;
@@ -372,11 +372,17 @@ TEST(Reliability, EveryRefusalOfAMutatedFileNamesItsLine) {
   r = fchps("info " + (dir / "roles.toml").string());
   EXPECT_EQ(r.status, 2) << r.output;
   EXPECT_NE(r.output.find("roles.toml:13: [roles]: unknown role 'not_a_role'"), std::string::npos) << r.output;
+  // A bus voltage set-point that divides the first load into an infinite current.
+  r = fchps("info fc-supercap --set supercap.v_ref_V=1e-308");
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("--set supercap.v_ref_V: 'supercap.v_ref_V' = 1e-308 V is outside [1, 10000] V"),
+            std::string::npos)
+      << r.output;
   // A first load the fuel cell cannot carry: its warm start fails, named by the setting.
   r = fchps("info sim1 --set load.time_s=0 --set load.power_W=1e6");
   EXPECT_EQ(r.status, 2) << r.output;
   EXPECT_NE(r.output.find("--set load.power_W: 'load.power_W': the fuel cell has no steady state at the first load, "
-                          "1000000 W"),
+                          "1e+06 W (stack current 4000 A)"),
             std::string::npos)
       << r.output;
 }

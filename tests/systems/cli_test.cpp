@@ -100,7 +100,7 @@ TEST(Cli, UnknownParameterSuggestsCloseNames) {
 TEST(Cli, BadValuesAndScenariosAreRefused) {
   auto r = fchps("run rc --set c.C_F=-1");
   EXPECT_EQ(r.status, 2);
-  EXPECT_NE(r.output.find("'c.C'"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("'c.C_F'"), std::string::npos) << r.output;
   r = fchps("run rc --set c.C_F=abc");
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.output.find("not a number"), std::string::npos) << r.output;
