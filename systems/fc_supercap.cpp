@@ -31,7 +31,8 @@ const Fields<SupercapConfig>& supercap_fields() {
     Fields<C> f;
     f.nest("load.", &C::load, load_fields())
         .nest("noise.", &C::noise, noise_fields())
-        .real("supercap.v_ref_V", &C::v_ref_V, "V", Range::above(0, 1e4),
+        // From 1 V: the first load over a 1e-308 V bus put an infinite current into the converter's start.
+        .real("supercap.v_ref_V", &C::v_ref_V, "V", Range::closed(1, 1e4),
               "the bank's voltage set-point and start voltage")
         .real("metric.cost_from_s", &C::cost_from_s, "s", Range::closed(-1e9, 1e9),
               "the lambda_O2 cost integral counts from here");
@@ -82,11 +83,12 @@ std::unique_ptr<Component> build_fc_supercap(const SupercapConfig& c) {
   return sys;
 }
 
-SystemBuild fc_supercap_system(const SupercapConfig& c) {
+SystemBuild fc_supercap_system(const SupercapConfig& c, const GivenValues& given) {
   SystemBuild b;
   b.model = build_fc_supercap(c);
   b.options = fuel_cell_start(c.load.power_W.front(),
-                              {"converter.I_conv", "air_ctrl.I", "voltage_ctrl.I", "current_ctrl.I"});
+                              {"converter.I_conv", "air_ctrl.I", "voltage_ctrl.I", "current_ctrl.I"}, given,
+                              "load.power_W");
   b.options.t_end = 120.0;
   b.options.output_interval = 0.1;
   b.record = {"fc.P_st", "fc.lambda_O2", "fc.I_st", "fc.W_cp", "air_ctrl.W_cp_ref", "fc.v_st", "fc.v_cm",
@@ -109,7 +111,7 @@ SystemBuild fc_supercap_system(const SupercapConfig& c) {
 void register_fc_supercap(SystemRegistry& registry) {
   registry.add("fc-supercap",
                "second topology: fuel cell + DC/DC + ultracapacitor bank (supercap, esr), PI cascade power split",
-               supercap_fields(), [](const SupercapConfig& c, const GivenValues&) { return fc_supercap_system(c); });
+               supercap_fields(), [](const SupercapConfig& c, const GivenValues& given) { return fc_supercap_system(c, given); });
 }
 
 }  // namespace fchps

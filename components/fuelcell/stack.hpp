@@ -55,16 +55,18 @@ class Stack : public Atomic<Stack> {
         M_m(*this, "M_m", b1::M_m_dry, "kg/mol", "membrane dry equivalent weight", Bounds::positive()),
         lambda_v(*this, "lambda_v", b1::lambda_m_voltage, "1", "membrane water content in sigma_m", Bounds::positive()),
         i_max(*this, "i_max", b1::i_max, "A/cm2", "limiting current density", Bounds::positive()),
-        c1(*this, "c1", b1::c1, "cm2/A", "activation-loss exponent"),
+        c1(*this, "c1", b1::c1, "cm2/A", "activation-loss exponent", Bounds::positive()),
         c3(*this, "c3", b1::c3, "1", "concentration-loss exponent", Bounds::positive()),
         b11(*this, "b11", b1::b11, "S/cm", "membrane conductivity slope"),
         b12(*this, "b12", b1::b12, "S/cm", "membrane conductivity offset"),
-        b2(*this, "b2", b1::b2, "K", "membrane conductivity activation") {}
+        b2(*this, "b2", b1::b2, "K", "membrane conductivity activation", Bounds::positive()) {}
   std::string type_name() const override { return "fuelcell.Stack"; }
   electrical::Pin p{*this, "p"}, n{*this, "n"};
   gas::GasPort cathode{*this, "cathode"}, anode{*this, "anode"};
   RealOutput I_st{*this, "I_st", {.unit = "A", .nominal = 100.0}};
-  RealOutput v_st{*this, "v_st", {.unit = "V", .nominal = 100.0}};
+  // A stack delivers power: a negative stack voltage is a current density
+  // past the polarisation curve's limit (i_max), outside the model.
+  RealOutput v_st{*this, "v_st", {.unit = "V", .nominal = 100.0, .min = 0.0}};
   RealOutput P_st{*this, "P_st", {.unit = "W", .nominal = 1e4}};
   RealOutput W_O2_rct{*this, "W_O2_rct", {.unit = "kg/s", .nominal = 1e-3}};
   RealOutput W_v_membr{*this, "W_v_membr", {.unit = "kg/s", .nominal = 1e-3}};  // anode -> cathode (water balances)

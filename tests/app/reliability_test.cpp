@@ -11,10 +11,14 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <sstream>
 #include <thread>
 
 #include <nlohmann/json.hpp>
+
+#include "fchps/framework/assembly.hpp"
+#include "fchps/systems/library.hpp"
 
 namespace {
 
@@ -200,6 +204,9 @@ TEST(Reliability, UnboundedOutputAndUnphysicalValuesAreRefusedByName) {
       {"noise.seed=1e300", "'noise.seed' = 1e+300 is outside"},
       {"run.max_steps=1e300", "'run.max_steps' = 1e+300 is outside"},
       {"ekf.sample_time_s=1e-308", "'ekf.sample_time_s' = 1e-308 s is outside"},
+      // A standard deviation whose square underflows to 0 (found by tests/fuzz).
+      {"ekf.sigma_v_V=1e-308", "'ekf.sigma_v_V' = 1e-308 V is outside [1e-09, 10] V"},
+      {"ekf.sigma_soc0=1e-200", "'ekf.sigma_soc0' = 1e-200 is outside [1e-09, 1]"},
   };
   for (const auto& [set, message] : refused) {
     r = fchps("info sim1 --set " + std::string(set));
@@ -208,6 +215,176 @@ TEST(Reliability, UnboundedOutputAndUnphysicalValuesAreRefusedByName) {
               std::string::npos)
         << set << ": " << r.output;
   }
+}
+
+TEST(Reliability, AStateOutsideItsPhysicalRangeIsAFailureNamingIt) {
+  // 1000 A is far past what the B1 air supply can feed: the steady start has
+  // a negative oxygen mass in the cathode. That was written as "ok".
+  const fs::path dir = scratch("range");
+  const auto r = fchps("run fc-steady --set load.I_A=1000 --out " + dir.string());
+  EXPECT_EQ(r.status, 1) << r.output;
+  const auto s = summary(dir);
+  EXPECT_EQ(s["status"], "failed");
+  const std::string message = s["message"];
+  EXPECT_NE(message.find("'fc.ca.m_O2' = -0.00482"), std::string::npos) << message;
+  EXPECT_NE(message.find("kg left its physical range [0, inf]"), std::string::npos) << message;
+  EXPECT_NE(message.find("after the initialisation"), std::string::npos) << message;
+  // The B1 point itself is inside every range.
+  EXPECT_EQ(fchps("run fc-steady --out " + scratch("range_ok").string()).status, 0);
+}
+
+// The declared ranges of the states a domain expert bounds (checked at
+// outputs; equations unchanged).
+TEST(Reliability, StatesWithAPhysicalBoundDeclareIt) {
+  const double inf = std::numeric_limits<double>::infinity();
+  auto expect_range = [](const fchps::Assembly& a, const std::string& name, double lo, double hi) {
+    const int k = a.find(name);
+    ASSERT_GE(k, 0) << name;
+    EXPECT_EQ(a.unknowns()[k].min, lo) << name;
+    EXPECT_EQ(a.unknowns()[k].max, hi) << name;
+  };
+  const fchps::GivenValues none;
+  const auto fc = fchps::system_library().at("fc-steady").build(none);
+  const fchps::Assembly a(*fc.model);
+  for (const char* mass : {"fc.ca.m_O2", "fc.ca.m_N2", "fc.ca.m_w", "fc.an.m_H2", "fc.an.m_w", "fc.sm.m"})
+    expect_range(a, mass, 0.0, inf);
+  for (const char* pressure : {"fc.sm.p", "fc.rm.p"}) expect_range(a, pressure, 0.0, inf);
+  expect_range(a, "fc.v_st", 0.0, inf);
+  expect_range(a, "fc.shaft.w", -inf, inf);  // none where none is obvious
+  const auto cell = fchps::system_library().at("cell-discharge").build(none);
+  const fchps::Assembly b(*cell.model);
+  for (const char* c : {"cell.c_s_n[0]", "cell.c_s_n[131]", "cell.c_s_p[5]"}) expect_range(b, c, 0.0, inf);
+  for (const char* theta : {"cell.theta_n[0]", "cell.theta_p[11]"}) expect_range(b, theta, 0.0, 1.0);
+}
+
+TEST(Reliability, ADischargeThatWouldStartPastItsCutOffIsRefusedBeforeItRuns) {
+  // A cut-off above the start voltage never fires (a root is a change of
+  // sign): the discharge went on to -78 V and failed an hour later.
+  const fs::path dir = scratch("cut_off");
+  auto r = fchps("run cell-discharge --set cell.v_min_V=5 --out " + dir.string());
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("--set cell.v_min_V: 'cell.v_min_V' = 5 V is not below the start voltage of 'cell', 3.89"),
+            std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("(the open-circuit voltage at cell.soc0 = 1)"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "results.csv"));
+  // The charge cut-off below the start, and the same in the FCHPS's pack.
+  r = fchps("info cell-discharge --set cell.v_max_V=3");
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("--set cell.v_max_V: 'cell.v_max_V' = 3 V is not above the start voltage"), std::string::npos)
+      << r.output;
+  r = fchps("info sim1 --set battery.cell.v_min_V=4.2");
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("'battery.cell.v_min_V' = 4.2 V is not below the start voltage of 'battery.cell'"),
+            std::string::npos)
+      << r.output;
+  // A cut-off below the start is a normal discharge.
+  EXPECT_EQ(fchps("info cell-discharge --set cell.v_min_V=3.5").status, 0);
+}
+
+TEST(Reliability, AFailedControllerDesignNamesTheBlockAndTheSettingsItRead) {
+  // 1e-300 H puts 1e302 into the controller model's B: LAPACK answered
+  // "CARE: internal error: dgees argument 6 invalid", naming nothing.
+  const auto r = fchps("info sim1 --set converter.L_H=1e-300");
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("LQR 'power_ctrl': no first gain at the design point s = (20000, 250): CARE: B R^-1 B^T "
+                          "overflows"),
+            std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("gives A = ["), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("; the design reads load.power_W[0] = 20000 W ("), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("sim1.toml:20), battery.cell.soc0 = 0.5 ("), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("converter.L_H = 1e-300 H (--set converter.L_H)"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("power_ctrl.r_D = 1e+06"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("dgees"), std::string::npos) << r.output;
+}
+
+TEST(Reliability, AParameterOutsideItsBoundsIsRefusedWithKeyValueBoundsAndOrigin) {
+  auto r = fchps("info rc --set r.R_Ohm=nan");
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("--set r.R_Ohm: parameter 'r.R_Ohm' (electrical.Resistor: resistance) = nan Ohm is outside "
+                          "(0, inf) Ohm: it is not a finite number"),
+            std::string::npos)
+      << r.output;
+  // A parameter with no declared bounds still takes finite values only.
+  r = fchps("info fc-steady --set load.I_A=-inf");
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("--set load.I_A: parameter 'load.I_A' (electrical.ConstantCurrent: source current) = -inf A "
+                          "is outside (-inf, inf) A: it is not a finite number"),
+            std::string::npos)
+      << r.output;
+  r = fchps("info rc --set c.C_F=1e400");  // reads as inf
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("parameter 'c.C_F'"), std::string::npos) << r.output;
+  // In a model file: the file and line of the value.
+  const fs::path dir = scratch("parameter");
+  std::ofstream(dir / "bad.toml") << "[model]\nconnect = [[\"s.p\", \"c.p\"], [\"c.n\", \"s.n\"], [\"s.n\", \"g.p\"]]\n"
+                                     "[s]\ntype = \"electrical.ConstantVoltage\"\nV_V = 1.0\n"
+                                     "[c]\ntype = \"electrical.Capacitor\"\nC_F = -1e-3\n"
+                                     "[g]\ntype = \"electrical.Ground\"\n";
+  r = fchps("info " + (dir / "bad.toml").string());
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("bad.toml:8: parameter 'c.C_F' (electrical.Capacitor: capacitance) = -0.001 F is outside "
+                          "(0, inf) F: it must be > 0"),
+            std::string::npos)
+      << r.output;
+  std::ofstream(dir / "nan.toml") << "[model]\nconnect = [[\"s.p\", \"c.p\"], [\"c.n\", \"s.n\"], [\"s.n\", \"g.p\"]]\n"
+                                     "[s]\ntype = \"electrical.ConstantVoltage\"\nV_V = nan\n"
+                                     "[c]\ntype = \"electrical.Capacitor\"\nC_F = 1e-3\n"
+                                     "[g]\ntype = \"electrical.Ground\"\n";
+  r = fchps("info " + (dir / "nan.toml").string());
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("nan.toml:5: parameter 's.V_V'"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("it is not a finite number"), std::string::npos) << r.output;
+}
+
+// Refusals the mutation campaign (tests/fuzz) found naming no file:line.
+TEST(Reliability, EveryRefusalOfAMutatedFileNamesItsLine) {
+  const fs::path dir = scratch("fuzz_findings");
+  // A file that is neither a model nor a scenario (a [model] line deleted).
+  std::ofstream(dir / "neither.toml") << "# a comment\n[scenario]\ndescription = \"d\"\n";
+  auto r = fchps("info " + (dir / "neither.toml").string());
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("neither.toml:2: names no system ([scenario] system = \"...\") and is no model file"),
+            std::string::npos)
+      << r.output;
+  // A check across two settings where the one it names kept its default:
+  // the other one's line (time_s moved out of [load] by a line swap).
+  std::ofstream(dir / "three.toml") << "[scenario]\nsystem = \"fchps\"\n[load]\ntime_s = [0, 10, 20]\n";
+  r = fchps("info " + (dir / "three.toml").string());
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("three.toml:4: 'load.power_W' (its default) needs one power per entry of time_s "
+                          "('load.time_s' is given here)"),
+            std::string::npos)
+      << r.output;
+  // A model file's record and roles naming nothing: at their lines.
+  const std::string circuit = "[s]\ntype = \"electrical.ConstantVoltage\"\nV_V = 1.0\n[r]\ntype = \"electrical.Resistor\"\n"
+                              "R_Ohm = 1.0\n[g]\ntype = \"electrical.Ground\"\n";
+  std::ofstream(dir / "record.toml") << "[model]\nconnect = [[\"s.p\", \"r.p\"], [\"r.n\", \"s.n\"], [\"s.n\", \"g.p\"]]\n"
+                                        "record = [\"r.nothing\"]\n"
+                                     << circuit;
+  r = fchps("info " + (dir / "record.toml").string());
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("record.toml:3: record: no variable or observable matches 'r.nothing'"), std::string::npos)
+      << r.output;
+  std::ofstream(dir / "roles.toml") << "[model]\nconnect = [[\"s.p\", \"r.p\"], [\"r.n\", \"s.n\"], [\"s.n\", \"g.p\"]]\n"
+                                    << circuit << "[roles]\nsoc = \"r.v\"\nnot_a_role = \"r.v\"\n";
+  r = fchps("info " + (dir / "roles.toml").string());
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("roles.toml:13: [roles]: unknown role 'not_a_role'"), std::string::npos) << r.output;
+  // A bus voltage set-point that divides the first load into an infinite current.
+  r = fchps("info fc-supercap --set supercap.v_ref_V=1e-308");
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("--set supercap.v_ref_V: 'supercap.v_ref_V' = 1e-308 V is outside [1, 10000] V"),
+            std::string::npos)
+      << r.output;
+  // A first load the fuel cell cannot carry: its warm start fails, named by the setting.
+  r = fchps("info sim1 --set load.time_s=0 --set load.power_W=1e6");
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("--set load.power_W: 'load.power_W': the fuel cell has no steady state at the first load, "
+                          "1e+06 W (stack current 4000 A)"),
+            std::string::npos)
+      << r.output;
 }
 
 TEST(Reliability, TheSummaryHasItsFiguresWhateverIsRecorded) {
