@@ -22,14 +22,14 @@
 #include <string>
 #include <vector>
 
-#include "fchps/components/electrical/pin.hpp"
+#include "fchps/components/electrical/one_port.hpp"
 
 namespace fchps::battery {
 
-class TheveninCell : public Atomic<TheveninCell> {
+class TheveninCell : public electrical::OnePort<TheveninCell> {
  public:
   TheveninCell(std::string name, std::vector<double> ocv_soc, std::vector<double> ocv_V, double capacity_Ah = 10.0)
-      : Atomic(std::move(name)),
+      : OnePort(std::move(name)),
         soc_(std::move(ocv_soc)),
         ocv_(std::move(ocv_V)),
         Q(*this, "Q", capacity_Ah, "Ah", "capacity", Bounds::positive()),
@@ -48,7 +48,6 @@ class TheveninCell : public Atomic<TheveninCell> {
   }
   std::string type_name() const override { return "battery.TheveninCell"; }
 
-  electrical::Pin p{*this, "p"}, n{*this, "n"};
   RealOutput soc{*this, "soc", {.start = 1.0, .description = "state of charge (Coulomb counted), a signal"}};
   Var v1 = variable("v1", {.unit = "V", .nominal = 0.01, .description = "voltage across the R1-C1 pair"});
   Var v = variable("v", {.unit = "V", .nominal = 3.0, .description = "terminal voltage p.v - n.v"});
@@ -65,11 +64,10 @@ class TheveninCell : public Atomic<TheveninCell> {
 
   template <class T> void equations(Local<T>& e) const {
     const T I = e(n.i);
-    e[current_balance] = e(p.i) + e(n.i);
     e[coulomb] = 3600.0 * Q() * e.der(soc.y) + I;
     e[polarisation] = C1() * e.der(v1) - (I - e(v1) / R1());
-    e[terminal] = e(p.v) - e(n.v) - (ocv(e(soc.y)) - R0() * I - e(v1));
-    e[voltage] = e(v) - (e(p.v) - e(n.v));
+    e[terminal] = across(e) - (ocv(e(soc.y)) - R0() * I - e(v1));
+    e[voltage] = e(v) - across(e);
     e[current] = e(i) - I;
   }
   void start(double* x, double*) const override {
@@ -92,7 +90,7 @@ class TheveninCell : public Atomic<TheveninCell> {
 
  private:
   std::vector<double> soc_, ocv_;
-  Eq current_balance = equation("current_balance"), coulomb = equation("coulomb_counting"),
+  Eq coulomb = equation("coulomb_counting"),
      polarisation = equation("polarisation"), terminal = equation("terminal"), voltage = equation("voltage"),
      current = equation("current");
 

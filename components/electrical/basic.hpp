@@ -1,9 +1,10 @@
 // Ideal linear elements: ground, resistor, capacitor, inductor.
-// Sign convention of every two-pin element: v = p.v - n.v, current p.i
-// flows into p, through the element, and out of n (p.i + n.i = 0).
+// Sign convention of every two-pin element (OnePort, one_port.hpp):
+// v = p.v - n.v, current p.i flows into p, through the element, and out of
+// n (p.i + n.i = 0).
 #pragma once
 
-#include "fchps/components/electrical/pin.hpp"
+#include "fchps/components/electrical/one_port.hpp"
 
 namespace fchps::electrical {
 
@@ -19,19 +20,16 @@ class Ground : public Atomic<Ground> {
   Eq zero_potential = equation("zero_potential");
 };
 
-class Resistor : public Atomic<Resistor> {
+class Resistor : public OnePort<Resistor> {
  public:
-  Resistor(std::string name, double ohm) : Atomic(std::move(name)), R(*this, "R", ohm, "Ohm", "resistance", Bounds::positive()) {}
+  Resistor(std::string name, double ohm) : OnePort(std::move(name)), R(*this, "R", ohm, "Ohm", "resistance", Bounds::positive()) {}
   std::string type_name() const override { return "electrical.Resistor"; }
-  Pin p{*this, "p"}, n{*this, "n"};
   template <class T> void equations(Local<T>& e) const {
-    e[current_balance] = e(p.i) + e(n.i);
-    e[ohm] = e(p.v) - e(n.v) - R() * e(p.i);  // v = R i
+    e[ohm] = across(e) - R() * through(e);  // v = R i
   }
   // Hand-written (the residual is linear); tests check it against AD.
   bool jacobian(const Local<double>&, JacobianWriter& J) const override {
-    J.add(current_balance, p.i, 1.0);
-    J.add(current_balance, n.i, 1.0);
+    current_balance_jacobian(J);
     J.add(ohm, p.v, 1.0);
     J.add(ohm, n.v, -1.0);
     J.add(ohm, p.i, -R());
@@ -39,54 +37,50 @@ class Resistor : public Atomic<Resistor> {
   }
 
  private:
-  Eq current_balance = equation("current_balance"), ohm = equation("ohm");
+  Eq ohm = equation("ohm");
  public:
   Parameter R;
 };
 
-class Capacitor : public Atomic<Capacitor> {
+class Capacitor : public OnePort<Capacitor> {
  public:
   Capacitor(std::string name, double farad, double v0 = 0.0)
-      : Atomic(std::move(name)),
+      : OnePort(std::move(name)),
         C(*this, "C", farad, "F", "capacitance", Bounds::positive()),
         v_start(*this, "v_start", v0, "V", "initial voltage") {
     observable("P", "W", "power into the capacitor, v p.i", [this](const Reading& r) { return r(v) * r(p.i); });
     observable("E", "J", "stored energy, C v^2 / 2", [this](const Reading& r) { return 0.5 * C() * r(v) * r(v); });
   }
   std::string type_name() const override { return "electrical.Capacitor"; }
-  Pin p{*this, "p"}, n{*this, "n"};
   Var v = variable("v", {.unit = "V", .description = "voltage p.v - n.v"});
   template <class T> void equations(Local<T>& e) const {
-    e[current_balance] = e(p.i) + e(n.i);
-    e[voltage] = e(v) - (e(p.v) - e(n.v));
-    e[charge] = C() * e.der(v) - e(p.i);  // C dv/dt = i
+    e[voltage] = e(v) - across(e);
+    e[charge] = C() * e.der(v) - through(e);  // C dv/dt = i
   }
   void start(double* x, double*) const override { x[v.index] = v_start(); }
 
  private:
-  Eq current_balance = equation("current_balance"), voltage = equation("voltage"), charge = equation("charge");
+  Eq voltage = equation("voltage"), charge = equation("charge");
  public:
   Parameter C, v_start;
 };
 
-class Inductor : public Atomic<Inductor> {
+class Inductor : public OnePort<Inductor> {
  public:
   Inductor(std::string name, double henry, double i0 = 0.0)
-      : Atomic(std::move(name)),
+      : OnePort(std::move(name)),
         L(*this, "L", henry, "H", "inductance", Bounds::positive()),
         i_start(*this, "i_start", i0, "A", "initial current") {}
   std::string type_name() const override { return "electrical.Inductor"; }
-  Pin p{*this, "p"}, n{*this, "n"};
   Var i = variable("i", {.unit = "A", .description = "current from p to n"});
   template <class T> void equations(Local<T>& e) const {
-    e[current_balance] = e(p.i) + e(n.i);
-    e[current] = e(p.i) - e(i);
-    e[flux] = L() * e.der(i) - (e(p.v) - e(n.v));  // L di/dt = v
+    e[current] = through(e) - e(i);
+    e[flux] = L() * e.der(i) - across(e);  // L di/dt = v
   }
   void start(double* x, double*) const override { x[i.index] = i_start(); }
 
  private:
-  Eq current_balance = equation("current_balance"), current = equation("current"), flux = equation("flux");
+  Eq current = equation("current"), flux = equation("flux");
  public:
   Parameter L, i_start;
 };

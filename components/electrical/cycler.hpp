@@ -11,16 +11,16 @@
 #include <cmath>
 #include <sstream>
 
-#include "fchps/components/electrical/pin.hpp"
+#include "fchps/components/electrical/one_port.hpp"
 
 namespace fchps::electrical {
 
 enum class CyclerAfterLimit { Stop = 0, ConstantVoltage = 1, Rest = 2 };
 
-class Cycler : public Atomic<Cycler> {
+class Cycler : public OnePort<Cycler> {
  public:
   Cycler(std::string name, double current_A, double v_limit_V, CyclerAfterLimit after, double i_end_A = 0.0)
-      : Atomic(std::move(name)),
+      : OnePort(std::move(name)),
         I_set(*this, "I_set", current_A, "A", "constant current (> 0 discharges the device)"),
         v_limit(*this, "v_limit", v_limit_V, "V", "voltage at which the constant-current step ends", Bounds::positive()),
         i_end(*this, "i_end", i_end_A, "A", "current magnitude that ends the constant-voltage step",
@@ -29,7 +29,6 @@ class Cycler : public Atomic<Cycler> {
     if (current_A == 0.0) throw ModelError("cycler '" + this->name() + "': I_set must not be zero");
   }
   std::string type_name() const override { return "electrical.Cycler"; }
-  Pin p{*this, "p"}, n{*this, "n"};
   Var i = variable("i", {.unit = "A", .description = "current drawn from the device's p"});
   Var v = variable("v", {.unit = "V", .description = "device voltage p.v - n.v"});
 
@@ -37,9 +36,8 @@ class Cycler : public Atomic<Cycler> {
   static constexpr double CC = 0, CV = 1, Rest = 2;
   template <class T> void equations(Local<T>& e) const {
     const double m = e(mode);
-    e[current_balance] = e(p.i) + e(n.i);
-    e[current_def] = e(i) - e(p.i);
-    e[voltage_def] = e(v) - (e(p.v) - e(n.v));
+    e[current_def] = e(i) - through(e);
+    e[voltage_def] = e(v) - across(e);
     e[law] = select(m == CC, e(i) - I_set(), select(m == CV, e(v) - v_limit(), e(i) + 0.0 * e(v)));
   }
   void reset(double, double* d) const override { d[mode.index] = CC; }
@@ -64,7 +62,7 @@ class Cycler : public Atomic<Cycler> {
  private:
   CyclerAfterLimit after_ = CyclerAfterLimit::Stop;
   Discrete mode = discrete("mode", CC);
-  Eq current_balance = equation("current_balance"), current_def = equation("current"), voltage_def = equation("voltage"),
+  Eq current_def = equation("current"), voltage_def = equation("voltage"),
      law = equation("law");
 
  public:

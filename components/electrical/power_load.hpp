@@ -7,23 +7,21 @@
 
 #include <sstream>
 
-#include "fchps/components/electrical/pin.hpp"
+#include "fchps/components/electrical/one_port.hpp"
 
 namespace fchps::electrical {
 
-class PowerLoad : public Atomic<PowerLoad> {
+class PowerLoad : public OnePort<PowerLoad> {
  public:
   explicit PowerLoad(std::string name, double v_min = 1.0, double v_guess = 100.0)
-      : Atomic(std::move(name)),
+      : OnePort(std::move(name)),
         v_min(*this, "v_min", v_min, "V", "lowest admissible voltage", Bounds::positive()),
         v_guess(*this, "v_guess", v_guess, "V", "initial guess of the voltage (selects the high-voltage solution)",
                 Bounds::positive()) {}
   std::string type_name() const override { return "electrical.PowerLoad"; }
-  Pin p{*this, "p"}, n{*this, "n"};
   RealInput P{*this, "P"};  // W
   template <class T> void equations(Local<T>& e) const {
-    e[current_balance] = e(p.i) + e(n.i);
-    e[power] = e(p.i) * (e(p.v) - e(n.v)) - e(P.u);  // v i = P, written without a division by v
+    e[power] = through(e) * across(e) - e(P.u);  // v i = P, written without a division by v
   }
   // v i = P has two solutions and a singular Jacobian at v = i = 0: start
   // the initialisation from the expected (high) voltage.
@@ -31,7 +29,7 @@ class PowerLoad : public Atomic<PowerLoad> {
     if (x[p.v.index] - x[n.v.index] == 0.0) x[p.v.index] = x[n.v.index] + v_guess();
   }
   int root_count() const override { return 1; }
-  void roots(const Local<double>& e, double* g) const override { g[0] = e(p.v) - e(n.v) - v_min(); }
+  void roots(const Local<double>& e, double* g) const override { g[0] = across(e) - v_min(); }
   void on_event(EventContext& ctx) const override {
     std::ostringstream msg;
     msg << "power load '" << path() << "': its voltage collapsed below v_min = " << v_min() << " V at t = " << ctx.t
@@ -40,7 +38,7 @@ class PowerLoad : public Atomic<PowerLoad> {
   }
 
  private:
-  Eq current_balance = equation("current_balance"), power = equation("power");
+  Eq power = equation("power");
  public:
   Parameter v_min, v_guess;
 };

@@ -1,7 +1,7 @@
 // Ideal sensors: read a physical quantity onto a signal output.
 #pragma once
 
-#include "fchps/components/electrical/pin.hpp"
+#include "fchps/components/electrical/one_port.hpp"
 
 namespace fchps::electrical {
 
@@ -23,20 +23,18 @@ class VoltageSensor : public Atomic<VoltageSensor> {
 };
 
 // i = current from p to n; no voltage drop.
-class CurrentSensor : public Atomic<CurrentSensor> {
+class CurrentSensor : public OnePort<CurrentSensor> {
  public:
-  explicit CurrentSensor(std::string name) : Atomic(std::move(name)) {}
+  explicit CurrentSensor(std::string name) : OnePort(std::move(name)) {}
   std::string type_name() const override { return "electrical.CurrentSensor"; }
-  Pin p{*this, "p"}, n{*this, "n"};
   RealOutput i{*this, "i", {.unit = "A"}};
   template <class T> void equations(Local<T>& e) const {
-    e[current_balance] = e(p.i) + e(n.i);
-    e[short_circuit] = e(p.v) - e(n.v);
-    e[reading] = e(i.y) - e(p.i);
+    e[short_circuit] = across(e);
+    e[reading] = e(i.y) - through(e);
   }
 
  private:
-  Eq current_balance = equation("current_balance"), short_circuit = equation("short_circuit"), reading = equation("reading");
+  Eq short_circuit = equation("short_circuit"), reading = equation("reading");
 };
 
 }  // namespace fchps::electrical

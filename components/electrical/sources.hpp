@@ -1,56 +1,44 @@
 // Ideal voltage and current sources, constant or driven by a signal.
 #pragma once
 
-#include "fchps/components/electrical/pin.hpp"
+#include "fchps/components/electrical/one_port.hpp"
 
 namespace fchps::electrical {
 
 // p.v - n.v = V; the current through it is whatever the network draws.
-class ConstantVoltage : public Atomic<ConstantVoltage> {
+class ConstantVoltage : public OnePort<ConstantVoltage> {
  public:
-  ConstantVoltage(std::string name, double volt) : Atomic(std::move(name)), V(*this, "V", volt, "V", "source voltage") {}
+  ConstantVoltage(std::string name, double volt) : OnePort(std::move(name)), V(*this, "V", volt, "V", "source voltage") {}
   std::string type_name() const override { return "electrical.ConstantVoltage"; }
-  Pin p{*this, "p"}, n{*this, "n"};
-  template <class T> void equations(Local<T>& e) const {
-    e[current_balance] = e(p.i) + e(n.i);
-    e[voltage] = e(p.v) - e(n.v) - V();
-  }
+  template <class T> void equations(Local<T>& e) const { e[voltage] = across(e) - V(); }
 
  private:
-  Eq current_balance = equation("current_balance"), voltage = equation("voltage");
+  Eq voltage = equation("voltage");
  public:
   Parameter V;
 };
 
 // p.v - n.v = v (signal input, volts).
-class SignalVoltage : public Atomic<SignalVoltage> {
+class SignalVoltage : public OnePort<SignalVoltage> {
  public:
-  explicit SignalVoltage(std::string name) : Atomic(std::move(name)) {}
+  explicit SignalVoltage(std::string name) : OnePort(std::move(name)) {}
   std::string type_name() const override { return "electrical.SignalVoltage"; }
-  Pin p{*this, "p"}, n{*this, "n"};
   RealInput v{*this, "v"};
-  template <class T> void equations(Local<T>& e) const {
-    e[current_balance] = e(p.i) + e(n.i);
-    e[voltage] = e(p.v) - e(n.v) - e(v.u);
-  }
+  template <class T> void equations(Local<T>& e) const { e[voltage] = across(e) - e(v.u); }
 
  private:
-  Eq current_balance = equation("current_balance"), voltage = equation("voltage");
+  Eq voltage = equation("voltage");
 };
 
 // Drives the current I from p through the source to n (p.i = I).
-class ConstantCurrent : public Atomic<ConstantCurrent> {
+class ConstantCurrent : public OnePort<ConstantCurrent> {
  public:
-  ConstantCurrent(std::string name, double ampere) : Atomic(std::move(name)), I(*this, "I", ampere, "A", "source current") {}
+  ConstantCurrent(std::string name, double ampere) : OnePort(std::move(name)), I(*this, "I", ampere, "A", "source current") {}
   std::string type_name() const override { return "electrical.ConstantCurrent"; }
-  Pin p{*this, "p"}, n{*this, "n"};
-  template <class T> void equations(Local<T>& e) const {
-    e[current_balance] = e(p.i) + e(n.i);
-    e[current] = e(p.i) - I();
-  }
+  template <class T> void equations(Local<T>& e) const { e[current] = through(e) - I(); }
 
  private:
-  Eq current_balance = equation("current_balance"), current = equation("current");
+  Eq current = equation("current");
  public:
   Parameter I;
 };
@@ -60,19 +48,15 @@ class ConstantCurrent : public Atomic<ConstantCurrent> {
 namespace fchps::electrical {
 
 // Drives the current i (signal input, amperes) from p through the source to n.
-class SignalCurrent : public Atomic<SignalCurrent> {
+class SignalCurrent : public OnePort<SignalCurrent> {
  public:
-  explicit SignalCurrent(std::string name) : Atomic(std::move(name)) {}
+  explicit SignalCurrent(std::string name) : OnePort(std::move(name)) {}
   std::string type_name() const override { return "electrical.SignalCurrent"; }
-  Pin p{*this, "p"}, n{*this, "n"};
   RealInput i{*this, "i"};
-  template <class T> void equations(Local<T>& e) const {
-    e[current_balance] = e(p.i) + e(n.i);
-    e[current] = e(p.i) - e(i.u);
-  }
+  template <class T> void equations(Local<T>& e) const { e[current] = through(e) - e(i.u); }
 
  private:
-  Eq current_balance = equation("current_balance"), current = equation("current");
+  Eq current = equation("current");
 };
 
 }  // namespace fchps::electrical

@@ -10,7 +10,7 @@
 //   anode:   H2 consumed W_H2,rct = n M_H2 I/(2F); vapour out W_v,membr
 #pragma once
 
-#include "fchps/components/electrical/pin.hpp"
+#include "fchps/components/electrical/one_port.hpp"
 #include "fchps/components/fuelcell/pukrushpan2004.hpp"
 #include "fchps/components/gas/gas_port.hpp"
 #include "fchps/components/physical_constants.hpp"
@@ -42,11 +42,11 @@ template <class U> struct CellVoltage {
   U v_fc() const { return E - v_act - v_ohm - v_conc; }
 };
 
-class Stack : public Atomic<Stack> {
+class Stack : public electrical::OnePort<Stack> {
  public:
   explicit Stack(std::string name, double n_cells = b1::n_cells, double A_fc_cm2 = b1::A_fc_cm2,
                  b1::SaturationPressure p_sat_correlation = b1::Choices{}.p_sat)
-      : Atomic(std::move(name)),
+      : OnePort(std::move(name)),
         p_sat_correlation(p_sat_correlation),
         n_cells(*this, "n_cells", n_cells, "1", "cells in series", Bounds::positive()),
         A_fc(*this, "A_fc", A_fc_cm2, "cm2", "active area", Bounds::positive()),
@@ -61,7 +61,6 @@ class Stack : public Atomic<Stack> {
         b12(*this, "b12", b1::b12, "S/cm", "membrane conductivity offset"),
         b2(*this, "b2", b1::b2, "K", "membrane conductivity activation") {}
   std::string type_name() const override { return "fuelcell.Stack"; }
-  electrical::Pin p{*this, "p"}, n{*this, "n"};
   gas::GasPort cathode{*this, "cathode"}, anode{*this, "anode"};
   RealOutput I_st{*this, "I_st", {.unit = "A", .nominal = 100.0}};
   RealOutput v_st{*this, "v_st", {.unit = "V", .nominal = 100.0}};
@@ -136,8 +135,7 @@ class Stack : public Atomic<Stack> {
     const U W_gen = kMolarMass[H2O] * per_I / 2.0 * I;
     const U v_stack = n_cells() * v.v_fc();
 
-    e[current_balance] = e(p.i) + e(n.i);
-    e[voltage] = e(p.v) - e(n.v) - v_stack;
+    e[voltage] = across(e) - v_stack;
     const U ca_in[kSpecies] = {W_O2, U(0.0), U(0.0), -(W_gen + W_membr)};  // into the stack
     const U an_in[kSpecies] = {U(0.0), U(0.0), W_H2, W_membr};
     for (int s = 0; s < kSpecies; ++s) {
@@ -163,7 +161,7 @@ class Stack : public Atomic<Stack> {
     gas::start_explicit(*this, x, rows);
   }
  private:
-  Eq current_balance = equation("current_balance"), voltage = equation("voltage");
+  Eq voltage = equation("voltage");
   EqArray ca_rows = equation_array("cathode_flow", 5), an_rows = equation_array("anode_flow", 5);
   Eq out_I = equation("out_I_st"), out_v = equation("out_v_st"), out_P = equation("out_P_st"),
      out_W = equation("out_W_O2_rct"), out_membr = equation("out_W_v_membr");

@@ -206,3 +206,95 @@ TEST(SignalCurrent, DrivesItsInputIntoTheNetwork) {
 
 }  // namespace
 }  // namespace fchps::electrical
+
+#include <random>
+
+#include "fchps/components/electrical/one_port.hpp"
+
+namespace fchps::electrical {
+namespace {
+
+// The same nonlinear two-pin law written by hand and through OnePort: a
+// charge-storing resistor, C dv/dt = i - v^2 / R, with an internal voltage.
+class HandWrittenTwoPin : public Atomic<HandWrittenTwoPin> {
+ public:
+  explicit HandWrittenTwoPin(std::string name) : Atomic(std::move(name)) {}
+  std::string type_name() const override { return "test.HandWrittenTwoPin"; }
+  Pin p{*this, "p"}, n{*this, "n"};
+  Var v = variable("v", {.unit = "V"});
+  template <class T> void equations(Local<T>& e) const {
+    e[current_balance] = e(p.i) + e(n.i);
+    e[voltage] = e(v) - (e(p.v) - e(n.v));
+    e[law] = 2.0 * e.der(v) - (e(p.i) - e(v) * e(v) / 3.0);
+  }
+
+ private:
+  Eq current_balance = equation("current_balance"), voltage = equation("voltage"), law = equation("law");
+};
+
+class OnePortTwoPin : public OnePort<OnePortTwoPin> {
+ public:
+  explicit OnePortTwoPin(std::string name) : OnePort(std::move(name)) {}
+  std::string type_name() const override { return "test.OnePortTwoPin"; }
+  Var v = variable("v", {.unit = "V"});
+  template <class T> void equations(Local<T>& e) const {
+    e[voltage] = e(v) - across(e);
+    e[law] = 2.0 * e.der(v) - (through(e) - e(v) * e(v) / 3.0);
+  }
+
+ private:
+  Eq voltage = equation("voltage"), law = equation("law");
+};
+
+TEST(OnePort, EqualsTheHandWrittenComponent) {
+  HandWrittenTwoPin hand("c");
+  OnePortTwoPin mixin("c");
+  ASSERT_EQ(mixin.ports().size(), 2u);
+  EXPECT_EQ(mixin.ports()[0]->name(), "p");
+  EXPECT_EQ(mixin.ports()[1]->name(), "n");
+  ASSERT_EQ(mixin.variable_count(), hand.variable_count());
+  for (int k = 0; k < hand.variable_count(); ++k) EXPECT_EQ(mixin.variables()[k].name, hand.variables()[k].name);
+  EXPECT_EQ(mixin.equation_names(), hand.equation_names());
+
+  Assembly a = Assembly::isolated(hand), b = Assembly::isolated(mixin);
+  ASSERT_EQ(a.size(), b.size());
+  ASSERT_EQ(a.equation_count(), b.equation_count());
+  EXPECT_EQ(a.pattern().colptr, b.pattern().colptr);
+  EXPECT_EQ(a.pattern().rowind, b.pattern().rowind);
+  std::mt19937 rng(18);
+  std::uniform_real_distribution<double> u(-2.0, 2.0);
+  for (int trial = 0; trial < 3; ++trial) {
+    std::vector<double> y(a.size()), yp(a.size()), ca(a.size(), 1.0), cb(a.size(), 37.5);
+    for (auto& x : y) x = u(rng);
+    for (auto& x : yp) x = u(rng);
+    std::vector<double> ra(a.equation_count()), rb(b.equation_count());
+    a.residual(0.3, y.data(), yp.data(), ra.data());
+    b.residual(0.3, y.data(), yp.data(), rb.data());
+    EXPECT_EQ(ra, rb);  // bit for bit
+    std::vector<double> ja(a.pattern().nnz()), jb(b.pattern().nnz());
+    a.jacobian(0.3, y.data(), yp.data(), ca.data(), cb.data(), ja.data());
+    b.jacobian(0.3, y.data(), yp.data(), ca.data(), cb.data(), jb.data());
+    EXPECT_EQ(ja, jb);
+  }
+  // The balance is the base's: a current entering p that does not leave n shows in it.
+  std::vector<double> y(b.size(), 0.0), yp(b.size(), 0.0), r(b.equation_count());
+  y[1] = 1.5;  // p.i (pins first: p.v, p.i, n.v, n.i)
+  b.residual(0.0, y.data(), yp.data(), r.data());
+  EXPECT_EQ(r[0], 1.5);
+}
+
+// The library's resistor, written with OnePort, keeps its hand-written Jacobian equal to AD.
+TEST(OnePort, ResistorHandJacobianEqualsAD) {
+  Resistor r("r", 4.0);
+  Assembly a = Assembly::isolated(r);
+  std::vector<double> y = {1.0, 2.0, -0.5, -2.0}, yp(4, 0.0), ca(4, 1.0), cb(4, 37.5);
+  std::vector<double> ad(a.pattern().nnz()), hand(a.pattern().nnz());
+  a.use_hand_jacobians(false);
+  a.jacobian(0.0, y.data(), yp.data(), ca.data(), cb.data(), ad.data());
+  a.use_hand_jacobians(true);
+  a.jacobian(0.0, y.data(), yp.data(), ca.data(), cb.data(), hand.data());
+  EXPECT_EQ(hand, ad);
+}
+
+}  // namespace
+}  // namespace fchps::electrical
