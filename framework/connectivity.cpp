@@ -16,6 +16,20 @@ bool is_output(const Port& p) {
   return is_signal(p) && p.size() == 1 && p.type().vars[0].kind == PortVarKind::Output;
 }
 
+// The units a signal's ends declare ("" for an input: any unit).
+std::string output_unit(const Port& p) {
+  const auto* out = dynamic_cast<const RealOutput*>(&p);
+  return out ? out->unit() : std::string();
+}
+std::string input_unit(const Port& p) {
+  const auto* in = dynamic_cast<const RealInput*>(&p);
+  return in ? in->unit() : std::string();
+}
+bool unit_mismatch(const Port& output, const Port& input) {
+  const std::string expected = input_unit(input);
+  return !expected.empty() && output_unit(output) != expected;
+}
+
 }  // namespace
 
 std::vector<ConnectionProblem> connection_problems(const Component& root) {
@@ -46,10 +60,14 @@ std::vector<ConnectionProblem> connection_problems(const Component& root) {
     if (ia != id.end() && ib != id.end()) parent[find(ia->second)] = find(ib->second);
   }
   std::vector<int> members(ports.size(), 0), outputs(ports.size(), 0);
+  std::vector<const Port*> driver(ports.size(), nullptr);  // a set's output
   for (std::size_t k = 0; k < ports.size(); ++k) {
     const int s = find(static_cast<int>(k));
     ++members[s];
-    if (is_output(*ports[k])) ++outputs[s];
+    if (is_output(*ports[k])) {
+      ++outputs[s];
+      driver[s] = ports[k];
+    }
   }
   std::vector<char> is_open(ports.size(), 0);
   for (const Port* p : open)
@@ -65,6 +83,9 @@ std::vector<ConnectionProblem> connection_problems(const Component& root) {
                              " is connected to nothing (connect it, or declare it open)"});
     } else if (is_input(p) && outputs[s] == 0) {
       out.push_back({&p, "signal input '" + p.path() + "' of " + p.owner().type_name() + " is driven by no output"});
+    } else if (is_input(p) && outputs[s] == 1 && unit_mismatch(*driver[s], p)) {
+      out.push_back({&p, "signal '" + driver[s]->path() + "' [" + output_unit(*driver[s]) + "] drives '" + p.path() +
+                             "' [" + input_unit(p) + "]: units differ"});
     } else if (is_output(p) && outputs[s] > 1 && !reported[s]) {
       reported[s] = 1;
       std::string names;

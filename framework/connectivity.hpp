@@ -1,6 +1,7 @@
 // Connections checked before anything is flattened or solved: a physical
 // port (electrical pin, flange, gas port) that nothing is connected to, a
-// signal input that no output drives, two outputs driving one signal. Each
+// signal input that no output drives, two outputs driving one signal, an
+// input declaring a unit driven by an output of another unit. Each
 // problem names the port, so a schematic or a model file can say where.
 // A port left open on purpose is declared so (Composite::leave_open): its
 // flows are then zero, as an open circuit.

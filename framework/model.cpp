@@ -76,14 +76,19 @@ const PortType& real_output_type() {
   return type;
 }
 
-RealInput::RealInput(Component& owner, std::string name)
-    : Port(owner, std::move(name), real_input_type()), u(var(0)) {}
+RealInput::RealInput(Component& owner, std::string name, std::string unit)
+    : Port(owner, std::move(name), real_input_type()), u(var(0)), unit_(std::move(unit)) {}
 
 RealOutput::RealOutput(Component& owner, std::string name, VarOptions options)
     : Port(owner, std::move(name), real_output_type()), y(var(0)) {
   // Outputs are unknowns of their block: let the block give them a unit and nominal.
   auto* atomic = dynamic_cast<AtomicComponent*>(&owner);
   if (atomic) atomic->vars_[y.index].options = std::move(options);
+}
+
+std::string RealOutput::unit() const {
+  const auto* atomic = dynamic_cast<const AtomicComponent*>(&owner());
+  return atomic ? atomic->variables()[y.index].options.unit : std::string();
 }
 
 int64_t JacobianWriter::slot(int32_t row, int32_t var) const {

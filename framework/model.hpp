@@ -175,15 +175,24 @@ class Port {
 const PortType& real_input_type();
 const PortType& real_output_type();
 
-// Causal signal ports for blocks: one real value each.
+// Causal signal ports for blocks: one real value each. A signal carries a
+// unit: an output's is the unit of its variable (VarOptions::unit, "1" if
+// not given); an input may declare the unit it expects, and then the
+// Assembly refuses an output of another unit driving it. An input declared
+// without one ("", the default) accepts any signal (a gain, a sum).
 class RealInput : public Port {
  public:
-  RealInput(Component& owner, std::string name);
+  RealInput(Component& owner, std::string name, std::string unit = "");
+  const std::string& unit() const { return unit_; }  // "": unspecified
   Var u;
+
+ private:
+  std::string unit_;
 };
 class RealOutput : public Port {
  public:
   RealOutput(Component& owner, std::string name, VarOptions options = {});
+  std::string unit() const;  // the unit of y ("" if the owner is not atomic)
   Var y;
 };
 

@@ -112,7 +112,7 @@ std::unique_ptr<Component> build_supercap_bus() {
     sys->connect(*negative, ground.p);
   // Load demand: 2 kW, 5 kW from 2 s, 1 kW from 6 s.
   auto& demand = sys->add<control::PiecewiseConstant>("demand", std::vector<double>{0.0, 2.0, 6.0},
-                                                      std::vector<double>{2000.0, 5000.0, 1000.0});
+                                                      std::vector<double>{2000.0, 5000.0, 1000.0}, "W");
   sys->connect(demand.y, load.P);
   // Bus voltage control: D = PI(100 V - v_bus), limited to [0, 1].
   auto& setpoint = sys->add<control::Constant>("setpoint", 100.0);
@@ -124,12 +124,12 @@ std::unique_ptr<Component> build_supercap_bus() {
   sys->connect(bus_sensor.v, pi.measurement);
   sys->connect(pi.u, converter.D);
   // Energy meters (J): load energy and the two resistive losses.
-  auto& load_energy = sys->add<control::Integrator>("load_energy");
+  auto& load_energy = sys->add<control::Integrator>("load_energy", 1.0, 0.0, "J");
   sys->connect(demand.y, load_energy.u);
   auto meter = [&](const std::string& name, RealOutput& current, double ohm) {
-    auto& square = sys->add<control::Product>(name + "_i2");
-    auto& power = sys->add<control::Gain>(name + "_power", ohm);
-    auto& energy = sys->add<control::Integrator>(name + "_energy");
+    auto& square = sys->add<control::Product>(name + "_i2", "A2");
+    auto& power = sys->add<control::Gain>(name + "_power", ohm, "W");
+    auto& energy = sys->add<control::Integrator>(name + "_energy", 1.0, 0.0, "J");
     sys->connect(current, square.u1);
     sys->connect(current, square.u2);
     sys->connect(square.y, power.u);

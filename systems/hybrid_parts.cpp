@@ -58,7 +58,7 @@ void add_air_flow_control(Composite& sys, fuelcell::FuelCellSystem& fc, const Me
 void add_lambda_cost(Composite& sys, fuelcell::FuelCellSystem& fc) {
   auto& lambda_error = sys.add<control::StaticFunction<control::SquaredDeviation>>("lambda_error",
                                                                                    control::SquaredDeviation{2.0});
-  auto& lambda_cost = sys.add<control::Integrator>("lambda_cost");
+  auto& lambda_cost = sys.add<control::Integrator>("lambda_cost", 1.0, 0.0, "s");  // the integral of (lambda_O2 - 2)^2
   sys.connect(fc.port("lambda_O2"), lambda_error.u);
   sys.connect(lambda_error.y, lambda_cost.u);
 }

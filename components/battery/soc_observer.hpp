@@ -65,8 +65,8 @@ SocObserverPorts add_soc_observer_parts(Composite& self, const Model& model, typ
                                         typename Filter::Vx x0, typename Filter::Mx P0, typename Filter::Mx Qc,
                                         typename Filter::My Rd, double n_series, double n_parallel = 1.0,
                                         typename Filter::OutputHold hold = Filter::OutputHold::Ramp) {
-  auto& i_cell = self.add<control::Gain>("i_cell", 1.0 / n_parallel);
-  auto& v_cell = self.add<control::Gain>("v_cell", 1.0 / n_series);
+  auto& i_cell = self.add<control::Gain>("i_cell", 1.0 / n_parallel, "A");
+  auto& v_cell = self.add<control::Gain>("v_cell", 1.0 / n_series, "V");
   auto& filter = self.add<Filter>("filter", model, options, x0, P0, Qc, Rd, hold);
   auto& soc_out = self.add<SpmSoc<Nr>>("soc_of_state", cathode_model(model));
   self.connect(i_cell.y, filter.u(0));
@@ -86,8 +86,8 @@ class SocObserver : public Composite {
               double n_series, double n_parallel = 1.0,
               typename Filter::OutputHold hold = Filter::OutputHold::Ramp)
       : Composite(std::move(name)),
-        i_cell(add<control::Gain>("i_cell", 1.0 / n_parallel)),
-        v_cell(add<control::Gain>("v_cell", 1.0 / n_series)),
+        i_cell(add<control::Gain>("i_cell", 1.0 / n_parallel, "A")),
+        v_cell(add<control::Gain>("v_cell", 1.0 / n_series, "V")),
         filter(add<Filter>("filter", model, options, x0, P0, Qc, Rd, hold)),
         soc_out(add<SpmSoc<Nr>>("soc_of_state", cathode_model(model))) {
     connect(i_cell.y, filter.u(0));

@@ -38,8 +38,8 @@ class SocSensitivity : public Composite {
                  typename Observer::Filter::Mx Qc, typename Observer::Filter::My Rd, double n_series,
                  double n_parallel = 1.0)
       : Composite(std::move(name)),
-        i_cell(add<control::Gain>("i_cell", 1.0 / n_parallel)),
-        v_cell(add<control::Gain>("v_cell", 1.0 / n_series)),
+        i_cell(add<control::Gain>("i_cell", 1.0 / n_parallel, "A")),
+        v_cell(add<control::Gain>("v_cell", 1.0 / n_series, "V")),
         filter(add<Block>("filter", seeded(model), options, x0, P0, Qc, Rd, SocOfState<Nr>{cathode_model(model)})) {
     connect(i_cell.y, filter.u(0));
     connect(v_cell.y, filter.y(0));

@@ -5,11 +5,13 @@
 
 namespace fchps::control {
 
-// dy/dt = k u, y(t0) = y_start.
+// dy/dt = k u, y(t0) = y_start; y in `unit` (u's unit times s for k = 1).
 class Integrator : public Atomic<Integrator> {
  public:
-  Integrator(std::string name, double k = 1.0, double y0 = 0.0)
-      : Atomic(std::move(name)), k(*this, "k", k, "1", "gain"), y_start(*this, "y_start", y0, "1", "initial output") {}
+  Integrator(std::string name, double k = 1.0, double y0 = 0.0, std::string unit = "1")
+      : Atomic(std::move(name)), k(*this, "k", k, "1", "gain"), y_start(*this, "y_start", y0, "1", "initial output") {
+    set_unit(y.y, std::move(unit));
+  }
   std::string type_name() const override { return "control.Integrator"; }
   RealInput u{*this, "u"};
   RealOutput y{*this, "y"};

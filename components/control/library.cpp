@@ -17,6 +17,10 @@ namespace {
 
 struct SumArgs {
   std::vector<double> signs{1.0, -1.0};
+  std::string unit = "1";
+};
+struct UnitArgs {  // the output unit of a generic block
+  std::string unit = "1";
 };
 struct TableArgs {
   std::vector<double> x{0.0, 1.0}, y{0.0, 1.0};
@@ -42,12 +46,17 @@ void register_types(ComponentRegistry& r) {
   r.add("control.Constant", "y = k", make_as<Constant>(0.0), {"k"});
   r.add("control.Step", "y = offset before t_step, offset + height from t_step", make_as<Step>(1.0, 0.0),
         {"height", "t_step"});
-  r.add("control.Gain", "y = k u", make_as<Gain>(1.0), {"k"});
+  Fields<UnitArgs> output_unit;
+  output_unit.text("unit", &UnitArgs::unit, "the unit of the output y (W, s, ...)");
+  r.add("control.Gain", "y = k u", output_unit,
+        [](const std::string& name, const UnitArgs& a) { return std::make_unique<Gain>(name, 1.0, a.unit); }, {"k"});
   Fields<SumArgs> sum;
-  sum.reals("signs", &SumArgs::signs, "1", Range::closed(-1e6, 1e6), 1, "y = sum of signs[k] u<k>, one input per sign");
+  sum.reals("signs", &SumArgs::signs, "1", Range::closed(-1e6, 1e6), 1, "y = sum of signs[k] u<k>, one input per sign")
+      .text("unit", &SumArgs::unit, "the unit of the output y (W, s, ...)");
   r.add("control.Sum", "y = sum_k signs[k] u<k> (inputs u0, u1, ...)", sum,
-        [](const std::string& name, const SumArgs& a) { return std::make_unique<Sum>(name, a.signs); });
-  r.add("control.Product", "y = u1 u2", make_as<Product>());
+        [](const std::string& name, const SumArgs& a) { return std::make_unique<Sum>(name, a.signs, a.unit); });
+  r.add("control.Product", "y = u1 u2", output_unit,
+        [](const std::string& name, const UnitArgs& a) { return std::make_unique<Product>(name, a.unit); });
   r.add("control.Square", "y = u^2", make_as<StaticFunction<Square>>(Square{}));
   Fields<DeviationArgs> deviation;
   deviation.real("reference", &DeviationArgs::reference, "1", kAnyValue, "r in y = (u - r)^2");
@@ -61,7 +70,8 @@ void register_types(ComponentRegistry& r) {
         [](const std::string& name, const TableArgs& a) { return std::make_unique<Table>(name, a.x, a.y); });
   r.add("control.Saturation", "y = u limited to [lo, hi]", make_as<Saturation>(-1.0, 1.0), {"lo", "hi"});
   r.add("control.RateLimiter", "y follows u with limited slopes", make_as<RateLimiter>(1.0, 1.0), {"rising", "falling"});
-  r.add("control.Integrator", "dy/dt = k u, y(t0) = y_start", make_as<Integrator>());
+  r.add("control.Integrator", "dy/dt = k u, y(t0) = y_start", output_unit,
+        [](const std::string& name, const UnitArgs& a) { return std::make_unique<Integrator>(name, 1.0, 0.0, a.unit); });
   r.add("control.FirstOrderLag", "T dy/dt = k u - y", make_as<FirstOrderLag>(1.0, 1.0), {"T"});
   r.add("control.PI", "PI controller u = Kp e + I, dI/dt = Ki e, limited with anti-windup (inputs reference, measurement)",
         make_as<PI>(1.0, 1.0, -1.0, 1.0), {"Kp", "Ki", "u_min", "u_max"});

@@ -1,5 +1,6 @@
 // Static signal blocks: gain, sum, product, a function given as a generic
-// lambda, and a 1-D lookup table.
+// lambda, and a 1-D lookup table. Their inputs accept any unit; the unit of
+// the output is an argument ("1" if not given), as a block cannot know it.
 #pragma once
 
 #include <algorithm>
@@ -13,7 +14,9 @@ namespace fchps::control {
 // y = k u
 class Gain : public Atomic<Gain> {
  public:
-  Gain(std::string name, double k) : Atomic(std::move(name)), k(*this, "k", k, "1", "gain") {}
+  Gain(std::string name, double k, std::string unit = "1") : Atomic(std::move(name)), k(*this, "k", k, "1", "gain") {
+    set_unit(y.y, std::move(unit));
+  }
   std::string type_name() const override { return "control.Gain"; }
   RealInput u{*this, "u"};
   RealOutput y{*this, "y"};
@@ -28,7 +31,9 @@ class Gain : public Atomic<Gain> {
 // y = sum_k sign_k u_k, inputs u0, u1, ... (signs +1/-1, e.g. {+1, -1} for an error).
 class Sum : public Atomic<Sum> {
  public:
-  Sum(std::string name, std::vector<double> signs) : Atomic(std::move(name)), signs_(std::move(signs)) {
+  Sum(std::string name, std::vector<double> signs, std::string unit = "1")
+      : Atomic(std::move(name)), signs_(std::move(signs)) {
+    set_unit(y.y, std::move(unit));
     if (signs_.empty()) throw ModelError("Sum '" + this->name() + "' needs at least one input");
     for (std::size_t k = 0; k < signs_.size(); ++k)
       inputs_.push_back(std::make_unique<RealInput>(*this, "u" + std::to_string(k)));
@@ -51,7 +56,7 @@ class Sum : public Atomic<Sum> {
 // y = u1 u2
 class Product : public Atomic<Product> {
  public:
-  explicit Product(std::string name) : Atomic(std::move(name)) {}
+  explicit Product(std::string name, std::string unit = "1") : Atomic(std::move(name)) { set_unit(y.y, std::move(unit)); }
   std::string type_name() const override { return "control.Product"; }
   RealInput u1{*this, "u1"}, u2{*this, "u2"};
   RealOutput y{*this, "y"};
@@ -68,7 +73,9 @@ class StaticFunction : public Atomic<StaticFunction<F>> {
   using Base = Atomic<StaticFunction<F>>;
 
  public:
-  StaticFunction(std::string name, F f) : Base(std::move(name)), f_(std::move(f)) {}
+  StaticFunction(std::string name, F f, std::string unit = "1") : Base(std::move(name)), f_(std::move(f)) {
+    this->set_unit(y.y, std::move(unit));
+  }
   std::string type_name() const override { return "control.StaticFunction"; }
   RealInput u{*this, "u"};
   RealOutput y{*this, "y"};
@@ -91,8 +98,9 @@ struct SquaredDeviation {
 // y = table(u), linear between breakpoints, held constant beyond the ends.
 class Table : public Atomic<Table> {
  public:
-  Table(std::string name, std::vector<double> x, std::vector<double> y)
+  Table(std::string name, std::vector<double> x, std::vector<double> y, std::string unit = "1")
       : Atomic(std::move(name)), x_(std::move(x)), y_(std::move(y)) {
+    set_unit(this->y.y, std::move(unit));
     if (x_.size() < 2 || x_.size() != y_.size())
       throw ModelError("Table '" + this->name() + "' needs at least two (x, y) pairs of equal length");
     for (std::size_t k = 1; k < x_.size(); ++k)

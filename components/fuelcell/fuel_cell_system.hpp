@@ -105,7 +105,7 @@ class FuelCellSystem : public Composite {
     connect(stack.cathode, ca.port);
     connect(stack.anode, an.port);
     // Compressor drive (§1.4): v_cm -> armature -> torque on the shaft.
-    auto& v_cm_in = add<control::Gain>("v_cm_in", 1.0);
+    auto& v_cm_in = add<control::Gain>("v_cm_in", 1.0, "V");
     auto& supply = add<electrical::SignalVoltage>("motor_supply");
     auto& i_cm = add<electrical::CurrentSensor>("motor_current");
     auto& motor = add<rotational::DCMotor>("motor", b1::k_t, b1::k_v, b1::R_cm, b1::eta_cm);
@@ -120,8 +120,8 @@ class FuelCellSystem : public Composite {
     auto& omega_cp = add<rotational::SpeedSensor>("omega_cp");
     connect(omega_cp.flange, shaft.flange);
     // Performance outputs (§1.12): P_cm = v_cm I_cm (erratum 9), P_net = P_st - P_cm.
-    auto& P_cm = add<control::Product>("P_cm");
-    auto& P_net = add<control::Sum>("P_net", std::vector<double>{1.0, -1.0});
+    auto& P_cm = add<control::Product>("P_cm", "W");
+    auto& P_net = add<control::Sum>("P_net", std::vector<double>{1.0, -1.0}, "W");
     auto& lambda = add<OxygenExcessRatio>("lambda_O2");
     connect(v_cm_in.y, P_cm.u1);
     connect(i_cm.i, P_cm.u2);

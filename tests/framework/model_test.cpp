@@ -1,10 +1,13 @@
 // Modelling concepts: parameters by path, connection sets, naming.
 #include <gtest/gtest.h>
 
+#include "fchps/components/control/math.hpp"
 #include "fchps/components/control/sources.hpp"
 #include "fchps/components/electrical/basic.hpp"
 #include "fchps/components/electrical/sources.hpp"
+#include "fchps/components/fuelcell/fuel_cell_system.hpp"
 #include "fchps/framework/assembly.hpp"
+#include "fchps/framework/connectivity.hpp"
 #include "fchps/systems/circuits.hpp"
 
 namespace fchps {
@@ -90,6 +93,69 @@ TEST(Connections, UnconnectedInputIsAnError) {
     FAIL();
   } catch (const ModelError& e) {
     EXPECT_NE(std::string(e.what()).find("signal input 'source.v' of electrical.SignalVoltage is driven by no output"), std::string::npos) << e.what();
+  }
+}
+
+// A block whose input declares the unit it expects: y = u, in amperes.
+class AmpereBlock : public Atomic<AmpereBlock> {
+ public:
+  explicit AmpereBlock(std::string name) : Atomic(std::move(name)) {}
+  std::string type_name() const override { return "test.AmpereBlock"; }
+  RealInput u{*this, "u", "A"};
+  RealOutput y{*this, "y", {.unit = "A"}};
+  template <class T> void equations(Local<T>& e) const { e[out] = e(y.y) - e(u.u); }
+
+ private:
+  Eq out = equation("out");
+};
+
+// source (a gain with an output unit) -> ctrl (an input in A) -> a gain with an unspecified input.
+std::unique_ptr<Composite> signal_chain(const std::string& source_unit) {
+  auto m = std::make_unique<Composite>("m");
+  auto& k = m->add<control::Constant>("k", 2.0);
+  auto& source = m->add<control::Gain>("source", 1.5, source_unit);
+  auto& ctrl = m->add<AmpereBlock>("ctrl");
+  auto& sink = m->add<control::Gain>("sink", 1.0);
+  m->connect(k.y, source.u);  // "1" into an unspecified input
+  m->connect(source.y, ctrl.u);
+  m->connect(ctrl.y, sink.u);  // "A" into an unspecified input
+  return m;
+}
+
+TEST(Connections, SignalUnitsMustMatchWhereTheInputDeclaresOne) {
+  auto m = signal_chain("W");
+  try {
+    Assembly a(*m);
+    FAIL() << "a W signal drove an A input";
+  } catch (const ModelError& e) {
+    EXPECT_NE(std::string(e.what()).find("signal 'source.y' [W] drives 'ctrl.u' [A]: units differ"), std::string::npos)
+        << e.what();
+  }
+  const auto problems = connection_problems(*m);
+  ASSERT_EQ(problems.size(), 1u);
+  EXPECT_EQ(problems[0].port->path(), "ctrl.u");
+
+  // Equal units connect, and unspecified inputs take any unit.
+  auto ok = signal_chain("A");
+  EXPECT_TRUE(connection_problems(*ok).empty());
+  Assembly a(*ok);
+  bool found = false;
+  for (const auto& u : a.unknowns())
+    if (u.name == "source.y") {
+      found = true;
+      EXPECT_EQ(u.unit, "A");  // the gain's output carries the unit it was given
+    }
+  EXPECT_TRUE(found);
+  // A dimensionless signal is a declared unit too: "1" does not drive an A input.
+  EXPECT_THROW(Assembly(*signal_chain("1")), ModelError);
+}
+
+TEST(Connections, FuelCellPowersAreWatts) {
+  fuelcell::FuelCellSystem fc("fc");
+  for (const char* name : {"P_cm", "P_net", "P_st"}) {
+    const auto* out = dynamic_cast<const RealOutput*>(&fc.port(name));
+    ASSERT_NE(out, nullptr) << name;
+    EXPECT_EQ(out->unit(), "W") << name;
   }
 }
 
