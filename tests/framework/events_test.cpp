@@ -120,7 +120,9 @@ TEST(OutputModes, StepOutputRecordsEveryStepAndStillEveryOutputTime) {
   EXPECT_GT(static_cast<long>(t.size()), static_cast<long>(fixed.times().size()) + steps / 2);
   EXPECT_LE(static_cast<long>(t.size()), static_cast<long>(fixed.times().size()) + steps + 1);
   for (std::size_t k = 0; k < t.size(); ++k) {
-    if (k > 0) EXPECT_GT(t[k], t[k - 1]) << "rows out of order at " << k;
+    if (k > 0) {
+      EXPECT_GT(t[k], t[k - 1]) << "rows out of order at " << k;
+    }
     EXPECT_NEAR(x[k], thermostat_x(t[k]), 1e-7) << "t = " << t[k];
   }
   // Every 4th step: a quarter of the step rows.
