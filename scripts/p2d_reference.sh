@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Regenerates the converged reference discharge curves of the P2D cell
 # (tests/data/p2d_reference_<rate>C.csv, read by
-# tests/components/battery_accuracy_test.cpp; docs/battery-accuracy.md).
+# tests/components/battery/accuracy_test.cpp; docs/battery-accuracy.md).
 #
 # Each curve: the Smith cell of `fchps run cell-discharge` at 1C, 5C, 10C and
 # 40C from 100 % SOC to 2.8 V, on 48/48/48 finite volumes in x and 161

@@ -13,29 +13,29 @@ add_executable(fchps_tests
   framework/events_test.cpp
   framework/initialization_test.cpp
   framework/output_warnings_test.cpp
-  components/electrical_test.cpp
-  components/cycler_test.cpp
-  components/control_test.cpp
-  components/rotational_test.cpp
+  components/electrical/basic_test.cpp
+  components/electrical/cycler_test.cpp
+  components/control/blocks_test.cpp
+  components/rotational/rotational_test.cpp
   systems/circuits_test.cpp
   systems/supercap_bus_test.cpp
-  components/ekf_test.cpp
-  components/ekf_block_test.cpp
-  components/lqr_block_test.cpp
-  components/care_test.cpp
-  components/hybrid_control_test.cpp
-  components/battery_test.cpp
-  components/battery_pack_test.cpp
-  components/battery_spm_test.cpp
-  components/battery_validation_test.cpp
-  components/battery_observables_test.cpp
-  components/battery_thevenin_test.cpp
-  components/battery_radial_grid_test.cpp
-  components/battery_accuracy_test.cpp
-  components/battery_spme_test.cpp
-  components/gas_test.cpp
-  components/fuelcell_test.cpp
-  components/fuelcell_linearization_test.cpp
+  components/control/ekf_test.cpp
+  components/control/ekf_block_test.cpp
+  components/control/lqr_block_test.cpp
+  components/control/care_test.cpp
+  components/hybrid/power_split_test.cpp
+  components/battery/p2d_cell_test.cpp
+  components/battery/pack_test.cpp
+  components/battery/spm_test.cpp
+  components/battery/validation_test.cpp
+  components/battery/observables_test.cpp
+  components/battery/thevenin_cell_test.cpp
+  components/battery/radial_grid_test.cpp
+  components/battery/accuracy_test.cpp
+  components/battery/spme_test.cpp
+  components/gas/gas_test.cpp
+  components/fuelcell/fuel_cell_test.cpp
+  components/fuelcell/linearization_test.cpp
   systems/cli_test.cpp
   systems/fchps_test.cpp
   systems/tune_test.cpp

@@ -7,7 +7,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "battery_support.hpp"
+#include "components/battery/cell_support.hpp"
 #include "fchps/framework/recorder.hpp"
 #include "fchps/systems/battery_systems.hpp"
 

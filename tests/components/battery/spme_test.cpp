@@ -14,7 +14,7 @@
 #include "fchps/components/battery/smith_cell.hpp"
 #include "fchps/components/battery/spme.hpp"
 #include "fchps/framework/dual.hpp"
-#include "battery_support.hpp"
+#include "components/battery/cell_support.hpp"
 #include "support.hpp"
 #include "fchps/systems/battery_systems.hpp"
 

@@ -13,7 +13,7 @@
 #include "fchps/components/battery/soc_sensitivity.hpp"
 #include "fchps/components/battery/spm.hpp"
 #include "fchps/components/control/ekf.hpp"
-#include "battery_support.hpp"
+#include "components/battery/cell_support.hpp"
 #include "support.hpp"
 #include "fchps/systems/battery_systems.hpp"
 #include "fchps/systems/battery_systems.hpp"

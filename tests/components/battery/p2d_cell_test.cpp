@@ -13,7 +13,7 @@
 
 #include "fchps/components/battery/p2d_cell.hpp"
 #include "fchps/components/battery/smith_cell.hpp"
-#include "battery_support.hpp"
+#include "components/battery/cell_support.hpp"
 #include "support.hpp"
 #include "fchps/systems/battery_systems.hpp"
 

@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-#include "battery_support.hpp"
+#include "components/battery/cell_support.hpp"
 #include "support.hpp"
 #include "fchps/systems/battery_systems.hpp"
 
@@ -33,7 +33,7 @@ struct Curve {
 };
 
 Curve reference(int rate) {
-  const auto path = std::filesystem::path(__FILE__).parent_path().parent_path() / "data" /
+  const auto path = std::filesystem::path(__FILE__).parent_path().parent_path().parent_path() / "data" /
                     ("p2d_reference_" + std::to_string(rate) + "C.csv");
   std::ifstream in(path);
   if (!in) throw std::runtime_error("cannot read the reference curve " + path.string());

@@ -22,7 +22,7 @@
 #include "fchps/components/battery/spm.hpp"
 #include "fchps/components/electrical/basic.hpp"
 #include "fchps/components/electrical/sources.hpp"
-#include "battery_support.hpp"
+#include "components/battery/cell_support.hpp"
 #include "support.hpp"
 #include "fchps/systems/battery_systems.hpp"
 #include "fchps/systems/battery_systems.hpp"
@@ -249,7 +249,7 @@ TEST(P2DValidation, DfnApproachesTheSpmAsConductivitiesGrow) {
 std::string pulse_csv() {
   // The repository's profile next to this file; a copy in the temp dir if
   // the sources are not where __FILE__ says (an out-of-tree build).
-  const auto here = std::filesystem::path(__FILE__).parent_path().parent_path() / "data" / "pulse_profile.csv";
+  const auto here = std::filesystem::path(__FILE__).parent_path().parent_path().parent_path() / "data" / "pulse_profile.csv";
   if (std::filesystem::exists(here)) return here.string();
   const auto tmp = std::filesystem::temp_directory_path() / "fchps_pulse_profile.csv";
   std::ofstream(tmp) << "time_s,current_A\n0,30\n120,0\n3720,-30\n3780,0\n";

@@ -13,7 +13,7 @@
 #include "fchps/components/battery/pack.hpp"
 #include "fchps/components/battery/smith_cell.hpp"
 #include "fchps/components/electrical/sources.hpp"
-#include "battery_support.hpp"
+#include "components/battery/cell_support.hpp"
 #include "support.hpp"
 #include "fchps/systems/battery_systems.hpp"
 #include "fchps/systems/battery_systems.hpp"
