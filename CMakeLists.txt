@@ -9,6 +9,7 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 option(FCHPS_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(FCHPS_WERROR "Treat compiler warnings as errors (scripts/test.sh and CI turn it on)" OFF)
 option(FCHPS_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(FCHPS_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(FCHPS_BUILD_PYTHON "Build the Python package (pybind11, Debian's /usr/bin/python3)" ON)
@@ -29,6 +30,9 @@ set(CMAKE_INSTALL_RPATH "$ORIGIN/${FCHPS_BIN_TO_LIB}")
 file(RELATIVE_PATH FCHPS_LIB_TO_DATA "${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_LIBDIR}" "${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_DATADIR}/fchps")
 
 add_compile_options(-Wall -Wextra -Wpedantic -Wno-missing-field-initializers)  # designated initializers omit fields on purpose
+if(FCHPS_WERROR)
+  add_compile_options(-Werror)
+endif()
 if(FCHPS_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)

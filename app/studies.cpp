@@ -36,7 +36,12 @@ const double kPaperTable2[25] = {1.1e-1,  4.32e-2, 3.86e-2, 7.36e-1, 1.75e-1, 7.
                                  2.77e-3, 2.51e-3, 5.65e-3, 4.85e-2, 2.15e-2, 1.17e-2, 3.18e-2, 1.71e-1, 8.12e-2,
                                  6.83e-2, 1.01e-1, 2.89e-2, 1.22e-2, 1.02e-2, 1.99e-2, 8.89e-1};
 
-std::string percent(int v) { return (v > 0 ? "+" : "") + std::to_string(v) + "%"; }
+std::string percent(int v) {
+  std::string out = v > 0 ? "+" : "";
+  out += std::to_string(v);
+  out += '%';
+  return out;
+}
 // Ids: c_smax_p_m20, c_smax_p_p20_c_smax_n_m20.
 std::string variation_id(const std::string& name, int v) {
   return name + (v < 0 ? "_m" : "_p") + std::to_string(std::abs(v));

@@ -1,6 +1,7 @@
 #include "fchps/app/sweep.hpp"
 
 #include "fchps/app/files.hpp"
+#include "fchps/framework/text.hpp"
 
 #include <unistd.h>
 
@@ -256,7 +257,7 @@ ShardReport run_shard(const std::string& manifest_path, const Manifest& m, int s
       if (stored["status"] != "ok") ++rep.failed;
       continue;
     }
-    if (!stored.is_null()) log("[" + std::to_string(k + 1) + "/" + std::to_string(m.items.size()) + "] " + item.id +
+    if (!stored.is_null()) log(numbered("[", k + 1) + "/" + std::to_string(m.items.size()) + "] " + item.id +
                                ": its row is from another plan or code version; running it again");
     const json row = run_item(item);
     write_row(manifest_path, row);

@@ -184,7 +184,7 @@ std::vector<double> read_reals(const SettingSpec& spec, const Given& g) {
     refuse(spec, g, "needs at least " + std::to_string(spec.min_size) + " value" + (spec.min_size > 1 ? "s" : ""));
   for (std::size_t k = 0; k < xs.size(); ++k)
     if (!spec.range.contains(xs[k]))
-      refuse(spec, g, "[" + std::to_string(k) + "] = " + number_text(xs[k]) + with_unit(spec) + " is outside " +
+      refuse(spec, g, numbered("[", k) + "] = " + number_text(xs[k]) + with_unit(spec) + " is outside " +
                           spec.range.text() + with_unit(spec));
   return xs;
 }

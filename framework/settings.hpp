@@ -149,7 +149,10 @@ class Fields {
     return add(std::move(s), [m](C& c, const Given& g, const SettingSpec& sp) { c.*m = read_reals(sp, g); },
                [m](const C& c) {
                  std::string out;
-                 for (double v : c.*m) out += (out.empty() ? "" : ",") + number_text(v);
+                 for (double v : c.*m) {
+                   if (!out.empty()) out += ',';
+                   out += number_text(v);
+                 }
                  return out;
                });
   }

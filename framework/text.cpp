@@ -80,4 +80,12 @@ std::string shell_quote(const std::string& text) {
   return q + "'";
 }
 
+// Built by appending: GCC 12 reports a false -Wrestrict for
+// "literal" + std::string at -O2 (GCC bug 105329).
+std::string numbered(const std::string& prefix, std::size_t k) {
+  std::string out = prefix;
+  out += std::to_string(k);
+  return out;
+}
+
 }  // namespace fchps

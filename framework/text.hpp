@@ -15,6 +15,8 @@ std::vector<std::string> close_matches(const std::string& name,
 bool glob_match(const std::string& pattern, const std::string& text);
 // "a, b, c" with at most `limit` items and "... (N more)".
 std::string join_names(const std::vector<std::string>& names, std::size_t limit = 8);
+// prefix followed by k in decimal ("u", 2 -> "u2"), for numbered ports.
+std::string numbered(const std::string& prefix, std::size_t k);
 // 'text' quoted for a POSIX shell (for the plot commands the studies run).
 std::string shell_quote(const std::string& text);
 

@@ -49,6 +49,7 @@
 #include "fchps/components/battery/p2d_cell.hpp"
 #include "fchps/components/battery/smith_cell.hpp"
 #include "fchps/components/electrical/pin.hpp"
+#include "fchps/framework/text.hpp"
 
 namespace fchps::battery {
 
@@ -129,7 +130,7 @@ class SeriesString : public Composite {
       : Composite(std::move(name)) {
     if (cells.empty()) throw ModelError("SeriesString '" + this->name() + "' needs at least one cell");
     for (std::size_t k = 0; k < cells.size(); ++k)
-      cells_.push_back(&add<P2DCell>("cell" + std::to_string(k), cells[k], mesh, soc0));
+      cells_.push_back(&add<P2DCell>(numbered("cell", k), cells[k], mesh, soc0));
     for (std::size_t k = 0; k + 1 < cells_.size(); ++k) connect(cells_[k]->p, cells_[k + 1]->n);
     p_ = &expose(cells_.back()->p, "p");
     n_ = &expose(cells_.front()->n, "n");

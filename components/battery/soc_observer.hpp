@@ -16,6 +16,7 @@
 #include "fchps/components/battery/spm.hpp"
 #include "fchps/components/control/ekf_block.hpp"
 #include "fchps/components/control/math.hpp"
+#include "fchps/framework/text.hpp"
 
 namespace fchps::battery {
 
@@ -26,7 +27,7 @@ class SpmSoc : public Atomic<SpmSoc<Nr>> {
 
  public:
   SpmSoc(std::string name, SingleParticleModel<Nr> model) : Base(std::move(name)), model_(std::move(model)) {
-    for (int k = 0; k < Nr; ++k) x_.push_back(std::make_unique<RealInput>(*this, "x" + std::to_string(k)));
+    for (int k = 0; k < Nr; ++k) x_.push_back(std::make_unique<RealInput>(*this, numbered("x", static_cast<std::size_t>(k))));
   }
   std::string type_name() const override { return "battery.SpmSoc"; }
   RealInput& x(int k) const { return *x_.at(k); }

@@ -175,7 +175,12 @@ class ExtendedKalmanFilter {
     Vx unused;
     unpack(dXdt, unused, A);
     Eigen::Matrix<S, 2 * nx, 2 * nx> M;
-    M << -A, Qc_, Mx::Zero(), A.transpose();
+    // Fixed-size blocks rather than the comma initializer: for nx = 1, GCC 12
+    // reads the latter's packet copy as out of bounds (-Warray-bounds).
+    M.template topLeftCorner<nx, nx>() = -A;
+    M.template topRightCorner<nx, nx>() = Qc_;
+    M.template bottomLeftCorner<nx, nx>().setZero();
+    M.template bottomRightCorner<nx, nx>() = A.transpose();
     const Eigen::Matrix<S, 2 * nx, 2 * nx> MTs = M * Ts;
     const Eigen::Matrix<S, 2 * nx, 2 * nx> E = matrix_exp(MTs);
     const Mx Phi = E.template bottomRightCorner<nx, nx>().transpose();

@@ -17,6 +17,7 @@
 
 #include "fchps/components/control/ekf.hpp"
 #include "fchps/framework/model.hpp"
+#include "fchps/framework/text.hpp"
 
 namespace fchps::control {
 
@@ -38,21 +39,21 @@ class EKFBlock : public Atomic<EKFBlock<Model>> {
       : Base(std::move(name)),
         Ts(*this, "Ts", options.sample_time, "s", "sample period", Bounds::positive()),
         filter_(std::move(model), options, x0, P0, Qc, Rd) {
-    for (int k = 0; k < nu; ++k) u_.push_back(std::make_unique<RealInput>(*this, "u" + std::to_string(k)));
-    for (int k = 0; k < ny; ++k) y_.push_back(std::make_unique<RealInput>(*this, "y" + std::to_string(k)));
+    for (int k = 0; k < nu; ++k) u_.push_back(std::make_unique<RealInput>(*this, numbered("u", k)));
+    for (int k = 0; k < ny; ++k) y_.push_back(std::make_unique<RealInput>(*this, numbered("y", k)));
     for (int k = 0; k < nx; ++k) {
-      x_hat_.push_back(std::make_unique<RealOutput>(*this, "x" + std::to_string(k)));
-      hold_.push_back(this->equation("hold_x" + std::to_string(k)));
-      held_.push_back(this->discrete("x" + std::to_string(k), x0[k]));
-      ramp_from_.push_back(this->discrete("ramp_from" + std::to_string(k), x0[k]));
-      ramp_slope_.push_back(this->discrete("ramp_slope" + std::to_string(k), 0.0));
+      x_hat_.push_back(std::make_unique<RealOutput>(*this, numbered("x", k)));
+      hold_.push_back(this->equation(numbered("hold_x", k)));
+      held_.push_back(this->discrete(numbered("x", k), x0[k]));
+      ramp_from_.push_back(this->discrete(numbered("ramp_from", k), x0[k]));
+      ramp_slope_.push_back(this->discrete(numbered("ramp_slope", k), 0.0));
     }
     ramp_t0_ = this->discrete("ramp_t0", 0.0);
     output_hold_ = output_hold;
     for (int i = 0; i < nx; ++i)
       for (int j = 0; j < nx; ++j)
-        P_.push_back(this->discrete("P" + std::to_string(i) + "_" + std::to_string(j), P0(i, j)));  // "_": P1_11 is not P11_1
-    for (int k = 0; k < nu; ++k) last_u_.push_back(this->discrete("u_prev" + std::to_string(k), 0.0));
+        P_.push_back(this->discrete(numbered("P", i) + "_" + std::to_string(j), P0(i, j)));  // "_": P1_11 is not P11_1
+    for (int k = 0; k < nu; ++k) last_u_.push_back(this->discrete(numbered("u_prev", k), 0.0));
     started_ = this->discrete("started", 0.0);
     updates_ = this->discrete("updates", 0.0);
   }

@@ -22,6 +22,7 @@
 
 #include "fchps/components/control/ekf.hpp"
 #include "fchps/framework/model.hpp"
+#include "fchps/framework/text.hpp"
 
 namespace fchps::control {
 
@@ -43,10 +44,10 @@ class EKFSensitivityBlock : public Atomic<EKFSensitivityBlock<Model, Np, Output>
         filter_(std::move(seeded_model), options, x0.template cast<D>(), P0.template cast<D>(),
                 Qc.template cast<D>(), Rd.template cast<D>()),
         g_(std::move(g)) {
-    for (int k = 0; k < nu; ++k) u_.push_back(std::make_unique<RealInput>(*this, "u" + std::to_string(k)));
-    for (int k = 0; k < ny; ++k) y_.push_back(std::make_unique<RealInput>(*this, "y" + std::to_string(k)));
+    for (int k = 0; k < nu; ++k) u_.push_back(std::make_unique<RealInput>(*this, numbered("u", k)));
+    for (int k = 0; k < ny; ++k) y_.push_back(std::make_unique<RealInput>(*this, numbered("y", k)));
     for (int j = 0; j < lanes; ++j) {
-      const std::string name = j == 0 ? "value" : "d" + std::to_string(j - 1);
+      const std::string name = j == 0 ? "value" : numbered("d", j - 1);
       out_.push_back(std::make_unique<RealOutput>(*this, name));
       hold_.push_back(this->equation("hold_" + name));
       // Before the first sample the output is g(x0), and x0 does not depend on the parameters.
@@ -55,12 +56,12 @@ class EKFSensitivityBlock : public Atomic<EKFSensitivityBlock<Model, Np, Output>
     }
     // x_hat and P with their lanes: entry e, lane j at e * lanes + j (lane 0 = the value).
     for (int i = 0; i < nx; ++i)
-      for (int j = 0; j < lanes; ++j) x_.push_back(this->discrete(lane_name("x" + std::to_string(i), j), j ? 0.0 : x0[i]));
+      for (int j = 0; j < lanes; ++j) x_.push_back(this->discrete(lane_name(numbered("x", i), j), j ? 0.0 : x0[i]));
     for (int i = 0; i < nx; ++i)
       for (int k = 0; k < nx; ++k)
         for (int j = 0; j < lanes; ++j)
-          P_.push_back(this->discrete(lane_name("P" + std::to_string(i) + "_" + std::to_string(k), j), j ? 0.0 : P0(i, k)));
-    for (int k = 0; k < nu; ++k) last_u_.push_back(this->discrete("u_prev" + std::to_string(k), 0.0));
+          P_.push_back(this->discrete(lane_name(numbered("P", i) + "_" + std::to_string(k), j), j ? 0.0 : P0(i, k)));
+    for (int k = 0; k < nu; ++k) last_u_.push_back(this->discrete(numbered("u_prev", k), 0.0));
     started_ = this->discrete("started", 0.0);
     ramp_t0_ = this->discrete("ramp_t0", 0.0);
   }

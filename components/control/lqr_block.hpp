@@ -27,6 +27,7 @@
 
 #include "fchps/components/control/care.hpp"
 #include "fchps/framework/model.hpp"
+#include "fchps/framework/text.hpp"
 
 namespace fchps::control {
 
@@ -64,17 +65,17 @@ class LQRBlock : public Atomic<LQRBlock<Model>> {
                          ": " + e.what());
       }
     }
-    for (int k = 0; k < nx; ++k) x_.push_back(std::make_unique<RealInput>(*this, "x" + std::to_string(k)));
-    for (int k = 0; k < ns; ++k) s_.push_back(std::make_unique<RealInput>(*this, "s" + std::to_string(k)));
+    for (int k = 0; k < nx; ++k) x_.push_back(std::make_unique<RealInput>(*this, numbered("x", k)));
+    for (int k = 0; k < ns; ++k) s_.push_back(std::make_unique<RealInput>(*this, numbered("s", k)));
     for (int k = 0; k < nu; ++k) {
-      u_.push_back(std::make_unique<RealOutput>(*this, "u" + std::to_string(k)));
-      law_.push_back(this->equation("law_u" + std::to_string(k)));
-      u_bar_.push_back(this->discrete("u_bar" + std::to_string(k), 0.0));
+      u_.push_back(std::make_unique<RealOutput>(*this, numbered("u", k)));
+      law_.push_back(this->equation(numbered("law_u", k)));
+      u_bar_.push_back(this->discrete(numbered("u_bar", k), 0.0));
     }
-    for (int k = 0; k < nx; ++k) x_bar_.push_back(this->discrete("x_bar" + std::to_string(k), 0.0));
-    for (int k = 0; k < nu * nx; ++k) K_.push_back(this->discrete("K" + std::to_string(k), 0.0));
-    for (int k = 0; k < nx * nx; ++k) P_.push_back(this->discrete("P" + std::to_string(k), 0.0));
-    for (int k = 0; k < ns; ++k) s_last_.push_back(this->discrete("s_solved" + std::to_string(k), 0.0));
+    for (int k = 0; k < nx; ++k) x_bar_.push_back(this->discrete(numbered("x_bar", k), 0.0));
+    for (int k = 0; k < nu * nx; ++k) K_.push_back(this->discrete(numbered("K", k), 0.0));
+    for (int k = 0; k < nx * nx; ++k) P_.push_back(this->discrete(numbered("P", k), 0.0));
+    for (int k = 0; k < ns; ++k) s_last_.push_back(this->discrete(numbered("s_solved", k), 0.0));
     solves_ = this->discrete("solves", 0.0);
     failed_ = this->discrete("failed_solves", 0.0);
   }

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "fchps/framework/model.hpp"
+#include "fchps/framework/text.hpp"
 
 namespace fchps::control {
 
@@ -36,7 +37,7 @@ class Sum : public Atomic<Sum> {
     set_unit(y.y, std::move(unit));
     if (signs_.empty()) throw ModelError("Sum '" + this->name() + "' needs at least one input");
     for (std::size_t k = 0; k < signs_.size(); ++k)
-      inputs_.push_back(std::make_unique<RealInput>(*this, "u" + std::to_string(k)));
+      inputs_.push_back(std::make_unique<RealInput>(*this, numbered("u", k)));
   }
   std::string type_name() const override { return "control.Sum"; }
   RealInput& u(int k) const { return *inputs_.at(k); }

@@ -49,7 +49,14 @@ TEST(FuelCellLinearization, PolesAtTheReferencePointAreStableAndInTheDocumentedR
   ASSERT_EQ(poles.size(), 9u) << "one finite pole per differential state";
   std::sort(poles.begin(), poles.end(), [](auto p, auto q) { return p.real() < q.real(); });
   std::string listing;
-  for (auto p : poles) listing += " " + std::to_string(p.real()) + (p.imag() != 0 ? "i" + std::to_string(p.imag()) : "");
+  for (auto p : poles) {
+    listing += ' ';
+    listing += std::to_string(p.real());
+    if (p.imag() != 0) {
+      listing += 'i';
+      listing += std::to_string(p.imag());
+    }
+  }
   // The integrator of liquid cathode water: exactly 0 with a hard vapour cap;
   // the smooth cap (width 1e-2 m_v,max) damps it to ~ -7e-4 1/s, still 2000x
   // slower than any physical mode. Then 8 stable poles in the documented band.
