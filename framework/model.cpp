@@ -16,12 +16,17 @@ Parameter::Parameter(Component& owner, std::string name, double value, std::stri
       name_(std::move(name)),
       unit_(std::move(unit)),
       description_(std::move(description)),
-      bounds_(bounds),
-      value_(0.0) {
+      bounds_(bounds) {
   for (const Parameter* p : owner_.parameters_)
     if (p->name_ == name_) throw ModelError(owner_.type_name() + ": parameter '" + name_ + "' declared twice");
   owner_.parameters_.push_back(this);
   set(value);
+}
+
+Parameter::Parameter(Component& owner, std::string name, StoredIn storage, std::string unit,
+                     std::string description, Bounds bounds)
+    : Parameter(owner, std::move(name), *storage.field, std::move(unit), std::move(description), bounds) {
+  value_ = storage.field;  // the default was checked by the delegated constructor
 }
 
 std::string Parameter::path() const {
@@ -64,7 +69,7 @@ void Parameter::set(double value) {
         << why.str();
     throw ModelError(msg.str());
   }
-  value_ = value;
+  *value_ = value;
 }
 
 // ---------------------------------------------------------------- Port

@@ -98,15 +98,26 @@ struct Bounds {
 // A named physical constant of a component: its one home. Read it in
 // equations as R(); set it from outside by path ("r1.R") through
 // Component::set_parameter, which checks the bounds.
+// A Parameter keeps its value itself, or in a field of a parameter struct its
+// component holds (StoredIn{&params_.L}) when functions outside the component
+// take that struct: the struct is then the value's one home, and setting the
+// parameter by key changes what those functions see.
+struct StoredIn {
+  double* field;
+};
+
 class Parameter {
  public:
   Parameter(Component& owner, std::string name, double value, std::string unit,
             std::string description = "", Bounds bounds = {});
+  // The value lives in *storage.field (its present value is the default).
+  Parameter(Component& owner, std::string name, StoredIn storage, std::string unit,
+            std::string description = "", Bounds bounds = {});
   Parameter(const Parameter&) = delete;
   Parameter& operator=(const Parameter&) = delete;
 
-  double operator()() const { return value_; }
-  double value() const { return value_; }
+  double operator()() const { return *value_; }
+  double value() const { return *value_; }
   void set(double value);  // throws ModelError naming the parameter path
 
   const std::string& name() const { return name_; }
@@ -123,7 +134,8 @@ class Parameter {
   Component& owner_;
   std::string name_, unit_, description_;
   Bounds bounds_;
-  double value_;
+  double own_ = 0.0;
+  double* value_ = &own_;  // own_ or a field of the owner's parameter struct
 };
 
 // ---------------------------------------------------------------- ports

@@ -89,38 +89,39 @@ class P2DCell : public Atomic<P2DCell> {
   P2DCell(std::string name, const CellParams& c = smith_cell(), P2DMesh mesh = {}, double soc_start = 1.0)
       : Atomic(std::move(name)),
         mesh_(check(mesh)),
-        L_n(*this, "L_n", c.neg.L, "m", "negative electrode thickness", Bounds::positive()),
-        L_s(*this, "L_s", c.L_sep, "m", "separator thickness", Bounds::positive()),
-        L_p(*this, "L_p", c.pos.L, "m", "positive electrode thickness", Bounds::positive()),
-        R_s_n(*this, "R_s_n", c.neg.R_s, "m", "negative particle radius", Bounds::positive()),
-        R_s_p(*this, "R_s_p", c.pos.R_s, "m", "positive particle radius", Bounds::positive()),
-        eps_s_n(*this, "eps_s_n", c.neg.eps_s, "1", "negative active volume fraction", Bounds::range(0, 1)),
-        eps_s_p(*this, "eps_s_p", c.pos.eps_s, "1", "positive active volume fraction", Bounds::range(0, 1)),
-        eps_e_n(*this, "eps_e_n", c.neg.eps_e, "1", "negative electrode porosity", Bounds::range(0, 1)),
-        eps_e_s(*this, "eps_e_s", c.eps_e_sep, "1", "separator porosity", Bounds::range(0, 1)),
-        eps_e_p(*this, "eps_e_p", c.pos.eps_e, "1", "positive electrode porosity", Bounds::range(0, 1)),
-        sigma_n(*this, "sigma_n", c.neg.sigma, "S/m", "negative solid conductivity (eff. = eps_s sigma)", Bounds::positive()),
-        sigma_p(*this, "sigma_p", c.pos.sigma, "S/m", "positive solid conductivity (eff. = eps_s sigma)", Bounds::positive()),
-        D_s_n(*this, "D_s_n", c.neg.D_s, "m2/s", "negative solid diffusivity", Bounds::positive()),
-        D_s_p(*this, "D_s_p", c.pos.D_s, "m2/s", "positive solid diffusivity", Bounds::positive()),
-        c_max_n(*this, "c_max_n", c.neg.c_s_max, "mol/m3", "negative maximum solid concentration", Bounds::positive()),
-        c_max_p(*this, "c_max_p", c.pos.c_s_max, "mol/m3", "positive maximum solid concentration", Bounds::positive()),
-        k_n(*this, "k_n", c.neg.k, "A m-2 (mol m-3)^-1.5", "negative exchange-current rate constant", Bounds::positive()),
-        k_p(*this, "k_p", c.pos.k, "A m-2 (mol m-3)^-1.5", "positive exchange-current rate constant", Bounds::positive()),
-        theta0_n(*this, "theta0_n", c.neg.theta_0, "1", "negative stoichiometry at 0 % SOC", Bounds::range(0, 1)),
-        theta100_n(*this, "theta100_n", c.neg.theta_100, "1", "negative stoichiometry at 100 % SOC", Bounds::range(0, 1)),
-        theta0_p(*this, "theta0_p", c.pos.theta_0, "1", "positive stoichiometry at 0 % SOC", Bounds::range(0, 1)),
-        theta100_p(*this, "theta100_p", c.pos.theta_100, "1", "positive stoichiometry at 100 % SOC", Bounds::range(0, 1)),
-        t_plus(*this, "t_plus", c.t_plus, "1", "transference number", Bounds::range(0, 1)),
-        D_e(*this, "D_e", c.D_e, "m2/s", "electrolyte diffusivity", Bounds::positive()),
-        c_e0(*this, "c_e0", c.c_e0, "mol/m3", "initial electrolyte concentration", Bounds::positive()),
-        alpha_a(*this, "alpha_a", c.alpha_a, "1", "anodic transfer coefficient", Bounds::positive()),
-        alpha_c(*this, "alpha_c", c.alpha_c, "1", "cathodic transfer coefficient", Bounds::positive()),
-        A(*this, "A", c.area, "m2", "electrode plate area", Bounds::positive()),
-        R_f(*this, "R_f", c.R_f, "Ohm m2", "collector contact resistance (R_f / A in series)", Bounds::non_negative()),
-        T(*this, "T", c.T, "K", "temperature (isothermal)", Bounds::positive()),
-        brug(*this, "brug", c.bruggeman, "1", "Bruggeman exponent", Bounds::positive()),
-        kappa_b(*this, "kappa_b", c.kappa_exponent_coeff, "1", "b in kappa = 1.58 c exp(b c^1.4), c in mol/L"),
+        cell_(c),
+        L_n(*this, "L_n", StoredIn{&cell_.neg.L}, "m", "negative electrode thickness", Bounds::positive()),
+        L_s(*this, "L_s", StoredIn{&cell_.L_sep}, "m", "separator thickness", Bounds::positive()),
+        L_p(*this, "L_p", StoredIn{&cell_.pos.L}, "m", "positive electrode thickness", Bounds::positive()),
+        R_s_n(*this, "R_s_n", StoredIn{&cell_.neg.R_s}, "m", "negative particle radius", Bounds::positive()),
+        R_s_p(*this, "R_s_p", StoredIn{&cell_.pos.R_s}, "m", "positive particle radius", Bounds::positive()),
+        eps_s_n(*this, "eps_s_n", StoredIn{&cell_.neg.eps_s}, "1", "negative active volume fraction", Bounds::range(0, 1)),
+        eps_s_p(*this, "eps_s_p", StoredIn{&cell_.pos.eps_s}, "1", "positive active volume fraction", Bounds::range(0, 1)),
+        eps_e_n(*this, "eps_e_n", StoredIn{&cell_.neg.eps_e}, "1", "negative electrode porosity", Bounds::range(0, 1)),
+        eps_e_s(*this, "eps_e_s", StoredIn{&cell_.eps_e_sep}, "1", "separator porosity", Bounds::range(0, 1)),
+        eps_e_p(*this, "eps_e_p", StoredIn{&cell_.pos.eps_e}, "1", "positive electrode porosity", Bounds::range(0, 1)),
+        sigma_n(*this, "sigma_n", StoredIn{&cell_.neg.sigma}, "S/m", "negative solid conductivity (eff. = eps_s sigma)", Bounds::positive()),
+        sigma_p(*this, "sigma_p", StoredIn{&cell_.pos.sigma}, "S/m", "positive solid conductivity (eff. = eps_s sigma)", Bounds::positive()),
+        D_s_n(*this, "D_s_n", StoredIn{&cell_.neg.D_s}, "m2/s", "negative solid diffusivity", Bounds::positive()),
+        D_s_p(*this, "D_s_p", StoredIn{&cell_.pos.D_s}, "m2/s", "positive solid diffusivity", Bounds::positive()),
+        c_max_n(*this, "c_max_n", StoredIn{&cell_.neg.c_s_max}, "mol/m3", "negative maximum solid concentration", Bounds::positive()),
+        c_max_p(*this, "c_max_p", StoredIn{&cell_.pos.c_s_max}, "mol/m3", "positive maximum solid concentration", Bounds::positive()),
+        k_n(*this, "k_n", StoredIn{&cell_.neg.k}, "A m-2 (mol m-3)^-1.5", "negative exchange-current rate constant", Bounds::positive()),
+        k_p(*this, "k_p", StoredIn{&cell_.pos.k}, "A m-2 (mol m-3)^-1.5", "positive exchange-current rate constant", Bounds::positive()),
+        theta0_n(*this, "theta0_n", StoredIn{&cell_.neg.theta_0}, "1", "negative stoichiometry at 0 % SOC", Bounds::range(0, 1)),
+        theta100_n(*this, "theta100_n", StoredIn{&cell_.neg.theta_100}, "1", "negative stoichiometry at 100 % SOC", Bounds::range(0, 1)),
+        theta0_p(*this, "theta0_p", StoredIn{&cell_.pos.theta_0}, "1", "positive stoichiometry at 0 % SOC", Bounds::range(0, 1)),
+        theta100_p(*this, "theta100_p", StoredIn{&cell_.pos.theta_100}, "1", "positive stoichiometry at 100 % SOC", Bounds::range(0, 1)),
+        t_plus(*this, "t_plus", StoredIn{&cell_.t_plus}, "1", "transference number", Bounds::range(0, 1)),
+        D_e(*this, "D_e", StoredIn{&cell_.D_e}, "m2/s", "electrolyte diffusivity", Bounds::positive()),
+        c_e0(*this, "c_e0", StoredIn{&cell_.c_e0}, "mol/m3", "initial electrolyte concentration", Bounds::positive()),
+        alpha_a(*this, "alpha_a", StoredIn{&cell_.alpha_a}, "1", "anodic transfer coefficient", Bounds::positive()),
+        alpha_c(*this, "alpha_c", StoredIn{&cell_.alpha_c}, "1", "cathodic transfer coefficient", Bounds::positive()),
+        A(*this, "A", StoredIn{&cell_.area}, "m2", "electrode plate area", Bounds::positive()),
+        R_f(*this, "R_f", StoredIn{&cell_.R_f}, "Ohm m2", "collector contact resistance (R_f / A in series)", Bounds::non_negative()),
+        T(*this, "T", StoredIn{&cell_.T}, "K", "temperature (isothermal)", Bounds::positive()),
+        brug(*this, "brug", StoredIn{&cell_.bruggeman}, "1", "Bruggeman exponent", Bounds::positive()),
+        kappa_b(*this, "kappa_b", StoredIn{&cell_.kappa_exponent_coeff}, "1", "b in kappa = 1.58 c exp(b c^1.4), c in mol/L"),
         a_s_eps_e(*this, "a_s_eps_e", c.a_s_from_eps_e ? 1.0 : 0.0, "1",
                   "1: a_s = 3 eps_e / R_s (paper as printed), 0: 3 eps_s / R_s", Bounds::range(0, 1)),
         soc0(*this, "soc0", soc_start, "1", "initial SOC (both electrodes uniform in their windows)", Bounds::range(0, 1)),
@@ -137,6 +138,13 @@ class P2DCell : public Atomic<P2DCell> {
 
   std::string type_name() const override { return "battery.P2DCell"; }
   const P2DMesh& mesh() const { return mesh_; }
+  // The cell's parameters as set (by key or not), for the functions that
+  // take a CellParams (open-circuit voltage, reduced models of this cell).
+  CellParams cell_params() const {
+    CellParams c = cell_;
+    c.a_s_from_eps_e = a_s_eps_e() > 0.5;
+    return c;
+  }
   // The particles' radial grid for R = 1 (both electrodes share its shape).
   const RadialGrid& radial() const { return grid_; }
 
@@ -144,6 +152,9 @@ class P2DCell : public Atomic<P2DCell> {
 
  private:
   P2DMesh mesh_;
+  // The home of the 32 parameters that CellParams holds: they are stored in
+  // it (StoredIn), so cell_params() is what the equations use.
+  CellParams cell_;
   RadialGrid grid_ = radial_grid(mesh_.n_r, mesh_.r_spacing, mesh_.r_stretch, mesh_.r_t_min);
   static P2DMesh check(P2DMesh m) {
     if (m.n_neg < 1 || m.n_sep < 1 || m.n_pos < 1 || m.n_r < 2)

@@ -35,6 +35,30 @@ double reaction_current(const P2DCell& c, const Probe& y, bool negative) {
 }
 
 // ---------------------------------------------------------------- parameters
+// The cell's parameters live in its CellParams: setting one by key changes
+// what cell_params() hands to the OCV and reduced-model functions, and a
+// refused value changes neither.
+TEST(P2DCell, ParametersAreStoredInTheCellsOwnCellParams) {
+  P2DCell cell("cell");
+  const auto table = battery::smith_cell();
+  EXPECT_EQ(cell.cell_params().neg.k, table.neg.k);
+  cell.set_parameter("k_n", 2.5e-5);
+  cell.set_parameter("L_s", 30e-6);
+  cell.set_parameter("a_s_eps_e", 1.0);
+  EXPECT_EQ(cell.k_n(), 2.5e-5);
+  EXPECT_EQ(cell.cell_params().neg.k, 2.5e-5);
+  EXPECT_EQ(cell.cell_params().L_sep, 30e-6);
+  EXPECT_TRUE(cell.cell_params().a_s_from_eps_e);
+  EXPECT_EQ(cell.cell_params().pos.k, table.pos.k);  // the others as given
+  EXPECT_THROW(cell.set_parameter("D_e", -1.0), ModelError);
+  EXPECT_EQ(cell.cell_params().D_e, table.D_e);
+  EXPECT_EQ(cell.D_e(), table.D_e);
+  // A default outside the bounds is refused when the cell is built.
+  auto bad = table;
+  bad.pos.eps_s = 1.5;
+  EXPECT_THROW(P2DCell("bad", bad), ModelError);
+}
+
 TEST(SmithCell, ParametersInSIWithTheFourCorrections) {
   const auto p = battery::smith_cell();
   EXPECT_NEAR(battery::specific_area(p.neg, false), 1.74e6, 1.0);              // 3 eps_s / R_s = 1.74e4 1/cm
