@@ -36,7 +36,7 @@ std::unique_ptr<Component> build_rc_charge() {
 // an underdamped response, zeta = 0.158, omega_0 = 3162 rad/s.
 std::unique_ptr<Component> build_rlc_step() {
   auto rlc = std::make_unique<Composite>("rlc");
-  auto& step = rlc->add<control::Step>("step", 1.0, 1e-3);
+  auto& step = rlc->add<control::Step>("step", 1.0, 1e-3, 0.0, "V");
   auto& source = rlc->add<SignalVoltage>("source");
   auto& r = rlc->add<Resistor>("r", 1.0);
   auto& l = rlc->add<Inductor>("l", 1e-3);
@@ -56,7 +56,7 @@ std::unique_ptr<Component> build_rlc_step() {
 std::unique_ptr<Component> build_rc_sampled_pi() {
   auto sys = std::make_unique<Composite>("rc_pi");
   auto& setpoint = sys->add<control::Constant>("setpoint", 5.0);
-  auto& pi = sys->add<control::SampledPI>("pi", 0.5, 2.0, 0.05, 0.0, 12.0);
+  auto& pi = sys->add<control::SampledPI>("pi", 0.5, 2.0, 0.05, 0.0, 12.0, "V");
   auto& source = sys->add<SignalVoltage>("source");
   auto& r = sys->add<Resistor>("r", 1e3);
   auto& c = sys->add<Capacitor>("c", 1e-3);

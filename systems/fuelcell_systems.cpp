@@ -30,7 +30,7 @@ std::unique_ptr<Component> build_fc_steady(double I_st, double v_cm, fuelcell::p
 std::unique_ptr<Component> build_fc_step(fuelcell::pukrushpan2004::Choices choices) {
   auto sys = std::make_unique<Composite>("fc_step");
   auto& fc = sys->add<fuelcell::FuelCellSystem>("fc", choices);
-  auto& demand = sys->add<control::PiecewiseConstant>("I_st", kFcStepTimes, kFcStepCurrents);
+  auto& demand = sys->add<control::PiecewiseConstant>("I_st", kFcStepTimes, kFcStepCurrents, "A");
   auto& load = sys->add<electrical::SignalCurrent>("load");
   auto& ground = sys->add<electrical::Ground>("ground");
   // Feed-forward compressor voltage (paper eq. 16).

@@ -43,8 +43,13 @@ const Range kAnyTime = Range::closed(-1e12, 1e12);   // s
 }  // namespace
 
 void register_types(ComponentRegistry& r) {
-  r.add("control.Constant", "y = k", make_as<Constant>(0.0), {"k"});
-  r.add("control.Step", "y = offset before t_step, offset + height from t_step", make_as<Step>(1.0, 0.0),
+  Fields<UnitArgs> source_unit;
+  source_unit.text("unit", &UnitArgs::unit, "the unit of the output y and of its values (W, A, V, ...)");
+  r.add("control.Constant", "y = k", source_unit,
+        [](const std::string& name, const UnitArgs& a) { return std::make_unique<Constant>(name, 0.0, a.unit); },
+        {"k"});
+  r.add("control.Step", "y = offset before t_step, offset + height from t_step", source_unit,
+        [](const std::string& name, const UnitArgs& a) { return std::make_unique<Step>(name, 1.0, 0.0, 0.0, a.unit); },
         {"height", "t_step"});
   Fields<UnitArgs> output_unit;
   output_unit.text("unit", &UnitArgs::unit, "the unit of the output y (W, s, ...)");
@@ -97,8 +102,13 @@ void register_types(ComponentRegistry& r) {
         [](const std::string& name, const ProfileArgs& a) {
           return std::make_unique<PiecewiseLinear>(name, a.time_s, a.values, a.unit);
         });
-  r.add("control.SampledPI", "discrete PI sampled every Ts (inputs reference, measurement)",
-        make_as<SampledPI>(1.0, 1.0, 1.0, -1.0, 1.0), {"Kp", "Ki", "Ts", "u_min", "u_max"});
+  Fields<UnitArgs> pi_unit;
+  pi_unit.text("unit", &UnitArgs::unit, "the unit of the output u and of its limits (V, A, ...)");
+  r.add("control.SampledPI", "discrete PI sampled every Ts (inputs reference, measurement)", pi_unit,
+        [](const std::string& name, const UnitArgs& a) {
+          return std::make_unique<SampledPI>(name, 1.0, 1.0, 1.0, -1.0, 1.0, a.unit);
+        },
+        {"Kp", "Ki", "Ts", "u_min", "u_max"});
 }
 
 }  // namespace fchps::control

@@ -17,13 +17,16 @@ namespace fchps::control {
 
 class SampledPI : public Atomic<SampledPI> {
  public:
-  SampledPI(std::string name, double kp, double ki, double period, double u_min, double u_max)
+  // unit: of the output u and its limits (V when it drives a voltage source).
+  SampledPI(std::string name, double kp, double ki, double period, double u_min, double u_max,
+            const std::string& unit = "1")
       : Atomic(std::move(name)),
         Kp(*this, "Kp", kp, "1", "proportional gain"),
         Ki(*this, "Ki", ki, "1/s", "integral gain"),
         Ts(*this, "Ts", period, "s", "sample period", Bounds::positive()),
-        u_min(*this, "u_min", u_min, "1", "lower output limit"),
-        u_max(*this, "u_max", u_max, "1", "upper output limit") {
+        u_min(*this, "u_min", u_min, unit, "lower output limit"),
+        u_max(*this, "u_max", u_max, unit, "upper output limit") {
+    set_unit(u.y, unit);
     if (!(u_min < u_max)) throw ModelError("SampledPI '" + this->name() + "': u_min must be below u_max");
   }
   std::string type_name() const override { return "control.SampledPI"; }

@@ -7,7 +7,11 @@ namespace fchps::control {
 
 class Constant : public Atomic<Constant> {
  public:
-  Constant(std::string name, double value) : Atomic(std::move(name)), k(*this, "k", value, "1", "output value") {}
+  // unit: of the output and of k (a constant driving a PowerLoad is in W).
+  Constant(std::string name, double value, const std::string& unit = "1")
+      : Atomic(std::move(name)), k(*this, "k", value, unit, "output value") {
+    set_unit(y.y, unit);
+  }
   std::string type_name() const override { return "control.Constant"; }
   RealOutput y{*this, "y"};
   template <class T> void equations(Local<T>& e) const { e[output] = e(y.y) - k(); }
@@ -23,11 +27,13 @@ class Constant : public Atomic<Constant> {
 // restarts, instead of stepping over a discontinuity.
 class Step : public Atomic<Step> {
  public:
-  Step(std::string name, double height, double t_step, double offset = 0.0)
+  Step(std::string name, double height, double t_step, double offset = 0.0, const std::string& unit = "1")
       : Atomic(std::move(name)),
-        height(*this, "height", height, "1", "step height"),
-        offset(*this, "offset", offset, "1", "value before the step"),
-        t_step(*this, "t_step", t_step, "s", "time of the step") {}
+        height(*this, "height", height, unit, "step height"),
+        offset(*this, "offset", offset, unit, "value before the step"),
+        t_step(*this, "t_step", t_step, "s", "time of the step") {
+    set_unit(y.y, unit);
+  }
   std::string type_name() const override { return "control.Step"; }
   RealOutput y{*this, "y"};
   template <class T> void equations(Local<T>& e) const { e[output] = e(y.y) - (offset() + height() * e(stepped)); }

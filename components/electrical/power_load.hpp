@@ -19,7 +19,7 @@ class PowerLoad : public OnePort<PowerLoad> {
         v_guess(*this, "v_guess", v_guess, "V", "initial guess of the voltage (selects the high-voltage solution)",
                 Bounds::positive()) {}
   std::string type_name() const override { return "electrical.PowerLoad"; }
-  RealInput P{*this, "P"};  // W
+  RealInput P{*this, "P", "W"};
   template <class T> void equations(Local<T>& e) const {
     e[power] = through(e) * across(e) - e(P.u);  // v i = P, written without a division by v
   }

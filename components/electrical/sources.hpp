@@ -23,7 +23,7 @@ class SignalVoltage : public OnePort<SignalVoltage> {
  public:
   explicit SignalVoltage(std::string name) : OnePort(std::move(name)) {}
   std::string type_name() const override { return "electrical.SignalVoltage"; }
-  RealInput v{*this, "v"};
+  RealInput v{*this, "v", "V"};
   template <class T> void equations(Local<T>& e) const { e[voltage] = across(e) - e(v.u); }
 
  private:
@@ -52,7 +52,7 @@ class SignalCurrent : public OnePort<SignalCurrent> {
  public:
   explicit SignalCurrent(std::string name) : OnePort(std::move(name)) {}
   std::string type_name() const override { return "electrical.SignalCurrent"; }
-  RealInput i{*this, "i"};
+  RealInput i{*this, "i", "A"};
   template <class T> void equations(Local<T>& e) const { e[current] = through(e) - e(i.u); }
 
  private:

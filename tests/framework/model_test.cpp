@@ -4,6 +4,7 @@
 #include "fchps/components/control/math.hpp"
 #include "fchps/components/control/sources.hpp"
 #include "fchps/components/electrical/basic.hpp"
+#include "fchps/components/electrical/power_load.hpp"
 #include "fchps/components/electrical/sources.hpp"
 #include "fchps/components/fuelcell/fuel_cell_system.hpp"
 #include "fchps/framework/assembly.hpp"
@@ -148,6 +149,38 @@ TEST(Connections, SignalUnitsMustMatchWhereTheInputDeclaresOne) {
   EXPECT_TRUE(found);
   // A dimensionless signal is a declared unit too: "1" does not drive an A input.
   EXPECT_THROW(Assembly(*signal_chain("1")), ModelError);
+}
+
+// The electrical elements driven by a signal declare its unit: a power load
+// takes W, a signal current source A, a signal voltage source V; a source
+// with another unit (or none) is refused naming both ends.
+TEST(Connections, SignalDrivenElectricalInputsDeclareTheirUnits) {
+  auto circuit = [](const std::string& unit) {
+    auto m = std::make_unique<Composite>("m");
+    auto& k = m->add<control::Constant>("k", 2.0, unit);
+    auto& source = m->add<SignalCurrent>("source");
+    auto& r = m->add<Resistor>("r", 3.0);
+    auto& g = m->add<Ground>("g");
+    m->connect(k.y, source.i);
+    m->connect(source.n, r.p);
+    m->connect(r.n, source.p);
+    m->connect(r.n, g.p);
+    return m;
+  };
+  EXPECT_TRUE(connection_problems(*circuit("A")).empty());
+  for (const std::string unit : {"1", "V", "W"}) {
+    const auto problems = connection_problems(*circuit(unit));
+    ASSERT_EQ(problems.size(), 1u) << unit;
+    EXPECT_NE(problems[0].message.find("signal 'k.y' [" + unit + "] drives 'source.i' [A]: units differ"),
+              std::string::npos)
+        << problems[0].message;
+  }
+  PowerLoad load("load");
+  SignalVoltage voltage("voltage");
+  EXPECT_EQ(load.P.unit(), "W");
+  EXPECT_EQ(voltage.v.unit(), "V");
+  // The constant's value takes its unit too: its key is k_A.
+  EXPECT_EQ(circuit("A")->parameter("k.k").key_path(), "k.k_A");
 }
 
 TEST(Connections, FuelCellPowersAreWatts) {

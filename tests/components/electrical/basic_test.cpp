@@ -152,7 +152,7 @@ TEST(PowerLoad, DrawsItsPowerAndStopsWhenTheVoltageCollapses) {
   };
   {
     auto [m, load] = build();
-    auto& p = m->add<control::Constant>("p", 1500.0);
+    auto& p = m->add<control::Constant>("p", 1500.0, "W");
     m->connect(p.y, load->P);
     auto run = testing::simulate(std::move(m), tight(1.0, 0.5), {"load.p.v", "load.p.i"});
     const double v_ref = (V + std::sqrt(V * V - 4 * R * 1500.0)) / 2;
@@ -163,7 +163,7 @@ TEST(PowerLoad, DrawsItsPowerAndStopsWhenTheVoltageCollapses) {
     // Ramp the demand past the source's maximum V^2 / 4R = 2500 W: below v_min = 60 V the run stops, named.
     auto [m, load] = build();
     auto& p = m->add<control::PiecewiseLinear>(
-        "p", std::vector<double>{0.0, 1.0}, std::vector<double>{1000.0, 3000.0});
+        "p", std::vector<double>{0.0, 1.0}, std::vector<double>{1000.0, 3000.0}, "W");
     m->connect(p.y, load->P);
     try {
       testing::simulate(std::move(m), tight(1.0, 0.01), {"load.p.v"});
@@ -187,7 +187,7 @@ namespace {
 // A signal-driven current source into a resistor: v = R i, following the signal's step.
 TEST(SignalCurrent, DrivesItsInputIntoTheNetwork) {
   auto m = std::make_unique<Composite>("m");
-  auto& step = m->add<control::Step>("step", 2.0, 0.5, 1.0);
+  auto& step = m->add<control::Step>("step", 2.0, 0.5, 1.0, "A");
   auto& source = m->add<SignalCurrent>("source");
   auto& r = m->add<Resistor>("r", 3.0);
   auto& g = m->add<Ground>("g");
