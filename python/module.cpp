@@ -191,28 +191,8 @@ class Scenario {
   const Target& target() const { return target_; }
 
   // Sets a key and checks the whole request at once: a bad key or value raises here.
-  Scenario& set(const std::string& key, const py::object& value) {
-    KeyValues before = request_.sets;
-    request_.sets.emplace_back(key, set_text(key, value));
-    try {
-      prepare();
-    } catch (...) {
-      request_.sets = std::move(before);
-      throw;
-    }
-    return *this;
-  }
-  Scenario& update(const py::object& sets) {
-    KeyValues before = request_.sets;
-    for (auto& kv : sets_from(sets)) request_.sets.push_back(std::move(kv));
-    try {
-      prepare();
-    } catch (...) {
-      request_.sets = std::move(before);
-      throw;
-    }
-    return *this;
-  }
+  Scenario& set(const std::string& key, const py::object& value) { return add_sets({{key, set_text(key, value)}}); }
+  Scenario& update(const py::object& sets) { return add_sets(sets_from(sets)); }
   py::dict sets() const {
     py::dict d;
     for (const auto& [k, v] : request_.sets) d[py::str(k)] = v;
@@ -265,6 +245,19 @@ class Scenario {
   }
 
  private:
+  // Appends settings and checks the whole request; if it is refused, the
+  // scenario keeps the settings it had.
+  Scenario& add_sets(KeyValues more) {
+    KeyValues before = request_.sets;
+    for (auto& kv : more) request_.sets.push_back(std::move(kv));
+    try {
+      prepare();
+    } catch (...) {
+      request_.sets = std::move(before);
+      throw;
+    }
+    return *this;
+  }
   void prepare() {
     py::gil_scoped_release release;
     settings_ = prepare_run(request_).settings;

@@ -25,6 +25,17 @@ Run simulate(std::unique_ptr<Component> model, const SolverOptions& options, con
 
 double relative_error(double value, double reference);
 
+// A shell command's exit status and everything it printed (stderr too).
+struct CommandResult {
+  int status;
+  std::string output;
+};
+CommandResult shell(const std::string& command);
+#ifdef FCHPS_CLI
+// This build's fchps program with `args` (one shell string).
+inline CommandResult fchps_cli(const std::string& args) { return shell(std::string(FCHPS_CLI) + " " + args); }
+#endif
+
 // A run target (scenario file, model file or built-in system) prepared as
 // `fchps run` prepares it: its model, options, record, roles and figures.
 PreparedRun prepare(const std::string& target, const KeyValues& sets = {});

@@ -19,25 +19,14 @@
 
 #include "fchps/framework/assembly.hpp"
 #include "fchps/systems/library.hpp"
+#include "support.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
 
-struct Result {
-  int status;
-  std::string output;
-};
-
-Result fchps(const std::string& args) {
-  const std::string cmd = std::string(FCHPS_CLI) + " " + args + " 2>&1";
-  FILE* pipe = popen(cmd.c_str(), "r");
-  std::string out;
-  char buffer[4096];
-  while (std::fgets(buffer, sizeof buffer, pipe)) out += buffer;
-  const int status = pclose(pipe);
-  return {WEXITSTATUS(status), out};
-}
+using Result = fchps::testing::CommandResult;
+Result fchps(const std::string& args) { return fchps::testing::fchps_cli(args); }
 
 fs::path scratch(const std::string& name) {
   const fs::path dir = fs::temp_directory_path() / ("fchps_reliability_" + name);

@@ -20,6 +20,7 @@
 
 #include "fchps/app/studies.hpp"
 #include "fchps/app/sweep.hpp"
+#include "support.hpp"
 
 namespace {
 
@@ -27,20 +28,9 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 using namespace fchps;
 
-struct Result {
-  int status;
-  std::string output;
-};
-
-Result sh(const std::string& cmd) {
-  FILE* pipe = popen((cmd + " 2>&1").c_str(), "r");
-  std::string out;
-  char buffer[4096];
-  while (std::fgets(buffer, sizeof buffer, pipe)) out += buffer;
-  const int status = pclose(pipe);
-  return {WEXITSTATUS(status), out};
-}
-Result fchps(const std::string& args) { return sh(std::string(FCHPS_CLI) + " " + args); }
+using Result = fchps::testing::CommandResult;
+Result sh(const std::string& cmd) { return fchps::testing::shell(cmd); }
+Result fchps(const std::string& args) { return fchps::testing::fchps_cli(args); }
 
 fs::path scratch(const std::string& name) {
   const fs::path dir = fs::temp_directory_path() / ("fchps_sweep_test_" + name);

@@ -3,6 +3,7 @@
 #include "fchps/app/tune.hpp"
 
 #include "fchps/app/cli.hpp"
+#include "support.hpp"
 
 #include <gtest/gtest.h>
 
@@ -156,11 +157,8 @@ TEST(Tune, MpiGenerationsEqualTheSerialRun) {
   const fs::path serial = scratch("serial"), parallel = scratch("mpi");
   const std::string args = " tune --generations 2 --population 4 --seed 7 --set run.t_end_s=12 --no-plot --out ";
   auto run = [](const std::string& cmd) {
-    FILE* pipe = popen((cmd + " 2>&1").c_str(), "r");
-    std::string out;
-    char buffer[4096];
-    while (std::fgets(buffer, sizeof buffer, pipe)) out += buffer;
-    return std::make_pair(WEXITSTATUS(pclose(pipe)), out);
+    auto r = fchps::testing::shell(cmd);
+    return std::make_pair(r.status, r.output);
   };
   auto [status, out] = run(std::string(FCHPS_CLI) + args + serial.string());
   ASSERT_EQ(status, 0) << out;
