@@ -201,7 +201,25 @@ template <int N, class T> Dual<N, T> abs(const Dual<N, T>& a) {
 }
 template <int N, class T> Dual<N, T> pow(const Dual<N, T>& a, double p) {
   using std::pow;
-  return detail::chain(a, T(pow(a.v, p)), p == 0.0 ? T(0.0) : T(p * pow(a.v, p - 1.0)));
+  const T v = T(pow(a.v, p));
+  if constexpr (std::is_same_v<T, double>) {
+    // p a^(p-1) = p v / a: one pow instead of two (pow dominates the P2D residual).
+    if (a.v != 0.0 && p != 0.0) return detail::chain(a, v, p * v / a.v);
+  }
+  return detail::chain(a, v, p == 0.0 ? T(0.0) : T(p * pow(a.v, p - 1.0)));
+}
+// x^n for an integer n >= 0 by repeated squaring: a few multiplications
+// where pow(x, 115.0) costs a library call.
+inline double ipow(double x, unsigned n) {
+  double r = 1.0;
+  for (; n; n >>= 1, x *= x)
+    if (n & 1u) r *= x;
+  return r;
+}
+template <int N, class T> Dual<N, T> ipow(const Dual<N, T>& a, unsigned n) {
+  if (n == 0) return Dual<N, T>(T(1.0));
+  const T below = ipow(a.v, n - 1);  // a^(n-1)
+  return detail::chain(a, T(below * a.v), T(static_cast<double>(n) * below));
 }
 template <int N, class T> Dual<N, T> pow(const Dual<N, T>& a, const Dual<N, T>& b) { return exp(b * log(a)); }
 template <int N, class T> Dual<N, T> pow(double a, const Dual<N, T>& b) { return exp(b * std::log(a)); }

@@ -70,6 +70,7 @@ FCHPS_TRACER_UNARY(abs)
 #undef FCHPS_TRACER_UNARY
 
 inline Tracer pow(const Tracer& a, double p) { return Tracer::keep(std::pow(a.v, p), a); }
+inline Tracer ipow(const Tracer& a, unsigned n) { return Tracer::keep(std::pow(a.v, static_cast<double>(n)), a); }
 inline Tracer pow(const Tracer& a, const Tracer& b) { return Tracer::merge(std::pow(a.v, b.v), a, b); }
 inline Tracer pow(double a, const Tracer& b) { return Tracer::keep(std::pow(a, b.v), b); }
 inline Tracer atan2(const Tracer& y, const Tracer& x) { return Tracer::merge(std::atan2(y.v, x.v), y, x); }

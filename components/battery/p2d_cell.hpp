@@ -241,12 +241,14 @@ class P2DCell : public Atomic<P2DCell> {
     const double dl = 1e-6 * c_e0();                                  // floor of c_e in kappa, log
     S kap_prev{}, lnc_prev{};
     double rd_prev = 0.0, dx_prev = 0.0;
+    // eps_e^brug of the three regions (Bruggeman), once per residual, not per cell.
+    const double eps_brug[3] = {pow(eps_e_n(), brug()), pow(eps_e_s(), brug()), pow(eps_e_p(), brug())};
     for (int k = 0; k < Nx; ++k) {
       const Cell c = cell(k);
       const S ce = smooth_positive(e(c_e[k]), dl);
-      const S kap = pow(c.eps_e, brug()) * kappa(ce, kappa_b());  // kappa_eff
+      const S kap = eps_brug[c.region] * kappa(ce, kappa_b());  // kappa_eff
       const S lnc = log(ce);
-      const double rd = c.dx / (2.0 * pow(c.eps_e, brug()) * D_e());  // half-cell diffusion resistance
+      const double rd = c.dx / (2.0 * eps_brug[c.region] * D_e());  // half-cell diffusion resistance
       S source_mol{}, source_charge{};
       if (c.region == 0) {
         source_charge = c.a_s * c.dx * e(i_int_n[c.local]);  // A/m^2
@@ -468,7 +470,15 @@ class P2DCell : public Atomic<P2DCell> {
       S U{};
       if constexpr (negative) U = U_n(th); else U = U_p(th);
       const S eta = e(phis[q]) - e(phi_e[x0 + q]) - U;
-      const S i0 = k_rate * pow(ce, alpha_a()) * pow(vac * c_max, alpha_a()) * pow(th * c_max, alpha_c());
+      // One power of the product where alpha_a = alpha_c (a square root for
+      // the usual 0.5): the powers dominate the cost of this residual.
+      S i0;
+      if (alpha_a() == alpha_c()) {
+        const S product = ce * (vac * c_max) * (th * c_max);
+        i0 = k_rate * (alpha_a() == 0.5 ? sqrt(product) : pow(product, alpha_a()));
+      } else {
+        i0 = k_rate * pow(ce * (vac * c_max), alpha_a()) * pow(th * c_max, alpha_c());
+      }
       e[rows[q]] = e(j[q]) - i0 * (limited_exp(alpha_a() * f * eta) - limited_exp(-alpha_c() * f * eta));
     }
   }

@@ -144,7 +144,7 @@ template <class T>
 T U_p(const T& y) {
   const T y2 = y * y, y3 = y2 * y;
   return 85.681 * y3 * y3 - 357.70 * y3 * y2 + 613.89 * y2 * y2 - 555.65 * y3 + 281.06 * y2 - 76.648 * y -
-         0.30987 * limited_exp(5.657 * pow(y, 115.0)) + 13.1983;
+         0.30987 * limited_exp(5.657 * ipow(y, 115)) + 13.1983;
 }
 
 // Electrolyte conductivity [S/m] at c_e [mol/m^3] (bulk, before Bruggeman):

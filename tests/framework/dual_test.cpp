@@ -33,6 +33,36 @@ TEST(Dual, ElementaryDerivatives) {
   EXPECT_NEAR(atan(x).d[0], 1 / (1 + v * v), 1e-15);
 }
 
+// pow with one library call (p v / a for the slope) and the integer power by
+// squaring agree with the closed forms, also at a = 0 and for nested duals.
+TEST(Dual, PowersAndIntegerPowers) {
+  for (double a : {0.3, 0.98, 1.0, 2.5}) {
+    for (double p : {0.5, 1.4, 3.0, 115.0}) {
+      const D y = pow(seeded(a), p);
+      EXPECT_NEAR(y.v, std::pow(a, p), 1e-15 * std::pow(a, p));
+      EXPECT_NEAR(y.d[0], p * std::pow(a, p - 1), 1e-13 * p * std::pow(a, p - 1));
+    }
+    for (unsigned n : {0u, 1u, 2u, 7u, 115u}) {
+      const D y = ipow(seeded(a), n);
+      const double v = std::pow(a, n), slope = n == 0 ? 0.0 : n * std::pow(a, n - 1.0);
+      EXPECT_NEAR(ipow(a, n), v, 1e-13 * v) << a << "^" << n;
+      EXPECT_NEAR(y.v, v, 1e-13 * v);
+      EXPECT_NEAR(y.d[0], slope, 1e-13 * slope + 1e-300);
+    }
+  }
+  const D at_zero = pow(seeded(0.0), 2.0);  // the slope p a^(p-1) = 0, not 0 / 0
+  EXPECT_EQ(at_zero.v, 0.0);
+  EXPECT_EQ(at_zero.d[0], 0.0);
+  // Second derivative of x^115 through nested duals: 115 * 114 x^113.
+  using DD = Dual<1, Dual<1>>;
+  DD x(Dual<1>(0.99));
+  x.v.d[0] = 1.0;
+  x.d[0] = Dual<1>(1.0);
+  const DD y = ipow(x, 115);
+  EXPECT_NEAR(y.d[0].d[0], 115.0 * 114.0 * std::pow(0.99, 113), 1e-12 * 115.0 * 114.0);
+  EXPECT_EQ(ipow(Tracer(2.0), 3).v, 8.0);
+}
+
 TEST(Dual, ProductQuotientAndSecondLane) {
   D x = seeded(3.0), y(2.0);
   y.d[1] = 1.0;  // d/dy in lane 1
