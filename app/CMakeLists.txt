@@ -6,15 +6,30 @@ add_custom_target(fchps_version
                           -DPROJECT_VERSION=${PROJECT_VERSION} -P ${PROJECT_SOURCE_DIR}/cmake/version.cmake
                   BYPRODUCTS ${FCHPS_VERSION_CPP} COMMENT "code version (git describe)")
 
-add_library(fchps_app files.cpp input_file.cpp model_file.cpp run.cpp sweep.cpp studies.cpp tune.cpp sweep_mpi.cpp cli.cpp
+add_library(fchps_app files.cpp input_file.cpp model_file.cpp run.cpp sweep.cpp studies.cpp cli.cpp
             ${FCHPS_VERSION_CPP})
 add_dependencies(fchps_app fchps_version)
 fchps_library(fchps_app app)
-# The bundled scenario and model files and plot scripts: framework/install_paths.hpp.
-target_compile_definitions(fchps_app PRIVATE OMPI_SKIP_MPICXX=1 MPICH_SKIP_MPICXX=1)  # the C API only
-# pagmo and MPI appear in no header of app/: users of the library need not find them.
 target_link_libraries(fchps_app PUBLIC fchps_systems nlohmann_json::nlohmann_json
-                      PRIVATE Pagmo::pagmo MPI::MPI_C tomlplusplus::tomlplusplus CLI11::CLI11)
+                      PRIVATE tomlplusplus::tomlplusplus CLI11::CLI11 ${CMAKE_DL_LIBS})
+
+# The verbs that need pagmo2 and MPI (tune, sweep mpi): the command line loads
+# this library only when one of them runs (app/parallel_verbs.hpp), so that
+# every other verb starts without pagmo2's and OpenMPI's start-up cost.
+add_library(fchps_parallel tune.cpp sweep_mpi.cpp parallel_verbs.cpp)
+fchps_library(fchps_parallel parallel)
+target_compile_definitions(fchps_parallel PRIVATE OMPI_SKIP_MPICXX=1 MPICH_SKIP_MPICXX=1)  # the C API only
+# pagmo and MPI appear in no header of app/: users of the library need not find them.
+target_link_libraries(fchps_parallel PUBLIC fchps_app PRIVATE Pagmo::pagmo MPI::MPI_C)
+# The file the command line opens, beside libfchps_app in the build and the installed tree.
+target_compile_definitions(fchps_app PRIVATE FCHPS_PARALLEL_LIBRARY="$<TARGET_SONAME_FILE_NAME:fchps_parallel>")
 
 add_executable(fchps main.cpp)
 target_link_libraries(fchps PRIVATE fchps_app)
+if(BUILD_SHARED_LIBS)
+  add_dependencies(fchps fchps_parallel)  # built with the program that loads it
+else()
+  # Static libraries cannot be loaded: link the verbs in and export them.
+  target_link_libraries(fchps PRIVATE fchps_parallel)
+  set_target_properties(fchps PROPERTIES ENABLE_EXPORTS ON)
+endif()

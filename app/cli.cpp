@@ -1,5 +1,6 @@
 #include "fchps/app/cli.hpp"
 
+#include <dlfcn.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
@@ -7,13 +8,11 @@
 #include <csignal>
 #include <filesystem>
 #include <iostream>
-#include <mpi.h>
 
 #include "fchps/app/files.hpp"
 #include "fchps/app/run.hpp"
 #include "fchps/app/studies.hpp"
 #include "fchps/app/sweep.hpp"
-#include "fchps/app/sweep_mpi.hpp"
 #include "fchps/app/tune.hpp"
 #include "fchps/components/library.hpp"
 #include "fchps/framework/interrupt.hpp"
@@ -168,48 +167,35 @@ std::pair<double, double> parse_range(const std::string& flag, const std::string
   return {parse_number(flag, text.substr(0, colon)), parse_number(flag, text.substr(colon + 1))};
 }
 
-// `fchps tune`; with --mpi (under mpirun) rank 0 runs the algorithm and the
-// other ranks run each generation's scenarios.
+// The pagmo2 and MPI verbs live in libfchps_parallel (app/parallel_verbs.hpp),
+// loaded when one of them runs, from the folder of this library, unless the
+// process has it already (a static build, a program linking it).
+template <class Entry>
+Entry parallel_entry(const char* name) {
+  if (void* linked = dlsym(RTLD_DEFAULT, name)) return reinterpret_cast<Entry>(linked);
+  static void* library = [] {
+    Dl_info self{};
+    dladdr(reinterpret_cast<void*>(&parallel_entry<Entry>), &self);
+    const fs::path dir = self.dli_fname ? fs::path(self.dli_fname).parent_path() : fs::path();
+    const std::string path = (dir / FCHPS_PARALLEL_LIBRARY).string();
+    void* handle = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
+    if (!handle) throw UsageError(std::string("this verb needs the library ") + path + ": " + dlerror());
+    return handle;
+  }();
+  void* entry = dlsym(library, name);
+  if (!entry) throw UsageError(std::string("the library ") + FCHPS_PARALLEL_LIBRARY + " has no " + name);
+  return reinterpret_cast<Entry>(entry);
+}
+
 int cmd_tune(std::ostream& out, TuneOptions o, bool mpi, int argc, char** argv) {
   o.progress_bar = &out == &std::cout && isatty(STDOUT_FILENO);
-  if (!mpi) {
-    tune(o, out);
-    return 0;
-  }
-  MPI_Init(&argc, &argv);
-  WorkerPool pool;
-  if (pool.is_master()) {
-    o.batch = [&pool](const std::vector<SweepItem>& items, const RowCallback& on_row) { pool.run(items, on_row); };
-    try {
-      tune(o, out);
-    } catch (...) {
-      pool.stop();
-      MPI_Finalize();
-      throw;
-    }
-    pool.stop();
-  } else {
-    pool.serve();
-  }
-  MPI_Finalize();
-  return 0;
+  using Entry = int (*)(std::ostream&, const TuneOptions&, bool, int, char**);
+  return parallel_entry<Entry>("fchps_parallel_tune")(out, o, mpi, argc, argv);
 }
 
 int cmd_sweep_mpi(std::ostream& out, std::ostream& err, const std::string& path, int argc, char** argv) {
-  MPI_Init(&argc, &argv);
-  int status = 0;
-  try {
-    status = sweep_mpi(path, out);
-  } catch (const UsageError&) {  // a bad manifest: rank 0 has let the workers go already
-    MPI_Finalize();
-    throw;
-  } catch (const std::exception& e) {
-    // Other ranks may be waiting for this one: stop them all rather than hang.
-    err << "fchps: sweep mpi: " << e.what() << std::endl;
-    MPI_Abort(MPI_COMM_WORLD, 2);
-  }
-  MPI_Finalize();
-  return status;
+  using Entry = int (*)(std::ostream&, std::ostream&, const std::string&, int, char**);
+  return parallel_entry<Entry>("fchps_parallel_sweep_mpi")(out, err, path, argc, argv);
 }
 
 }  // namespace

@@ -2,12 +2,13 @@
 # include/fchps/, the program, the bundled data (share/fchps: scenario and
 # model files, the pulse profile, the plot scripts) and the CMake package
 # (lib/cmake/fchps: find_package(fchps) gives fchps::framework,
-# fchps::components, fchps::systems, fchps::app and the program fchps::fchps).
+# fchps::components, fchps::systems, fchps::app, fchps::parallel (the tuner and the
+# MPI sweeps, which the program loads when it needs them) and the program fchps::fchps).
 include(CMakePackageConfigHelpers)
 
 set(FCHPS_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/fchps)
 
-install(TARGETS fchps_framework fchps_components fchps_systems fchps_app fchps
+install(TARGETS fchps_framework fchps_components fchps_systems fchps_app fchps_parallel fchps
         EXPORT fchpsTargets
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}

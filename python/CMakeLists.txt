@@ -12,7 +12,7 @@ find_package(pybind11 2.10 REQUIRED CONFIG)
 
 set(FCHPS_PYTHON_DIR ${PROJECT_BINARY_DIR}/python/fchps)
 pybind11_add_module(fchps_python MODULE NO_EXTRAS module.cpp)
-target_link_libraries(fchps_python PRIVATE fchps_app)
+target_link_libraries(fchps_python PRIVATE fchps_parallel)  # fchps_app and the tuner
 set_target_properties(fchps_python PROPERTIES OUTPUT_NAME _fchps LIBRARY_OUTPUT_DIRECTORY ${FCHPS_PYTHON_DIR}
                                               CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
 target_compile_definitions(fchps_python PRIVATE FCHPS_VERSION="${PROJECT_VERSION}")

@@ -46,7 +46,7 @@ add_executable(fchps_tests
   app/reliability_test.cpp
   app/run_warnings_test.cpp
 )
-target_link_libraries(fchps_tests PRIVATE fchps_app GTest::gtest_main)
+target_link_libraries(fchps_tests PRIVATE fchps_parallel GTest::gtest_main)  # fchps_app and the tuner
 target_include_directories(fchps_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(fchps_tests PRIVATE FCHPS_CLI="$<TARGET_FILE:fchps>" FCHPS_MPIEXEC="${MPIEXEC_EXECUTABLE}"
                            FCHPS_PROJECT_VERSION="${PROJECT_VERSION}")
