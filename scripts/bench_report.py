@@ -117,7 +117,8 @@ def main(path):
 
     out = ["# Benchmark summary (issue 8)", "",
            "Written by `scripts/bench_report.py` from the JSON of `scripts/bench.sh`; "
-           "do not edit by hand (the profile section comes from `bench/results/profile.md`).", "",
+           "do not edit by hand (the last sections come from `bench/results/pareto.md`, written by `bench/pareto.py`, "
+           "and `bench/results/profile.md`).", "",
            f"- commit: `{ctx.get('commit', '?')}`, run {ctx.get('date', '?')}",
            f"- machine: {ctx.get('cpu', '?').strip()}, {ctx.get('num_cpus', '?')} CPUs at "
            f"{ctx.get('mhz_per_cpu', '?')} MHz, host {ctx.get('host_name', '?')}",
@@ -156,9 +157,12 @@ def main(path):
                              for k, v in r.items() if k not in skip)
         out.append(f"| {r['name']} | {r.get('label', '')} | {r['cpu_time']:.4g} {r['time_unit']} | "
                    f"{r['real_time']:.4g} {r['time_unit']} | {counters} |")
-    profile = path.parent / "profile.md"
-    if profile.exists():
-        out += ["", profile.read_text().rstrip()]
+    # Hand-written and separately measured sections: the wall-time-against-error
+    # table (bench/pareto.py) and where the time goes (profile.md).
+    for section in ("pareto.md", "profile.md"):
+        extra = path.parent / section
+        if extra.exists():
+            out += ["", extra.read_text().rstrip()]
     (path.parent / "summary.md").write_text("\n".join(out) + "\n")
 
     try:
