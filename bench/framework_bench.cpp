@@ -191,8 +191,9 @@ void BM_Run(benchmark::State& state) {
 // A 1C discharge of the Smith cell to 2.8 V at several meshes (x cells per
 // region and radial nodes); arg 0 = the default 300-state mesh.
 void BM_CellDischarge1C(benchmark::State& state) {
+  // The matched radial grid (the default) exists up to about 21 nodes: the finest mesh uses the geometric one.
   static const battery::P2DMesh meshes[] = {{12, 12, 12, 11}, {10, 5, 10, 10}, {20, 10, 20, 20}, {40, 20, 40, 20},
-                                            {80, 40, 80, 40}};
+                                            {80, 40, 80, 40, battery::RadialSpacing::Geometric}};
   const battery::P2DMesh mesh = meshes[state.range(0)];
   SolverStats last;
   double t_cut = 0;
