@@ -114,9 +114,14 @@ void InitialNewton::solve(double t, std::vector<double>& y, std::vector<double>&
     }
     double step = 0.0;
     for (int j = 0; j < n; ++j) step = std::max(step, std::abs(lambda * dx[j]) * weight(j));
-    const bool stalled = trial_norm >= 0.5 * rnorm;  // at the round-off floor
+    // Steps in units of the tolerances. At the residual's round-off floor
+    // the steps stop shrinking (tight tolerances: rtol 1e-8 with atol 1e-10
+    // alternated a 2e-3 step for 50 iterations): a stalled residual with a
+    // step below a tenth of the tolerance is converged (IDA's own Newton
+    // stops at a third).
+    const bool stalled = trial_norm >= 0.5 * rnorm;
     rnorm = trial_norm;
-    if (step < 1e-6 || (stalled && step < 1e-3)) break;  // steps in units of the tolerances
+    if (step < 1e-6 || (stalled && step < 0.1)) break;
   }
   release();
 }

@@ -130,6 +130,20 @@ TEST(Sim1, SocSensitivityEqualsTheClosedLoopFiniteDifference) {
             << ", nominal filter moved by the loop " << loop_moved << "\n";
 }
 
+// Tight tolerances reach the residual's round-off floor in the restarts'
+// Newton: with rtol 1e-8, atol 1e-10 it alternated a step of 2e-3 of the
+// tolerance for 50 iterations at the re-design near 80.8 s and the run
+// failed. A stalled residual with a step below a tenth of the tolerance is
+// converged; the tight run then agrees with the default one.
+TEST(Sim1, TightTolerancesRunThroughTheRestarts) {
+  const auto tight = run_target("sim1", {{"run.t_end_s", "85"}, {"run.rtol", "1e-8"}, {"run.atol", "1e-10"}});
+  EXPECT_DOUBLE_EQ(tight->sim->time(), 85.0);
+  const auto loose = run_target("sim1", {{"run.t_end_s", "85"}});
+  const auto soc_t = tight->column("battery.soc"), soc_l = loose->column("battery.soc");
+  ASSERT_EQ(soc_t.size(), soc_l.size());
+  EXPECT_NEAR(soc_t.back(), soc_l.back(), 1e-5);
+}
+
 TEST(PowerSplit, LqGainsEqualAnIndependentCareSolution) {
   // tests/data/lq_reference.py (SciPy's solve_continuous_are on eq. 22 written out by hand).
   const double reference[2][2] = {{3.166789688406862e-03, 1.336464351791781e-01},
