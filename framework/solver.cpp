@@ -65,6 +65,15 @@ int ida_residual(sunrealtype t, N_Vector y, N_Vector yp, N_Vector r, void* user)
   return 0;
 }
 
+// IDA zeroes the Jacobian before each evaluation (SUNMatZero). The sparse
+// matrix's own zero clears its index arrays too (in Debian's unoptimised
+// SUNDIALS, 4 % of sim1), which the fixed pattern would then rewrite every
+// time: ours clears the values only, and the pattern is written once.
+int zero_sparse_values(SUNMatrix A) {
+  std::fill_n(SUNSparseMatrix_Data(A), SUNSparseMatrix_NNZ(A), 0.0);
+  return SUNMAT_SUCCESS;
+}
+
 int ida_jacobian(sunrealtype t, sunrealtype cj, N_Vector y, N_Vector yp, N_Vector, SUNMatrix J, void* user,
                  N_Vector, N_Vector, N_Vector) {
   auto* im = static_cast<Simulation::Impl*>(user);
@@ -72,12 +81,7 @@ int ida_jacobian(sunrealtype t, sunrealtype cj, N_Vector y, N_Vector yp, N_Vecto
   const SparsityPattern& p = im->assembly->pattern();
   const LinearSolver solver = im->options->linear_solver;
   double* values = im->csc_values.data();
-  if (solver == LinearSolver::KLU) {
-    // IDA zeroes the whole sparse matrix, index arrays included, before each call.
-    std::copy(p.colptr.begin(), p.colptr.end(), SUNSparseMatrix_IndexPointers(J));
-    std::copy(p.rowind.begin(), p.rowind.end(), SUNSparseMatrix_IndexValues(J));
-    values = SUNSparseMatrix_Data(J);
-  }
+  if (solver == LinearSolver::KLU) values = SUNSparseMatrix_Data(J);  // the pattern is in place (zero_sparse_values)
   std::fill(im->cj.begin(), im->cj.end(), cj);
   if (im->options->jacobian == JacobianMethod::AutomaticDifferentiation)
     im->assembly->jacobian(t, N_VGetArrayPointer(y), N_VGetArrayPointer(yp), im->ones.data(), im->cj.data(), values);
@@ -267,6 +271,11 @@ void Simulation::setup_ida() {
   switch (options_.linear_solver) {
     case LinearSolver::KLU:
       im.J = SUNSparseMatrix(n, n, P.nnz(), CSC_MAT, im.ctx);
+      if (im.J) {
+        std::copy(P.colptr.begin(), P.colptr.end(), SUNSparseMatrix_IndexPointers(im.J));
+        std::copy(P.rowind.begin(), P.rowind.end(), SUNSparseMatrix_IndexValues(im.J));
+        im.J->ops->zero = zero_sparse_values;
+      }
       im.LS = SUNLinSol_KLU(im.y, im.J, im.ctx);
       if (im.LS) SUNLinSol_KLUSetOrdering(im.LS, options_.klu_ordering);
       break;
