@@ -12,7 +12,7 @@
 #   FCHPS_SANITIZE_TESTS      a ctest -R regular expression to run a subset
 #                             (default: the whole suite)
 #   FCHPS_SANITIZE_TARGETS    the targets to build (default: all); e.g.
-#                             "fchps fchps_fuzz" with FCHPS_SANITIZE_TESTS=Fuzz
+#                             "fchps fchps_parallel fchps_fuzz" with FCHPS_SANITIZE_TESTS=Fuzz
 #                             runs the fuzzing harness alone, without building
 #                             the GoogleTest suite
 # e.g. FCHPS_SANITIZE_TESTS='Reliability|Fuzz' scripts/test-sanitize.sh for the input-facing tests only.
