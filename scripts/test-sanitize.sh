@@ -40,4 +40,15 @@ export LSAN_OPTIONS="suppressions=$root/scripts/sanitize-suppressions.txt:print_
 cd "$build"
 args=(--output-on-failure -j2 --timeout 1500)
 if [[ -n "${FCHPS_SANITIZE_TESTS:-}" ]]; then args+=(-R "$FCHPS_SANITIZE_TESTS"); fi
-ctest "${args[@]}" "$@"
+# The MPI tests run without LeakSanitizer: the ranks' OpenMPI allocations are
+# reported from components OpenMPI has unloaded (no module name to suppress).
+# AddressSanitizer and UBSan stay on for them.
+status=0
+exclude='Mpi'
+# The install test installs every target (the Python module too): not in a subset.
+if [[ -n "${FCHPS_SANITIZE_TARGETS:-}" ]]; then exclude='Mpi|fchps.install'; fi
+ctest "${args[@]}" -E "$exclude" "$@" || status=$?
+if [[ -z "${FCHPS_SANITIZE_TESTS:-}" ]]; then
+  ASAN_OPTIONS="${ASAN_OPTIONS/detect_leaks=1/detect_leaks=0}" ctest "${args[@]}" -R 'Mpi' "$@" || status=$?
+fi
+exit $status
