@@ -9,7 +9,8 @@
 
 namespace fchps {
 
-int tune_verb(std::ostream& out, TuneOptions o, bool mpi, int argc, char** argv) {
+extern "C" int fchps_parallel_tune(std::ostream& out, const TuneOptions& options, bool mpi, int argc, char** argv) {
+  TuneOptions o = options;
   if (!mpi) {
     tune(o, out);
     return 0;
@@ -33,7 +34,8 @@ int tune_verb(std::ostream& out, TuneOptions o, bool mpi, int argc, char** argv)
   return 0;
 }
 
-int sweep_mpi_verb(std::ostream& out, std::ostream& err, const std::string& path, int argc, char** argv) {
+extern "C" int fchps_parallel_sweep_mpi(std::ostream& out, std::ostream& err, const std::string& path, int argc,
+                                        char** argv) {
   MPI_Init(&argc, &argv);
   int status = 0;
   try {
@@ -48,15 +50,6 @@ int sweep_mpi_verb(std::ostream& out, std::ostream& err, const std::string& path
   }
   MPI_Finalize();
   return status;
-}
-
-extern "C" int fchps_parallel_tune(std::ostream& out, const TuneOptions& options, bool mpi, int argc, char** argv) {
-  return tune_verb(out, options, mpi, argc, argv);
-}
-
-extern "C" int fchps_parallel_sweep_mpi(std::ostream& out, std::ostream& err, const std::string& manifest, int argc,
-                                        char** argv) {
-  return sweep_mpi_verb(out, err, manifest, argc, argv);
 }
 
 }  // namespace fchps

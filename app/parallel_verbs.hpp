@@ -12,15 +12,11 @@
 
 namespace fchps {
 
+// Unmangled, so that the program finds them by name in the library it opens.
 // `fchps tune`; with mpi (under mpirun) rank 0 runs the algorithm and the
 // other ranks run each generation's scenarios. Returns the exit status.
-int tune_verb(std::ostream& out, TuneOptions options, bool mpi, int argc, char** argv);
-// `fchps sweep mpi M.json` on every rank. Returns the exit status.
-int sweep_mpi_verb(std::ostream& out, std::ostream& err, const std::string& manifest, int argc, char** argv);
-
-// The entry points the program looks up by name (unmangled), with the
-// signatures above.
 extern "C" int fchps_parallel_tune(std::ostream& out, const TuneOptions& options, bool mpi, int argc, char** argv);
+// `fchps sweep mpi M.json` on every rank. Returns the exit status.
 extern "C" int fchps_parallel_sweep_mpi(std::ostream& out, std::ostream& err, const std::string& manifest, int argc,
                                         char** argv);
 

@@ -43,16 +43,16 @@ const Range kAnyTime = Range::closed(-1e12, 1e12);   // s
 }  // namespace
 
 void register_types(ComponentRegistry& r) {
-  Fields<UnitArgs> source_unit;
-  source_unit.text("unit", &UnitArgs::unit, "the unit of the output y and of its values (W, A, V, ...)");
-  r.add("control.Constant", "y = k", source_unit,
+  // One field for every block whose output has a unit; a source's values and a
+  // controller's limits are in it too.
+  Fields<UnitArgs> output_unit;
+  output_unit.text("unit", &UnitArgs::unit, "the unit of the output (W, A, V, s, ...)");
+  r.add("control.Constant", "y = k", output_unit,
         [](const std::string& name, const UnitArgs& a) { return std::make_unique<Constant>(name, 0.0, a.unit); },
         {"k"});
-  r.add("control.Step", "y = offset before t_step, offset + height from t_step", source_unit,
+  r.add("control.Step", "y = offset before t_step, offset + height from t_step", output_unit,
         [](const std::string& name, const UnitArgs& a) { return std::make_unique<Step>(name, 1.0, 0.0, 0.0, a.unit); },
         {"height", "t_step"});
-  Fields<UnitArgs> output_unit;
-  output_unit.text("unit", &UnitArgs::unit, "the unit of the output y (W, s, ...)");
   r.add("control.Gain", "y = k u", output_unit,
         [](const std::string& name, const UnitArgs& a) { return std::make_unique<Gain>(name, 1.0, a.unit); }, {"k"});
   Fields<SumArgs> sum;
@@ -102,9 +102,7 @@ void register_types(ComponentRegistry& r) {
         [](const std::string& name, const ProfileArgs& a) {
           return std::make_unique<PiecewiseLinear>(name, a.time_s, a.values, a.unit);
         });
-  Fields<UnitArgs> pi_unit;
-  pi_unit.text("unit", &UnitArgs::unit, "the unit of the output u and of its limits (V, A, ...)");
-  r.add("control.SampledPI", "discrete PI sampled every Ts (inputs reference, measurement)", pi_unit,
+  r.add("control.SampledPI", "discrete PI sampled every Ts (inputs reference, measurement)", output_unit,
         [](const std::string& name, const UnitArgs& a) {
           return std::make_unique<SampledPI>(name, 1.0, 1.0, 1.0, -1.0, 1.0, a.unit);
         },

@@ -10,18 +10,15 @@
 #include "fchps/components/battery/p2d_cell.hpp"
 #include "fchps/framework/assembly.hpp"
 #include "fchps/framework/solver.hpp"
+#include "fchps/framework/solver_settings.hpp"
 
 namespace fchps::battery_testing {
 
 using battery::P2DCell;
 
+// solver_options with the tight defaults of the cell tests.
 inline SolverOptions options(double t_end, double interval, double rtol = 1e-8, double atol = 1e-10) {
-  SolverOptions o;
-  o.t_end = t_end;
-  o.output_interval = interval;
-  o.rtol = rtol;
-  o.atol = atol;
-  return o;
+  return solver_options(t_end, interval, rtol, atol);
 }
 
 inline const P2DCell& cell_of(const Component& model) {
