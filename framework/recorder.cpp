@@ -1,6 +1,7 @@
 #include "fchps/framework/recorder.hpp"
 
 #include <algorithm>
+#include <charconv>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -84,14 +85,18 @@ std::vector<std::string> Recorder::units() const {
   return out;
 }
 
+// Ten significant digits, as printf's %.10g writes them (std::to_chars with
+// a precision is specified so) at a fraction of printf's cost.
 void Recorder::write_row(double t, const std::vector<double>& row) {
-  char buffer[32];
+  char buffer[40];
+  auto append = [&](double v) {
+    line_.append(buffer, std::to_chars(buffer, buffer + sizeof buffer, v, std::chars_format::general, 10).ptr);
+  };
   line_.clear();
-  std::snprintf(buffer, sizeof buffer, "%.10g", t);
-  line_ += buffer;
+  append(t);
   for (double v : row) {
-    std::snprintf(buffer, sizeof buffer, ",%.10g", v);
-    line_ += buffer;
+    line_ += ',';
+    append(v);
   }
   line_ += '\n';
   write(line_);
