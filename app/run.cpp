@@ -511,6 +511,7 @@ nlohmann::ordered_json solver_stats_json(const SolverStats& st) {
           {"klu_factorizations", st.klu_factorizations},
           {"klu_refactorizations", st.klu_refactorizations},
           {"reinits", st.reinits},
+          {"ic_newton_iterations", st.ic_newton_iterations},
           {"events", st.events}};
 }
 

@@ -72,7 +72,8 @@ Result ours(const Assembly& a, const Problem& p) {
     res.flag = std::string("failed: ") + e.what();
   }
   res.seconds = std::chrono::duration<double>(Clock::now() - start).count();
-  res.iterations = res.jacobian_evals = counts.iterations;
+  res.iterations = counts.iterations;
+  res.jacobian_evals = counts.jacobians;
   res.residual_evals = counts.residual_evals;
   return res;
 }

@@ -16,7 +16,22 @@ InitialNewton::InitialNewton(const Assembly& assembly, int klu_ordering)
     : assembly_(assembly), ordering_(klu_ordering == 1 ? 1 : 0) {}
 
 InitialNewton::~InitialNewton() {
+  if (numeric_) klu_l_free_numeric(&numeric_, &common_);
   if (symbolic_) klu_l_free_symbolic(&symbolic_, &common_);
+}
+
+bool InitialNewton::solve_linear(double t, const std::vector<double>& y, const std::vector<double>& yp,
+                                 const std::vector<char>& unknown_is_y, std::vector<double>& rhs) {
+  const int n = assembly_.size();
+  if (!symbolic_ || static_cast<int>(rhs.size()) != n) return false;
+  if (!numeric_) {
+    std::vector<double> a(n), b(n), values(assembly_.pattern().nnz());
+    for (int j = 0; j < n; ++j) (unknown_is_y[j] ? a : b)[j] = 1.0;
+    assembly_.jacobian(t, y.data(), yp.data(), a.data(), b.data(), values.data());
+    numeric_ = klu_l_factor(colptr_.data(), rowind_.data(), values.data(), symbolic_, &common_);
+    if (!numeric_ || common_.status == KLU_SINGULAR) return false;
+  }
+  return klu_l_solve(symbolic_, numeric_, n, 1, rhs.data(), &common_) != 0;
 }
 
 void InitialNewton::solve(double t, std::vector<double>& y, std::vector<double>& yp,
@@ -39,8 +54,9 @@ void InitialNewton::solve(double t, std::vector<double>& y, std::vector<double>&
     if (!symbolic_) throw SolverError(std::string(purpose) + ": KLU analysis failed", t);
   }
   klu_l_symbolic* const symbolic = symbolic_;
-  klu_l_numeric* numeric = nullptr;
-  auto release = [&] {  // the numeric factors are this call's; the analysis stays
+  klu_l_numeric*& numeric = numeric_;  // kept after success for solve_linear; this solve's only
+  if (numeric) klu_l_free_numeric(&numeric, &common_);
+  auto release = [&] {  // on failure: no factors to reuse; the analysis stays
     if (numeric) klu_l_free_numeric(&numeric, &common_);
   };
   auto norm2 = [&](const std::vector<double>& v) {
@@ -57,6 +73,7 @@ void InitialNewton::solve(double t, std::vector<double>& y, std::vector<double>&
   ++counts.residual_evals;
   double rnorm = norm2(r);
   const int max_iterations = 50;
+  bool chord = false;  // the next correction is already in dx, from the kept factors
   for (int iteration = 0;; ++iteration) {
     if (!std::isfinite(rnorm)) {
       release();
@@ -71,20 +88,23 @@ void InitialNewton::solve(double t, std::vector<double>& y, std::vector<double>&
                             " iterations; " + worst_residuals(assembly_, r.data(), 5),
                         t);
     }
-    assembly_.jacobian(t, y.data(), yp.data(), a.data(), b.data(), values.data());
-    if (numeric) klu_l_free_numeric(&numeric, &common_);
-    numeric = klu_l_factor(colptr_.data(), rowind_.data(), values.data(), symbolic, &common_);
-    if (!numeric || common_.status == KLU_SINGULAR) {
-      const long col = common_.singular_col;
-      std::string which = (col >= 0 && col < n) ? "'" + u[col].name + "'" : "?";
-      release();
-      throw SolverError(std::string(purpose) + ": the Jacobian is singular: no pivot for unknown " + which +
-                            (unknown_is_y[col >= 0 && col < n ? col : 0] ? "" : " (its derivative)") +
-                            "; check that it is determined by the equations and the connections",
-                        t);
+    if (!chord) {  // a fresh Jacobian, factored with partial pivoting
+      assembly_.jacobian(t, y.data(), yp.data(), a.data(), b.data(), values.data());
+      if (numeric) klu_l_free_numeric(&numeric, &common_);
+      numeric = klu_l_factor(colptr_.data(), rowind_.data(), values.data(), symbolic, &common_);
+      ++counts.jacobians;
+      if (!numeric || common_.status == KLU_SINGULAR) {
+        const long col = common_.singular_col;
+        std::string which = (col >= 0 && col < n) ? "'" + u[col].name + "'" : "?";
+        release();
+        throw SolverError(std::string(purpose) + ": the Jacobian is singular: no pivot for unknown " + which +
+                              (unknown_is_y[col >= 0 && col < n ? col : 0] ? "" : " (its derivative)") +
+                              "; check that it is determined by the equations and the connections",
+                          t);
+      }
+      dx = r;
+      klu_l_solve(symbolic, numeric, n, 1, dx.data(), &common_);
     }
-    dx = r;
-    klu_l_solve(symbolic, numeric, n, 1, dx.data(), &common_);
     ++counts.iterations;
     // Damped step: halve until the residual norm decreases, or the
     // simplified Newton correction does (Deuflhard's natural monotonicity
@@ -99,18 +119,33 @@ void InitialNewton::solve(double t, std::vector<double>& y, std::vector<double>&
     };
     const double dx_norm = wnorm(dx);
     double lambda = 1.0, trial_norm = 0.0;
+    bool have_simplified = false;
     for (int halving = 0; halving < 30; ++halving) {
       for (int j = 0; j < n; ++j) (unknown_is_y[j] ? y[j] : yp[j]) = (unknown_is_y[j] ? y0[j] : yp0[j]) - lambda * dx[j];
       assembly_.residual(t, y.data(), yp.data(), r.data());
       ++counts.residual_evals;
       trial_norm = norm2(r);
+      have_simplified = false;
       if (std::isfinite(trial_norm)) {
         if (trial_norm <= (1.0 - 1e-4 * lambda) * rnorm) break;
         simplified = r;
         klu_l_solve(symbolic, numeric, n, 1, simplified.data(), &common_);
+        have_simplified = true;
         if (wnorm(simplified) <= (1.0 - 0.25 * lambda) * dx_norm) break;
       }
       lambda *= 0.5;
+    }
+    // A full step that contracted fast goes on with the same factors (the
+    // simplified Newton correction is the next step): a re-initialisation
+    // after an event starts close, and a Jacobian with its factorisation
+    // costs ten solves.
+    chord = false;
+    if (lambda == 1.0) {
+      if (!have_simplified) {
+        simplified = r;
+        klu_l_solve(symbolic, numeric, n, 1, simplified.data(), &common_);
+      }
+      chord = wnorm(simplified) <= 0.25 * dx_norm;
     }
     double step = 0.0;
     for (int j = 0; j < n; ++j) step = std::max(step, std::abs(lambda * dx[j]) * weight(j));
@@ -122,8 +157,8 @@ void InitialNewton::solve(double t, std::vector<double>& y, std::vector<double>&
     const bool stalled = trial_norm >= 0.5 * rnorm;
     rnorm = trial_norm;
     if (step < 1e-6 || (stalled && step < 0.1)) break;
+    if (chord) dx = simplified;
   }
-  release();
 }
 
 std::string worst_residuals(const Assembly& assembly, const double* r, int count) {

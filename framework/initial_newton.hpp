@@ -4,8 +4,12 @@
 // Its Jacobian is the Assembly's exact sparse one with the seeds a_j = 1,
 // b_j = 0 (solve for y_j) or a_j = 0, b_j = 1 (solve for y'_j), factored by
 // KLU. The KLU analysis depends on the pattern only, fixed for the whole run:
-// it is done on the first solve and kept (sim1 solves 167 times); every
-// iteration still factors afresh with partial pivoting. Internal to the
+// it is done on the first solve and kept (sim1 solves 167 times). A fresh
+// Jacobian is factored with partial pivoting whenever the last full step did
+// not contract by 4x; otherwise the iteration goes on with the same factors
+// (a restart after an event starts close: one Jacobian instead of four). The
+// last factors are kept for one more linear solve (the derivatives of a
+// consistent start). Internal to the
 // framework (used by solver.cpp, and by the bench that compares it with
 // KINSOL).
 #pragma once
@@ -20,7 +24,8 @@
 namespace fchps {
 
 struct NewtonCounts {
-  long iterations = 0;      // Jacobian evaluations and factorisations
+  long iterations = 0;      // Newton steps
+  long jacobians = 0;       // Jacobian evaluations and factorisations
   long residual_evals = 0;  // including the line search's
 };
 
@@ -39,12 +44,18 @@ class InitialNewton {
   // the worst equations or the unknown without a pivot.
   void solve(double t, std::vector<double>& y, std::vector<double>& yp, const std::vector<char>& unknown_is_y,
              double rtol, double atol, const char* purpose, NewtonCounts& counts);
+  // Overwrites rhs with J^-1 rhs, J the last Jacobian of the last solve, for
+  // the same unknowns, or (if that solve started converged) J at (t, y, yp).
+  // False if J is singular.
+  bool solve_linear(double t, const std::vector<double>& y, const std::vector<double>& yp,
+                    const std::vector<char>& unknown_is_y, std::vector<double>& rhs);
 
  private:
   const Assembly& assembly_;
   int ordering_;
   klu_l_common common_;
   klu_l_symbolic* symbolic_ = nullptr;
+  klu_l_numeric* numeric_ = nullptr;  // the last solve's last factorisation
   std::vector<SuiteSparse_long> colptr_, rowind_;  // KLU takes non-const index arrays
 };
 

@@ -312,8 +312,10 @@ void Simulation::newton(const std::vector<char>& unknown_is_y, const char* purpo
 // Algebraic unknowns and differential derivatives from F = 0 at t, then the
 // derivatives of the algebraic unknowns, which IDA's predictor and error
 // test also use (a time-dependent algebraic variable started with y' = 0
-// makes the first step fail at tight tolerances): solve once more at
-// t + dt along y_d + dt y_d' and difference.
+// makes the first step fail at tight tolerances). Along t + dt, y_d + dt y_d'
+// the residual changes by dr; the unknowns (y_a, y_d') change by -J^-1 dr to
+// first order, J the Newton's last Jacobian, so y_a' = -(J^-1 dr)_a / dt:
+// one residual and one solve with the kept factors, not a second Newton.
 void Simulation::consistent_start(const char* purpose) {
   const auto& u = assembly_.unknowns();
   const int n = assembly_.size();
@@ -321,24 +323,19 @@ void Simulation::consistent_start(const char* purpose) {
   for (int j = 0; j < n; ++j) unknown_is_y[j] = !u[j].differential;
   newton(unknown_is_y, purpose);
   if (std::all_of(u.begin(), u.end(), [](const Unknown& v) { return v.differential; })) return;
-  const std::vector<double> y0 = y_, yp0 = yp_;
-  const double t0 = t_, dt = 1e-7 * (options_.t_end - options_.t0);
-  t_ = t0 + dt;
+  const double dt = 1e-7 * (options_.t_end - options_.t0);
+  std::vector<double> r0(n), dr(n), y1 = y_;
   for (int j = 0; j < n; ++j)
-    if (u[j].differential) y_[j] += dt * yp_[j];
-  bool ok = true;
-  try {
-    newton(unknown_is_y, purpose);
-  } catch (const SolverError&) {
-    ok = false;  // leave y_a' = 0 rather than fail: IDA can still start, with small steps
-  }
-  std::vector<double> ya1 = y_;
-  y_ = y0;
-  yp_ = yp0;
-  t_ = t0;
-  if (ok)
-    for (int j = 0; j < n; ++j)
-      if (!u[j].differential) yp_[j] = (ya1[j] - y0[j]) / dt;
+    if (u[j].differential) y1[j] += dt * yp_[j];
+  assembly_.residual(t_, y_.data(), yp_.data(), r0.data());
+  assembly_.residual(t_ + dt, y1.data(), yp_.data(), dr.data());
+  for (int j = 0; j < n; ++j) dr[j] -= r0[j];
+  impl_->newton_counts.residual_evals += 2;
+  if (!std::all_of(dr.begin(), dr.end(), [](double v) { return std::isfinite(v); }) ||
+      !impl_->newton->solve_linear(t_, y_, yp_, unknown_is_y, dr))
+    return;  // leave y_a' as it is: IDA can still start, with small steps
+  for (int j = 0; j < n; ++j)
+    if (!u[j].differential) yp_[j] = -dr[j] / dt;
 }
 
 // ---------------------------------------------------------------- integration
