@@ -36,8 +36,8 @@ SIM1 = [
 ]
 SIM1_REFERENCE = ["run.rtol=1e-8", "run.atol=1e-9"]  # tighter atol: the restarts' Newton stalls at round-off
 DISCHARGE = [
-    ("default (rtol 1e-6)", []),
-    ("rtol 1e-5", ["run.rtol=1e-5", "run.atol=1e-7"]),
+    ("default (rtol 1e-5)", []),
+    ("rtol 1e-6", ["run.rtol=1e-6", "run.atol=1e-8"]),
     ("rtol 1e-4", ["run.rtol=1e-4", "run.atol=1e-6"]),
     ("rtol 1e-7", ["run.rtol=1e-7", "run.atol=1e-9"]),
 ]
