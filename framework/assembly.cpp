@@ -468,15 +468,27 @@ void Assembly::color_components(Traced& t) {
     for (const auto& [i, c] : nz) rows_of[c].push_back(i);
     L.color = greedy_column_coloring(L.component->equation_count(), rows_of, &L.colors);
     const int sweeps = (L.colors + kLanes - 1) / kLanes;
-    L.entries.clear();
+    // Entries and seeds grouped by sweep (colour / kLanes), each with its lane.
+    std::vector<std::pair<int32_t, Leaf::Entry>> by_sweep;
     for (const auto& [i, c] : nz)
-      L.entries.push_back({i, c, pattern_.slot(L.row0 + i, L.cols[c])});
-    std::stable_sort(L.entries.begin(), L.entries.end(), [&](const Leaf::Entry& p, const Leaf::Entry& q) {
-      return L.color[p.col] / kLanes < L.color[q.col] / kLanes;
-    });
+      by_sweep.push_back({L.color[c] / kLanes, {i, L.color[c] % kLanes, pattern_.slot(L.row0 + i, L.cols[c])}});
+    std::stable_sort(by_sweep.begin(), by_sweep.end(), [](const auto& p, const auto& q) { return p.first < q.first; });
+    L.entries.clear();
     L.sweep_begin.assign(sweeps + 1, 0);
-    for (const auto& en : L.entries) ++L.sweep_begin[L.color[en.col] / kLanes + 1];
+    for (const auto& [s, en] : by_sweep) {
+      L.entries.push_back(en);
+      ++L.sweep_begin[s + 1];
+    }
     for (int s = 0; s < sweeps; ++s) L.sweep_begin[s + 1] += L.sweep_begin[s];
+    L.seeds.clear();
+    L.seed_begin.assign(sweeps + 1, 0);
+    for (int s = 0; s < sweeps; ++s) {
+      for (std::size_t j = 0; j < L.global.size(); ++j) {
+        const int32_t c = L.color[L.local_col[j]];
+        if (c / kLanes == s) L.seeds.push_back({static_cast<int32_t>(j), c % kLanes});
+      }
+      L.seed_begin[s + 1] = static_cast<int32_t>(L.seeds.size());
+    }
 
     auto& vz = t.var_nz[li];
     std::sort(vz.begin(), vz.end());
@@ -639,25 +651,28 @@ void Assembly::jacobian(double t, const double* y, const double* yp, const doubl
       hand_jacobian(L, t, y, yp, a, b, values);
       continue;
     }
+    // The values once; each sweep seeds its columns' lanes, evaluates,
+    // scatters and clears its seeds again.
+    for (std::size_t j = 0; j < nl; ++j) {
+      xj_[j] = Jet(y[L.global[j]]);
+      xpj_[j] = Jet(yp[L.global[j]]);
+    }
     const int sweeps = static_cast<int>(L.sweep_begin.size()) - 1;
     for (int s = 0; s < sweeps; ++s) {
-      for (std::size_t j = 0; j < nl; ++j) {
-        const int32_t g = L.global[j];
-        xj_[j] = Jet(y[g]);
-        xpj_[j] = Jet(yp[g]);
-        const int32_t c = L.color[L.local_col[j]];
-        if (c / kLanes == s) {
-          xj_[j].d[c % kLanes] = a[g];
-          xpj_[j].d[c % kLanes] = b[g];
-        }
+      const Leaf::Seed* first = L.seeds.data() + L.seed_begin[s];
+      const Leaf::Seed* last = L.seeds.data() + L.seed_begin[s + 1];
+      for (const Leaf::Seed* sd = first; sd != last; ++sd) {
+        xj_[sd->var].d[sd->lane] = a[L.global[sd->var]];
+        xpj_[sd->var].d[sd->lane] = b[L.global[sd->var]];
       }
       std::fill(rj_.begin(), rj_.begin() + nr, Jet());
       Local<Jet> e(Jet(t), xj_.data(), xpj_.data(), rj_.data(), discrete_.data() + L.discrete0);
       L.component->residual(e);
       for (int32_t k = L.sweep_begin[s]; k < L.sweep_begin[s + 1]; ++k) {
         const Leaf::Entry& en = L.entries[k];
-        values[en.slot] = rj_[en.row].d[L.color[en.col] % kLanes];
+        values[en.slot] = rj_[en.row].d[en.lane];
       }
+      for (const Leaf::Seed* sd = first; sd != last; ++sd) xj_[sd->var].d[sd->lane] = xpj_[sd->var].d[sd->lane] = 0.0;
     }
   }
   for (std::size_t f = 0; f < flow_sets_.size(); ++f)

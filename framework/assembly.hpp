@@ -102,9 +102,12 @@ class Assembly {
     std::vector<int32_t> local_col;   // local variable -> index in cols
     std::vector<int32_t> color;       // colour of each cols entry
     int32_t colors = 0;
-    struct Entry { int32_t row; int32_t col; int64_t slot; };  // row local, col index in cols
+    struct Entry { int32_t row; int32_t lane; int64_t slot; };  // row local, lane of its column's colour
     std::vector<Entry> entries;       // grouped by sweep
     std::vector<int32_t> sweep_begin; // entries of sweep s: [sweep_begin[s], sweep_begin[s+1])
+    struct Seed { int32_t var; int32_t lane; };  // a local variable seeded in one sweep
+    std::vector<Seed> seeds;          // grouped by sweep
+    std::vector<int32_t> seed_begin;  // seeds of sweep s: [seed_begin[s], seed_begin[s+1])
     // For hand-written Jacobians: (local variable, slot) per local row.
     std::vector<int32_t> row_begin;
     std::vector<std::pair<int32_t, int64_t>> row_entries;
