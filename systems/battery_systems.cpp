@@ -119,9 +119,9 @@ namespace {
 
 // A constant-current discharge runs past the capacity (the cut-off ends the
 // run) with 120 outputs per hour of discharge at its C-rate. rtol 1e-5, from
-// the time-against-error table (bench/results/summary.md): within 0.04 mV and
-// 4e-8 of the capacity of a tight-tolerance run from 1C to 40C, a tenth of
-// the default mesh's own error (docs/battery-accuracy.md), at 0.8x the time
+// the time-against-error table (bench/results/summary.md): within 0.06 mV and
+// 3e-6 of the capacity of a tight-tolerance run from 1C to 40C, a tenth of
+// the default mesh's own error (docs/battery-accuracy.md), at 0.7x the time
 // of rtol 1e-6; rtol 1e-4 would add 0.6 mV.
 SolverOptions discharge_options(double c_rate, double soc_span) {
   const double rate = std::max(std::abs(c_rate), 1e-3);
