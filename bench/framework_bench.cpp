@@ -173,10 +173,10 @@ BENCHMARK(BM_FactorAndSolve)->ArgsProduct({{30, 60}, {0, 1}})->Unit(benchmark::k
 void BM_Run(benchmark::State& state) {
   const int which = static_cast<int>(state.range(0));
   SolverStats last;
+  const SolverOptions o = prepare_run({which == 0 ? "rlc" : "heat2d", {}, {}, ""}).build.options;  // read once
   for (auto _ : state) {
     auto model = model_for(which);
     Assembly a(*model);
-    SolverOptions o = prepare_run({which == 0 ? "rlc" : "heat2d", {}, {}, ""}).build.options;
     Simulation sim(a, o);
     sim.run();
     last = sim.stats();
@@ -198,10 +198,12 @@ void BM_CellDischarge1C(benchmark::State& state) {
   SolverStats last;
   double t_cut = 0;
   int unknowns = 0;
+  // The scenario's tolerances and outputs, read once: preparing the run
+  // builds its own default cell, which is no part of this mesh's discharge.
+  const SolverOptions o = prepare_run({"cell-discharge", {}, {}, ""}).build.options;
   for (auto _ : state) {
     auto model = build_cell_discharge(1.0, 1.0, mesh);
     Assembly a(*model);
-    SolverOptions o = prepare_run({"cell-discharge", {}, {}, ""}).build.options;
     Simulation sim(a, o);
     sim.run();
     last = sim.stats();
