@@ -152,8 +152,9 @@ class P2DCell : public Atomic<P2DCell> {
 
  private:
   P2DMesh mesh_;
-  // The home of the 32 parameters that CellParams holds: they are stored in
-  // it (StoredIn), so cell_params() is what the equations use.
+  // The home of the 32 parameters that CellParams holds: each Parameter
+  // stores its value here (StoredIn), so the equations, which read the
+  // Parameters, and cell_params() see the same numbers.
   CellParams cell_;
   RadialGrid grid_ = radial_grid(mesh_.n_r, mesh_.r_spacing, mesh_.r_stretch, mesh_.r_t_min);
   static P2DMesh check(P2DMesh m) {
