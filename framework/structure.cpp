@@ -1,6 +1,7 @@
 #include "fchps/framework/structure.hpp"
 
 #include <algorithm>
+#include <numeric>
 
 namespace fchps {
 
@@ -10,16 +11,17 @@ int64_t SparsityPattern::slot(int64_t row, int64_t col) const {
   return (it != last && *it == row) ? it - rowind.begin() : -1;
 }
 
-std::vector<int32_t> greedy_column_coloring(int rows, const std::vector<std::vector<int32_t>>& rows_of,
-                                            int32_t* color_count) {
-  const int cols = static_cast<int>(rows_of.size());
-  std::vector<std::vector<int32_t>> cols_of(rows);
-  for (int c = 0; c < cols; ++c)
-    for (int32_t r : rows_of[c]) cols_of[r].push_back(c);
-  std::vector<int32_t> color(cols, -1);
+namespace {
+
+// Greedy colouring of the columns in the given order: each takes the
+// smallest colour no column sharing a row with it has.
+std::vector<int32_t> color_in_order(const std::vector<std::vector<int32_t>>& rows_of,
+                                    const std::vector<std::vector<int32_t>>& cols_of, const std::vector<int32_t>& order,
+                                    int32_t* color_count) {
+  std::vector<int32_t> color(rows_of.size(), -1);
   std::vector<int32_t> mark;  // mark[k] == c: colour k is taken by a neighbour of c
   int32_t used = 0;
-  for (int c = 0; c < cols; ++c) {
+  for (int32_t c : order) {
     for (int32_t r : rows_of[c])
       for (int32_t other : cols_of[r])
         if (color[other] >= 0) {
@@ -32,6 +34,33 @@ std::vector<int32_t> greedy_column_coloring(int rows, const std::vector<std::vec
     used = std::max(used, k + 1);
   }
   *color_count = used;
+  return color;
+}
+
+}  // namespace
+
+// The columns in their own order, then largest first (most entries in the
+// rows they share, the classic ordering heuristic): the fewer colours win,
+// the own order on a tie. Fewer colours are fewer AD sweeps.
+std::vector<int32_t> greedy_column_coloring(int rows, const std::vector<std::vector<int32_t>>& rows_of,
+                                            int32_t* color_count) {
+  const int cols = static_cast<int>(rows_of.size());
+  std::vector<std::vector<int32_t>> cols_of(rows);
+  for (int c = 0; c < cols; ++c)
+    for (int32_t r : rows_of[c]) cols_of[r].push_back(c);
+  std::vector<int32_t> order(cols);
+  std::iota(order.begin(), order.end(), 0);
+  std::vector<int32_t> color = color_in_order(rows_of, cols_of, order, color_count);
+  std::vector<int64_t> degree(cols, 0);
+  for (int c = 0; c < cols; ++c)
+    for (int32_t r : rows_of[c]) degree[c] += static_cast<int64_t>(cols_of[r].size()) - 1;
+  std::stable_sort(order.begin(), order.end(), [&](int32_t p, int32_t q) { return degree[p] > degree[q]; });
+  int32_t largest_first_count = 0;
+  std::vector<int32_t> largest_first = color_in_order(rows_of, cols_of, order, &largest_first_count);
+  if (largest_first_count < *color_count) {
+    *color_count = largest_first_count;
+    color = std::move(largest_first);
+  }
   return color;
 }
 

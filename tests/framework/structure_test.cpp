@@ -4,6 +4,8 @@
 #include "fchps/components/electrical/basic.hpp"
 #include "fchps/components/electrical/sources.hpp"
 #include "fchps/framework/solver.hpp"
+#include "fchps/framework/structure.hpp"
+#include "fchps/systems/battery_systems.hpp"
 
 namespace fchps {
 namespace {
@@ -177,6 +179,32 @@ TEST(Structure, UnderAndOverDeterminedPartsAreBothNamed) {
     EXPECT_NE(msg.find("'b'"), std::string::npos) << msg;
     EXPECT_NE(msg.find("variable y is not determined"), std::string::npos) << msg;
   }
+}
+
+// The AD colouring: columns sharing a row never share a colour, and the
+// P2D cell's columns need no more than two sweeps of 8 lanes (natural-order
+// greedy colouring alone took 23 colours, three sweeps).
+TEST(Structure, ColumnColouringIsValidAndTheCellNeedsTwoSweeps) {
+  auto model = build_cell_discharge(1.0, 1.0);
+  Assembly a(*model);
+  const SparsityPattern& p = a.pattern();
+  std::vector<std::vector<int32_t>> rows_of(p.cols);
+  for (int64_t c = 0; c < p.cols; ++c)
+    for (int64_t k = p.colptr[c]; k < p.colptr[c + 1]; ++k) rows_of[c].push_back(static_cast<int32_t>(p.rowind[k]));
+  int32_t count = 0;
+  const std::vector<int32_t> color = greedy_column_coloring(static_cast<int>(p.rows), rows_of, &count);
+  std::vector<std::vector<int32_t>> cols_of(p.rows);
+  for (int64_t c = 0; c < p.cols; ++c)
+    for (int32_t r : rows_of[c]) cols_of[r].push_back(static_cast<int32_t>(c));
+  std::size_t widest = 0;
+  for (const auto& cols : cols_of) {
+    widest = std::max(widest, cols.size());
+    for (std::size_t i = 0; i < cols.size(); ++i)
+      for (std::size_t j = i + 1; j < cols.size(); ++j) ASSERT_NE(color[cols[i]], color[cols[j]]);
+  }
+  EXPECT_GE(count, static_cast<int32_t>(widest));  // a row's columns all differ
+  EXPECT_LE(count, 16);
+  EXPECT_LE(a.max_colors(), 16);
 }
 
 }  // namespace
