@@ -24,14 +24,21 @@ bool InitialNewton::solve_linear(double t, const std::vector<double>& y, const s
                                  const std::vector<char>& unknown_is_y, std::vector<double>& rhs) {
   const int n = assembly_.size();
   if (!symbolic_ || static_cast<int>(rhs.size()) != n) return false;
+  if (numeric_ && factored_for_ != unknown_is_y) klu_l_free_numeric(&numeric_, &common_);
   if (!numeric_) {
     std::vector<double> a(n), b(n), values(assembly_.pattern().nnz());
     for (int j = 0; j < n; ++j) (unknown_is_y[j] ? a : b)[j] = 1.0;
     assembly_.jacobian(t, y.data(), yp.data(), a.data(), b.data(), values.data());
     numeric_ = klu_l_factor(colptr_.data(), rowind_.data(), values.data(), symbolic_, &common_);
-    if (!numeric_ || common_.status == KLU_SINGULAR) return false;
+    factored_for_ = unknown_is_y;
+    if (numeric_ && common_.status == KLU_SINGULAR) klu_l_free_numeric(&numeric_, &common_);
+    if (!numeric_) return false;
   }
   return klu_l_solve(symbolic_, numeric_, n, 1, rhs.data(), &common_) != 0;
+}
+
+void InitialNewton::forget_factors() {
+  if (numeric_) klu_l_free_numeric(&numeric_, &common_);
 }
 
 void InitialNewton::solve(double t, std::vector<double>& y, std::vector<double>& yp,
@@ -88,10 +95,12 @@ void InitialNewton::solve(double t, std::vector<double>& y, std::vector<double>&
                             " iterations; " + worst_residuals(assembly_, r.data(), 5),
                         t);
     }
+    const bool from_kept_factors = chord;
     if (!chord) {  // a fresh Jacobian, factored with partial pivoting
       assembly_.jacobian(t, y.data(), yp.data(), a.data(), b.data(), values.data());
       if (numeric) klu_l_free_numeric(&numeric, &common_);
       numeric = klu_l_factor(colptr_.data(), rowind_.data(), values.data(), symbolic, &common_);
+      factored_for_ = unknown_is_y;
       ++counts.jacobians;
       if (!numeric || common_.status == KLU_SINGULAR) {
         const long col = common_.singular_col;
@@ -119,21 +128,40 @@ void InitialNewton::solve(double t, std::vector<double>& y, std::vector<double>&
     };
     const double dx_norm = wnorm(dx);
     double lambda = 1.0, trial_norm = 0.0;
-    bool have_simplified = false;
-    for (int halving = 0; halving < 30; ++halving) {
+    bool have_simplified = false, accepted = false;
+    for (int halving = 0; halving < 30 && !accepted; ++halving) {
       for (int j = 0; j < n; ++j) (unknown_is_y[j] ? y[j] : yp[j]) = (unknown_is_y[j] ? y0[j] : yp0[j]) - lambda * dx[j];
       assembly_.residual(t, y.data(), yp.data(), r.data());
       ++counts.residual_evals;
       trial_norm = norm2(r);
       have_simplified = false;
       if (std::isfinite(trial_norm)) {
-        if (trial_norm <= (1.0 - 1e-4 * lambda) * rnorm) break;
+        accepted = trial_norm <= (1.0 - 1e-4 * lambda) * rnorm;
+        if (accepted) break;
         simplified = r;
         klu_l_solve(symbolic, numeric, n, 1, simplified.data(), &common_);
         have_simplified = true;
-        if (wnorm(simplified) <= (1.0 - 0.25 * lambda) * dx_norm) break;
+        accepted = wnorm(simplified) <= (1.0 - 0.25 * lambda) * dx_norm;
+        if (accepted) break;
       }
       lambda *= 0.5;
+    }
+    if (!accepted) {  // no damped step decreases the residual: stay where it was
+      y = y0;
+      yp = yp0;
+      double full_step = 0.0;
+      for (int j = 0; j < n; ++j) full_step = std::max(full_step, std::abs(dx[j]) * weight(j));
+      if (full_step < 0.1) break;  // at the residual's round-off floor: converged
+      assembly_.residual(t, y.data(), yp.data(), r.data());
+      ++counts.residual_evals;
+      if (from_kept_factors) {  // the kept factors were too stale: a fresh Jacobian
+        chord = false;
+        continue;
+      }
+      release();
+      throw SolverError(std::string(purpose) + ": no damped Newton step decreases the residual; " +
+                            worst_residuals(assembly_, r.data(), 5),
+                        t);
     }
     // A full step that contracted fast goes on with the same factors (the
     // simplified Newton correction is the next step): a re-initialisation

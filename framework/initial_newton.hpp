@@ -44,11 +44,12 @@ class InitialNewton {
   // the worst equations or the unknown without a pivot.
   void solve(double t, std::vector<double>& y, std::vector<double>& yp, const std::vector<char>& unknown_is_y,
              double rtol, double atol, const char* purpose, NewtonCounts& counts);
-  // Overwrites rhs with J^-1 rhs, J the last Jacobian of the last solve, for
-  // the same unknowns, or (if that solve started converged) J at (t, y, yp).
-  // False if J is singular.
+  // Overwrites rhs with J^-1 rhs, J the last Jacobian of the last solve if
+  // it was for these unknowns, else (that solve started converged, or solved
+  // for others) J at (t, y, yp). False if J is singular.
   bool solve_linear(double t, const std::vector<double>& y, const std::vector<double>& yp,
                     const std::vector<char>& unknown_is_y, std::vector<double>& rhs);
+  void forget_factors();  // frees the kept factors (the analysis stays)
 
  private:
   const Assembly& assembly_;
@@ -56,6 +57,7 @@ class InitialNewton {
   klu_l_common common_;
   klu_l_symbolic* symbolic_ = nullptr;
   klu_l_numeric* numeric_ = nullptr;  // the last solve's last factorisation
+  std::vector<char> factored_for_;     // its unknown_is_y
   std::vector<SuiteSparse_long> colptr_, rowind_;  // KLU takes non-const index arrays
 };
 

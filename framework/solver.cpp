@@ -315,7 +315,7 @@ void Simulation::newton(const std::vector<char>& unknown_is_y, const char* purpo
 // makes the first step fail at tight tolerances). Along t + dt, y_d + dt y_d'
 // the residual changes by dr; the unknowns (y_a, y_d') change by -J^-1 dr to
 // first order, J the Newton's last Jacobian, so y_a' = -(J^-1 dr)_a / dt:
-// one residual and one solve with the kept factors, not a second Newton.
+// two residuals and one solve with the kept factors, not a second Newton.
 void Simulation::consistent_start(const char* purpose) {
   const auto& u = assembly_.unknowns();
   const int n = assembly_.size();
@@ -336,6 +336,7 @@ void Simulation::consistent_start(const char* purpose) {
     return;  // leave y_a' as it is: IDA can still start, with small steps
   for (int j = 0; j < n; ++j)
     if (!u[j].differential) yp_[j] = -dr[j] / dt;
+  impl_->newton->forget_factors();  // until the next start: no memory held for nothing
 }
 
 // ---------------------------------------------------------------- integration
