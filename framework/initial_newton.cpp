@@ -61,11 +61,8 @@ void InitialNewton::solve(double t, std::vector<double>& y, std::vector<double>&
     if (!symbolic_) throw SolverError(std::string(purpose) + ": KLU analysis failed", t);
   }
   klu_l_symbolic* const symbolic = symbolic_;
-  klu_l_numeric*& numeric = numeric_;  // kept after success for solve_linear; this solve's only
-  if (numeric) klu_l_free_numeric(&numeric, &common_);
-  auto release = [&] {  // on failure: no factors to reuse; the analysis stays
-    if (numeric) klu_l_free_numeric(&numeric, &common_);
-  };
+  klu_l_numeric*& numeric = numeric_;  // this solve's factors: kept after success (solve_linear), freed on failure
+  forget_factors();
   auto norm2 = [&](const std::vector<double>& v) {
     double s = 0;
     for (double x : v) s += x * x;
@@ -83,14 +80,14 @@ void InitialNewton::solve(double t, std::vector<double>& y, std::vector<double>&
   bool chord = false;  // the next correction is already in dx, from the kept factors
   for (int iteration = 0;; ++iteration) {
     if (!std::isfinite(rnorm)) {
-      release();
+      forget_factors();
       throw SolverError(std::string(purpose) + ": the residual is not finite at the start values; " +
                             worst_residuals(assembly_, r.data(), 5),
                         t);
     }
     if (rnorm == 0.0) break;
     if (iteration == max_iterations) {
-      release();
+      forget_factors();
       throw SolverError(std::string(purpose) + ": Newton did not converge in " + std::to_string(max_iterations) +
                             " iterations; " + worst_residuals(assembly_, r.data(), 5),
                         t);
@@ -105,7 +102,7 @@ void InitialNewton::solve(double t, std::vector<double>& y, std::vector<double>&
       if (!numeric || common_.status == KLU_SINGULAR) {
         const long col = common_.singular_col;
         std::string which = (col >= 0 && col < n) ? "'" + u[col].name + "'" : "?";
-        release();
+        forget_factors();
         throw SolverError(std::string(purpose) + ": the Jacobian is singular: no pivot for unknown " + which +
                               (unknown_is_y[col >= 0 && col < n ? col : 0] ? "" : " (its derivative)") +
                               "; check that it is determined by the equations and the connections",
@@ -158,7 +155,7 @@ void InitialNewton::solve(double t, std::vector<double>& y, std::vector<double>&
         chord = false;
         continue;
       }
-      release();
+      forget_factors();
       throw SolverError(std::string(purpose) + ": no damped Newton step decreases the residual; " +
                             worst_residuals(assembly_, r.data(), 5),
                         t);

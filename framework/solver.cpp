@@ -331,11 +331,11 @@ void Simulation::consistent_start(const char* purpose) {
   assembly_.residual(t_ + dt, y1.data(), yp_.data(), dr.data());
   for (int j = 0; j < n; ++j) dr[j] -= r0[j];
   impl_->newton_counts.residual_evals += 2;
-  if (!std::all_of(dr.begin(), dr.end(), [](double v) { return std::isfinite(v); }) ||
-      !impl_->newton->solve_linear(t_, y_, yp_, unknown_is_y, dr))
-    return;  // leave y_a' as it is: IDA can still start, with small steps
-  for (int j = 0; j < n; ++j)
-    if (!u[j].differential) yp_[j] = -dr[j] / dt;
+  // Else y_a' stays as it is: IDA can still start, with small steps.
+  if (std::all_of(dr.begin(), dr.end(), [](double v) { return std::isfinite(v); }) &&
+      impl_->newton->solve_linear(t_, y_, yp_, unknown_is_y, dr))
+    for (int j = 0; j < n; ++j)
+      if (!u[j].differential) yp_[j] = -dr[j] / dt;
   impl_->newton->forget_factors();  // until the next start: no memory held for nothing
 }
 
