@@ -97,11 +97,16 @@ Target find_target(const std::string& name) {
     if (!fs::is_regular_file(name)) throw UsageError("no such file '" + name + "'");
     return is_model_file(name) ? model_target(name) : scenario_target(name);
   }
-  std::vector<std::string> names;
-  for (const Target& t : list_targets()) {
-    if (t.name == name) return t;
-    names.push_back(t.name);
+  // In list_targets()'s order, without reading every file: a run starts in a few milliseconds.
+  for (const auto& [dir, file_target] : {std::pair{scenario_dir(), &scenario_target}, {model_dir(), &model_target}}) {
+    const fs::path path = fs::path(dir) / (name + ".toml");
+    std::error_code ec;
+    if (!dir.empty() && fs::is_regular_file(path, ec)) return file_target(path.string());
   }
+  for (const auto& s : system_library().systems())
+    if (s.name == name) return {Target::Kind::System, s.name, "", s.name, s.help};
+  std::vector<std::string> names;
+  for (const Target& t : list_targets()) names.push_back(t.name);
   std::string message = "unknown scenario, model or system '" + name + "'";
   const auto near = close_matches(name, names);
   message += near.empty() ? " (see fchps list)" : "; did you mean " + join_names(near) + "?";

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 
@@ -80,6 +81,35 @@ TEST(ModelFile, TheRcCircuitMeetsItsClosedFormAndTakesOverrides) {
   EXPECT_EQ(find_target("rc-circuit").kind, Target::Kind::Model);
   EXPECT_EQ(find_target("rc").kind, Target::Kind::System);
   EXPECT_EQ(find_target("paper-fchps").kind, Target::Kind::Model);
+}
+
+// A name is looked up in list_targets()'s order without reading every file:
+// a scenario file before a model file before a built-in system of that name.
+TEST(ModelFile, ANameFindsTheScenarioThenTheModelThenTheSystem) {
+  const fs::path scenarios = scratch_dir() / "precedence_scenarios", models = scratch_dir() / "precedence_models";
+  fs::create_directories(scenarios);
+  fs::create_directories(models);
+  std::ofstream(scenarios / "rc.toml") << "[scenario]\nsystem = \"rc\"\ndescription = \"a scenario named rc\"\n";
+  std::ofstream(models / "rc.toml") << "[model]\ndescription = \"a model named rc\"\n";
+  std::ofstream(models / "only-model.toml") << "[model]\ndescription = \"a model file\"\n";
+  ::setenv("FCHPS_SCENARIO_DIR", scenarios.c_str(), 1);
+  ::setenv("FCHPS_MODEL_DIR", models.c_str(), 1);
+  const Target rc = find_target("rc"), model = find_target("only-model");
+  const Target system = find_target("rlc");
+  std::string unknown;
+  try {
+    find_target("only-modle");
+  } catch (const std::exception& e) {
+    unknown = e.what();
+  }
+  ::unsetenv("FCHPS_SCENARIO_DIR");
+  ::unsetenv("FCHPS_MODEL_DIR");
+  EXPECT_EQ(rc.kind, Target::Kind::Scenario);
+  EXPECT_EQ(rc.description, "a scenario named rc");
+  EXPECT_EQ(model.kind, Target::Kind::Model);
+  EXPECT_EQ(model.description, "a model file");
+  EXPECT_EQ(system.kind, Target::Kind::System);
+  EXPECT_NE(unknown.find("did you mean only-model"), std::string::npos) << unknown;
 }
 
 TEST(ModelFile, SubModelsNestAndTheirParametersAreSetFromOutside) {
