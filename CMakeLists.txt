@@ -64,8 +64,11 @@ function(fchps_library target name)
   target_include_directories(${target} PUBLIC $<BUILD_INTERFACE:${FCHPS_INCLUDE_DIR}>
                                               $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
                                               $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  # All in one folder of the build tree: a program's run path has one entry
+  # to search for each library it loads, not one per part.
   set_target_properties(${target} PROPERTIES EXPORT_NAME ${name} VERSION ${PROJECT_VERSION}
-                                             SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
+                                             SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR}
+                                             LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib)
   add_library(fchps::${name} ALIAS ${target})
 endfunction()
 

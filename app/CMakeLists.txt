@@ -21,8 +21,13 @@ fchps_library(fchps_parallel parallel)
 target_compile_definitions(fchps_parallel PRIVATE OMPI_SKIP_MPICXX=1 MPICH_SKIP_MPICXX=1)  # the C API only
 # pagmo and MPI appear in no header of app/: users of the library need not find them.
 target_link_libraries(fchps_parallel PUBLIC fchps_app PRIVATE Pagmo::pagmo MPI::MPI_C)
-# The file the command line opens, beside libfchps_app in the build and the installed tree.
-target_compile_definitions(fchps_app PRIVATE FCHPS_PARALLEL_LIBRARY="$<TARGET_SONAME_FILE_NAME:fchps_parallel>")
+# The file the command line opens, beside libfchps_app in the build and the installed tree
+# (a static build links the verbs into the program and never opens it).
+if(BUILD_SHARED_LIBS)
+  target_compile_definitions(fchps_app PRIVATE FCHPS_PARALLEL_LIBRARY="$<TARGET_SONAME_FILE_NAME:fchps_parallel>")
+else()
+  target_compile_definitions(fchps_app PRIVATE FCHPS_PARALLEL_LIBRARY="$<TARGET_FILE_NAME:fchps_parallel>")
+endif()
 
 add_executable(fchps main.cpp)
 target_link_libraries(fchps PRIVATE fchps_app)

@@ -6,6 +6,7 @@ add_library(fchps_components
   rotational/library.cpp
   control/library.cpp
   control/care.cpp
+  control/lapack.cpp
   battery/radial_grid.cpp
   battery/library.cpp
   hybrid/library.cpp
@@ -14,8 +15,12 @@ add_library(fchps_components
   reference/library.cpp
 )
 fchps_library(fchps_components components)
-# LAPACK for the CARE: Schur form (dgees), Sylvester (dtrsyl), balancing (dgebal), dsyev, dgesvd.
-find_library(LAPACKE_LIBRARY lapacke REQUIRED)
-find_library(LAPACK_LIBRARY lapack REQUIRED)
-find_library(BLAS_LIBRARY blas REQUIRED)
-target_link_libraries(fchps_components PUBLIC fchps_framework ${LAPACKE_LIBRARY} ${LAPACK_LIBRARY} ${BLAS_LIBRARY})
+# LAPACK for the CARE: Schur form (dgees), Sylvester (dtrsyl), balancing (dgebal),
+# dsyev, dgesvd. Opened on first use (control/lapack.hpp), not linked: loading
+# it cost every command half of its start-up. The header gives the prototypes.
+find_path(LAPACKE_INCLUDE_DIR lapacke.h REQUIRED)
+find_library(LAPACKE_LIBRARY lapacke REQUIRED)  # checked here, opened by its run-time name
+set(FCHPS_LAPACKE_SONAME liblapacke.so.3)
+target_include_directories(fchps_components PRIVATE ${LAPACKE_INCLUDE_DIR})
+target_compile_definitions(fchps_components PRIVATE FCHPS_LAPACKE_LIBRARY="${FCHPS_LAPACKE_SONAME}")
+target_link_libraries(fchps_components PUBLIC fchps_framework PRIVATE ${CMAKE_DL_LIBS})

@@ -1,5 +1,5 @@
 // Schur forms, eigenvalues, singular values, balancing and the triangular
-// Sylvester solve go through LAPACK; products, Cholesky and LU solves through
+// Sylvester solve go through LAPACK (opened on first use: lapack.hpp); products, Cholesky and LU solves through
 // Eigen. (Eigen 3.4's own eigen-solvers and rcond estimators would also draw
 // false -Wmaybe-uninitialized warnings from GCC 12 at -O2.)
 #include "fchps/components/control/care.hpp"
@@ -10,7 +10,7 @@
 #include <limits>
 #include <string>
 
-#include <lapacke.h>
+#include "fchps/components/control/lapack.hpp"
 
 namespace fchps::control {
 namespace {
@@ -38,7 +38,7 @@ lapack_int dim(const MatrixXd& M) { return static_cast<lapack_int>(M.rows()); }
 // Ascending eigenvalues of a symmetric matrix (dsyev).
 VectorXd symmetric_eigenvalues(MatrixXd M) {
   VectorXd w(M.rows());
-  if (LAPACKE_dsyev(LAPACK_COL_MAJOR, 'N', 'L', dim(M), M.data(), dim(M), w.data()) != 0)
+  if (lapack().dsyev(LAPACK_COL_MAJOR, 'N', 'L', dim(M), M.data(), dim(M), w.data()) != 0)
     fail("symmetric eigenvalue solver (dsyev) failed");
   return w;
 }
@@ -48,7 +48,7 @@ VectorXd singular_values(MatrixXd M) {
   const lapack_int n = dim(M);
   VectorXd s(n), superb(std::max<lapack_int>(n - 1, 1));
   const lapack_int info =
-      LAPACKE_dgesvd(LAPACK_COL_MAJOR, 'N', 'N', n, n, M.data(), n, s.data(), nullptr, 1, nullptr, 1, superb.data());
+      lapack().dgesvd(LAPACK_COL_MAJOR, 'N', 'N', n, n, M.data(), n, s.data(), nullptr, 1, nullptr, 1, superb.data());
   if (info != 0) fail("singular value decomposition (dgesvd) failed");
   return s;
 }
@@ -67,7 +67,7 @@ struct Schur {
 Schur schur(MatrixXd M, bool sort_stable) {
   const lapack_int n = dim(M);
   Schur s{std::move(M), MatrixXd(n, n), VectorXd(n), VectorXd(n)};
-  s.info = LAPACKE_dgees(LAPACK_COL_MAJOR, 'V', sort_stable ? 'S' : 'N', sort_stable ? open_left_half_plane : nullptr,
+  s.info = lapack().dgees(LAPACK_COL_MAJOR, 'V', sort_stable ? 'S' : 'N', sort_stable ? open_left_half_plane : nullptr,
                          n, s.T.data(), n, &s.stable, s.re.data(), s.im.data(), s.U.data(), n);
   if (s.info < 0) fail("internal error: dgees argument " + std::to_string(-s.info) + " invalid");
   if (s.info > 0 && s.info <= n) fail("the QR algorithm did not converge (dgees info " + std::to_string(s.info) + ")");
@@ -144,7 +144,7 @@ MatrixXd solve_lyapunov(const MatrixXd& Ac, const MatrixXd& C, const std::string
   MatrixXd Y = s.U.transpose() * C * s.U;
   double scale = 1.0;  // dtrsyl returns scale * Y, scale <= 1, to avoid overflow
   const lapack_int info =
-      LAPACKE_dtrsyl(LAPACK_COL_MAJOR, 'T', 'N', 1, n, n, s.T.data(), n, s.T.data(), n, Y.data(), n, &scale);
+      lapack().dtrsyl(LAPACK_COL_MAJOR, 'T', 'N', 1, n, n, s.T.data(), n, s.T.data(), n, Y.data(), n, &scale);
   if (info < 0) fail("internal error: dtrsyl argument " + std::to_string(-info) + " invalid");
   if (info > 0) fail("Lyapunov equation nearly singular (closed-loop eigenvalues near the imaginary axis)");
   const MatrixXd X = s.U * (Y / scale) * s.U.transpose();
@@ -170,7 +170,7 @@ CareSolution solve_care(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q,
   M.diagonal().setZero();
   VectorXd d(2 * n);
   lapack_int ilo = 0, ihi = 0;
-  if (LAPACKE_dgebal(LAPACK_COL_MAJOR, 'S', N, M.data(), N, &ilo, &ihi, d.data()) != 0)
+  if (lapack().dgebal(LAPACK_COL_MAJOR, 'S', N, M.data(), N, &ilo, &ihi, d.data()) != 0)
     fail("balancing (dgebal) failed");
   VectorXd e(n);
   for (Index i = 0; i < n; ++i) {
