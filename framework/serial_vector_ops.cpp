@@ -6,6 +6,18 @@ namespace fchps {
 
 namespace {
 
+// Element-wise kernels come in an AVX2 version and a baseline one, chosen
+// once at load time by the processor (GCC's function multiversioning): twice
+// the lanes where the machine has them, a portable binary everywhere. No FMA,
+// so the arithmetic and results are the same in both. The weighted sums stay
+// sequential, in SUNDIALS' order: partial sums would be faster, but their
+// round-off moves IDA's step choices (sim1: 3 351 -> 3 410 steps).
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__)
+#define FCHPS_VECTOR_KERNEL __attribute__((target_clones("avx2", "default")))
+#else
+#define FCHPS_VECTOR_KERNEL
+#endif
+
 struct View {
   sunindextype n;
   double* d;
@@ -14,7 +26,7 @@ View view(N_Vector v) { return {NV_LENGTH_S(v), NV_DATA_S(v)}; }
 
 // z = a x + b y. The special cases are SUNDIALS' own (they differ in
 // rounding: c (x + y) is not c x + c y), and so is their order of tests.
-void linear_sum(double a, N_Vector x, double b, N_Vector y, N_Vector z) {
+FCHPS_VECTOR_KERNEL void linear_sum(double a, N_Vector x, double b, N_Vector y, N_Vector z) {
   const sunindextype n = NV_LENGTH_S(x);
   double* zd = NV_DATA_S(z);  // may alias x or y: no restrict
   const double* xd = NV_DATA_S(x);
@@ -65,7 +77,7 @@ void linear_sum(double a, N_Vector x, double b, N_Vector y, N_Vector z) {
 }
 
 // z = c x.
-void scale(double c, N_Vector x, N_Vector z) {
+FCHPS_VECTOR_KERNEL void scale(double c, N_Vector x, N_Vector z) {
   const auto [n, xd] = view(x);
   double* zd = NV_DATA_S(z);
   if (z == x) {
@@ -126,14 +138,14 @@ void map(N_Vector x, N_Vector y, N_Vector z, Op op) {  // z_i = op(x_i, y_i)
   double* zd = NV_DATA_S(z);
   for (sunindextype i = 0; i < n; ++i) zd[i] = op(xd[i], yd[i]);
 }
-void constant(double c, N_Vector z) {
+FCHPS_VECTOR_KERNEL void constant(double c, N_Vector z) {
   const auto [n, zd] = view(z);
   for (sunindextype i = 0; i < n; ++i) zd[i] = c;
 }
-void absolute(N_Vector x, N_Vector z) { map(x, z, [](double v) { return std::fabs(v); }); }
-void inverse(N_Vector x, N_Vector z) { map(x, z, [](double v) { return 1.0 / v; }); }
-void product(N_Vector x, N_Vector y, N_Vector z) { map(x, y, z, [](double a, double b) { return a * b; }); }
-void quotient(N_Vector x, N_Vector y, N_Vector z) { map(x, y, z, [](double a, double b) { return a / b; }); }
+FCHPS_VECTOR_KERNEL void absolute(N_Vector x, N_Vector z) { map(x, z, [](double v) { return std::fabs(v); }); }
+FCHPS_VECTOR_KERNEL void inverse(N_Vector x, N_Vector z) { map(x, z, [](double v) { return 1.0 / v; }); }
+FCHPS_VECTOR_KERNEL void product(N_Vector x, N_Vector y, N_Vector z) { map(x, y, z, [](double a, double b) { return a * b; }); }
+FCHPS_VECTOR_KERNEL void quotient(N_Vector x, N_Vector y, N_Vector z) { map(x, y, z, [](double a, double b) { return a / b; }); }
 double minimum(N_Vector x) {
   const auto [n, xd] = view(x);
   double m = xd[0];

@@ -7,7 +7,9 @@
 // of a serial vector's operation table with loops compiled here; IDA's own
 // vectors are clones and inherit the table. Every case does the arithmetic
 // that SUNDIALS' serial kernels document (the same products and sums, in the
-// same order, no reassociation), so results are bit-identical.
+// same order, no reassociation), so results are bit-identical. The
+// element-wise kernels also come in an AVX2 version, picked at load time
+// where the processor has it (the same arithmetic, twice the lanes).
 #pragma once
 
 #include <nvector/nvector_serial.h>
