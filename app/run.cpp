@@ -50,7 +50,7 @@ std::vector<std::string> toml_files(const std::string& dir) {
   std::vector<std::string> files;
   std::error_code ec;
   for (const auto& entry : fs::directory_iterator(dir, ec))
-    if (entry.path().extension() == ".toml") files.push_back(entry.path().string());
+    if (entry.path().extension() == ".toml" && entry.is_regular_file(ec)) files.push_back(entry.path().string());
   std::sort(files.begin(), files.end());
   return files;
 }
@@ -97,11 +97,12 @@ Target find_target(const std::string& name) {
     if (!fs::is_regular_file(name)) throw UsageError("no such file '" + name + "'");
     return is_model_file(name) ? model_target(name) : scenario_target(name);
   }
-  // In list_targets()'s order, without reading every file: a run starts in a few milliseconds.
+  // In list_targets()'s order (regular files named <name>.toml, then the
+  // systems), without reading every file: a run starts in a few milliseconds.
   for (const auto& [dir, file_target] : {std::pair{scenario_dir(), &scenario_target}, {model_dir(), &model_target}}) {
     const fs::path path = fs::path(dir) / (name + ".toml");
     std::error_code ec;
-    if (!dir.empty() && fs::is_regular_file(path, ec)) return file_target(path.string());
+    if (!name.empty() && !dir.empty() && fs::is_regular_file(path, ec)) return file_target(path.string());
   }
   for (const auto& s : system_library().systems())
     if (s.name == name) return {Target::Kind::System, s.name, "", s.name, s.help};

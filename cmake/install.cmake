@@ -15,7 +15,8 @@ install(TARGETS fchps_framework fchps_components fchps_systems fchps_app fchps_p
         RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 foreach(part IN LISTS FCHPS_PARTS)
   install(DIRECTORY ${PROJECT_SOURCE_DIR}/${part}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/fchps/${part}
-          FILES_MATCHING PATTERN "*.hpp" PATTERN "scenarios" EXCLUDE PATTERN "models" EXCLUDE)
+          FILES_MATCHING PATTERN "*.hpp" PATTERN "scenarios" EXCLUDE PATTERN "models" EXCLUDE
+          PATTERN "lapack.hpp" EXCLUDE)  # private to libfchps_components: it needs lapacke.h
 endforeach()
 
 set(FCHPS_DATA_DIR ${CMAKE_INSTALL_DATADIR}/fchps)

@@ -12,7 +12,7 @@ namespace {
 // so the arithmetic and results are the same in both. The weighted sums stay
 // sequential, in SUNDIALS' order: partial sums would be faster, but their
 // round-off moves IDA's step choices (sim1: 3 351 -> 3 410 steps).
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__)
+#if defined(__x86_64__) && defined(__GLIBC__) && defined(__GNUC__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__)
 #define FCHPS_VECTOR_KERNEL __attribute__((target_clones("avx2", "default")))
 #else
 #define FCHPS_VECTOR_KERNEL

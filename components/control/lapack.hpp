@@ -17,7 +17,11 @@ struct Lapack {
 };
 
 // Opens LAPACKE once (thread-safe); throws std::runtime_error naming the
-// library and what the loader said if it or a routine is missing.
+// library and what the loader said if it or a routine is missing. Not a
+// CareError on purpose: an LQ block keeps its previous gain on a CareError,
+// and a missing library is no numerical failure to ride out. Private to
+// libfchps_components (not installed).
+// The library is FCHPS_LAPACKE_SONAME (CMake cache; liblapacke.so.3).
 const Lapack& lapack();
 
 }  // namespace fchps::control

@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 
 #include "support.hpp"
 
@@ -83,6 +84,25 @@ TEST(ModelFile, TheRcCircuitMeetsItsClosedFormAndTakesOverrides) {
   EXPECT_EQ(find_target("paper-fchps").kind, Target::Kind::Model);
 }
 
+// Sets an environment variable for a scope and restores what was there.
+class ScopedEnv {
+ public:
+  ScopedEnv(const char* name, const std::string& value) : name_(name) {
+    if (const char* old = std::getenv(name)) old_ = old;
+    ::setenv(name, value.c_str(), 1);
+  }
+  ~ScopedEnv() {
+    if (old_) ::setenv(name_, old_->c_str(), 1);
+    else ::unsetenv(name_);
+  }
+  ScopedEnv(const ScopedEnv&) = delete;
+  ScopedEnv& operator=(const ScopedEnv&) = delete;
+
+ private:
+  const char* name_;
+  std::optional<std::string> old_;
+};
+
 // A name is looked up in list_targets()'s order without reading every file:
 // a scenario file before a model file before a built-in system of that name.
 TEST(ModelFile, ANameFindsTheScenarioThenTheModelThenTheSystem) {
@@ -91,25 +111,25 @@ TEST(ModelFile, ANameFindsTheScenarioThenTheModelThenTheSystem) {
   fs::create_directories(models);
   std::ofstream(scenarios / "rc.toml") << "[scenario]\nsystem = \"rc\"\ndescription = \"a scenario named rc\"\n";
   std::ofstream(models / "rc.toml") << "[model]\ndescription = \"a model named rc\"\n";
+  std::ofstream(models / "rlc.toml") << "[model]\ndescription = \"a model named rlc\"\n";
   std::ofstream(models / "only-model.toml") << "[model]\ndescription = \"a model file\"\n";
-  ::setenv("FCHPS_SCENARIO_DIR", scenarios.c_str(), 1);
-  ::setenv("FCHPS_MODEL_DIR", models.c_str(), 1);
-  const Target rc = find_target("rc"), model = find_target("only-model");
-  const Target system = find_target("rlc");
+  fs::create_directories(scenarios / "rlc.toml");  // a folder is no scenario: the model of that name wins
+  const ScopedEnv scenario_env("FCHPS_SCENARIO_DIR", scenarios.string()), model_env("FCHPS_MODEL_DIR", models.string());
+  const Target rc = find_target("rc"), rlc = find_target("rlc"), model = find_target("only-model");
+  EXPECT_EQ(rc.kind, Target::Kind::Scenario);
+  EXPECT_EQ(rc.description, "a scenario named rc");
+  EXPECT_EQ(rlc.kind, Target::Kind::Model);  // before the built-in system rlc
+  EXPECT_EQ(rlc.description, "a model named rlc");
+  EXPECT_EQ(model.kind, Target::Kind::Model);
+  EXPECT_EQ(find_target("cell-discharge").kind, Target::Kind::System);
   std::string unknown;
   try {
     find_target("only-modle");
   } catch (const std::exception& e) {
     unknown = e.what();
   }
-  ::unsetenv("FCHPS_SCENARIO_DIR");
-  ::unsetenv("FCHPS_MODEL_DIR");
-  EXPECT_EQ(rc.kind, Target::Kind::Scenario);
-  EXPECT_EQ(rc.description, "a scenario named rc");
-  EXPECT_EQ(model.kind, Target::Kind::Model);
-  EXPECT_EQ(model.description, "a model file");
-  EXPECT_EQ(system.kind, Target::Kind::System);
   EXPECT_NE(unknown.find("did you mean only-model"), std::string::npos) << unknown;
+  EXPECT_THROW(find_target(""), UsageError);
 }
 
 TEST(ModelFile, SubModelsNestAndTheirParametersAreSetFromOutside) {
