@@ -78,6 +78,8 @@ Target model_target(const std::string& path) {
   return t;
 }
 
+Target system_target(const SystemType& s) { return {Target::Kind::System, s.name, "", s.name, s.help}; }
+
 bool is_path(const std::string& name) {
   return name.find('/') != std::string::npos || fs::path(name).extension() == ".toml";
 }
@@ -88,7 +90,7 @@ std::vector<Target> list_targets() {
   std::vector<Target> out;
   for (const auto& path : toml_files(scenario_dir())) out.push_back(scenario_target(path));
   for (const auto& path : toml_files(model_dir())) out.push_back(model_target(path));
-  for (const auto& s : system_library().systems()) out.push_back({Target::Kind::System, s.name, "", s.name, s.help});
+  for (const auto& s : system_library().systems()) out.push_back(system_target(s));
   return out;
 }
 
@@ -105,7 +107,7 @@ Target find_target(const std::string& name) {
     if (!name.empty() && !dir.empty() && fs::is_regular_file(path, ec)) return file_target(path.string());
   }
   for (const auto& s : system_library().systems())
-    if (s.name == name) return {Target::Kind::System, s.name, "", s.name, s.help};
+    if (s.name == name) return system_target(s);
   std::vector<std::string> names;
   for (const Target& t : list_targets()) names.push_back(t.name);
   std::string message = "unknown scenario, model or system '" + name + "'";

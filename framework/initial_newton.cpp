@@ -20,18 +20,30 @@ InitialNewton::~InitialNewton() {
   if (symbolic_) klu_l_free_symbolic(&symbolic_, &common_);
 }
 
+void InitialNewton::factor(double t, const std::vector<double>& y, const std::vector<double>& yp,
+                           const std::vector<char>& unknown_is_y) {
+  const int n = assembly_.size();
+  seed_y_.resize(n);
+  seed_yp_.resize(n);
+  values_.resize(assembly_.pattern().nnz());
+  for (int j = 0; j < n; ++j) {
+    seed_y_[j] = unknown_is_y[j] ? 1.0 : 0.0;
+    seed_yp_[j] = unknown_is_y[j] ? 0.0 : 1.0;
+  }
+  assembly_.jacobian(t, y.data(), yp.data(), seed_y_.data(), seed_yp_.data(), values_.data());
+  forget_factors();
+  numeric_ = klu_l_factor(colptr_.data(), rowind_.data(), values_.data(), symbolic_, &common_);
+  factored_for_ = unknown_is_y;
+}
+
 bool InitialNewton::solve_linear(double t, const std::vector<double>& y, const std::vector<double>& yp,
                                  const std::vector<char>& unknown_is_y, std::vector<double>& rhs) {
   const int n = assembly_.size();
   if (!symbolic_ || static_cast<int>(rhs.size()) != n) return false;
-  if (numeric_ && factored_for_ != unknown_is_y) klu_l_free_numeric(&numeric_, &common_);
+  if (numeric_ && factored_for_ != unknown_is_y) forget_factors();
   if (!numeric_) {
-    std::vector<double> a(n), b(n), values(assembly_.pattern().nnz());
-    for (int j = 0; j < n; ++j) (unknown_is_y[j] ? a : b)[j] = 1.0;
-    assembly_.jacobian(t, y.data(), yp.data(), a.data(), b.data(), values.data());
-    numeric_ = klu_l_factor(colptr_.data(), rowind_.data(), values.data(), symbolic_, &common_);
-    factored_for_ = unknown_is_y;
-    if (numeric_ && common_.status == KLU_SINGULAR) klu_l_free_numeric(&numeric_, &common_);
+    factor(t, y, yp, unknown_is_y);
+    if (numeric_ && common_.status == KLU_SINGULAR) forget_factors();
     if (!numeric_) return false;
   }
   return klu_l_solve(symbolic_, numeric_, n, 1, rhs.data(), &common_) != 0;
@@ -47,11 +59,7 @@ void InitialNewton::solve(double t, std::vector<double>& y, std::vector<double>&
   const int n = assembly_.size();
   const SparsityPattern& P = assembly_.pattern();
   const auto& u = assembly_.unknowns();
-  std::vector<double> a(n), b(n), r(n), values(P.nnz()), dx(n), simplified(n), y0, yp0;
-  for (int j = 0; j < n; ++j) {
-    a[j] = unknown_is_y[j] ? 1.0 : 0.0;
-    b[j] = unknown_is_y[j] ? 0.0 : 1.0;
-  }
+  std::vector<double> r(n), dx(n), simplified(n), y0, yp0;
   if (!symbolic_) {  // first call: analyse once, keep it (the pattern never changes)
     colptr_.assign(P.colptr.begin(), P.colptr.end());
     rowind_.assign(P.rowind.begin(), P.rowind.end());
@@ -94,10 +102,7 @@ void InitialNewton::solve(double t, std::vector<double>& y, std::vector<double>&
     }
     const bool from_kept_factors = chord;
     if (!chord) {  // a fresh Jacobian, factored with partial pivoting
-      assembly_.jacobian(t, y.data(), yp.data(), a.data(), b.data(), values.data());
-      if (numeric) klu_l_free_numeric(&numeric, &common_);
-      numeric = klu_l_factor(colptr_.data(), rowind_.data(), values.data(), symbolic, &common_);
-      factored_for_ = unknown_is_y;
+      factor(t, y, yp, unknown_is_y);
       ++counts.jacobians;
       if (!numeric || common_.status == KLU_SINGULAR) {
         const long col = common_.singular_col;

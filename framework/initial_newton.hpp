@@ -56,8 +56,13 @@ class InitialNewton {
   int ordering_;
   klu_l_common common_;
   klu_l_symbolic* symbolic_ = nullptr;
+  // J at (t, y, yp) for these unknowns into numeric_, factored with partial
+  // pivoting (null if KLU failed; singular factors are the caller's to name).
+  void factor(double t, const std::vector<double>& y, const std::vector<double>& yp,
+              const std::vector<char>& unknown_is_y);
   klu_l_numeric* numeric_ = nullptr;  // the last solve's last factorisation
   std::vector<char> factored_for_;     // its unknown_is_y
+  std::vector<double> seed_y_, seed_yp_, values_;  // factor()'s seeds and Jacobian values, kept sized
   std::vector<SuiteSparse_long> colptr_, rowind_;  // KLU takes non-const index arrays
 };
 

@@ -1,7 +1,8 @@
 // Schur forms, eigenvalues, singular values, balancing and the triangular
-// Sylvester solve go through LAPACK (opened on first use: lapack.hpp); products, Cholesky and LU solves through
-// Eigen. (Eigen 3.4's own eigen-solvers and rcond estimators would also draw
-// false -Wmaybe-uninitialized warnings from GCC 12 at -O2.)
+// Sylvester solve go through LAPACK (opened on first use: lapack.hpp);
+// products, Cholesky and LU solves through Eigen. (Eigen 3.4's own
+// eigen-solvers and rcond estimators would also draw false
+// -Wmaybe-uninitialized warnings from GCC 12 at -O2.)
 #include "fchps/components/control/care.hpp"
 
 #include <algorithm>
