@@ -26,6 +26,9 @@ import time
 from pathlib import Path
 
 # (label, --set arguments); the first of each target is the default setting.
+# Faster step-size growth than IDA's own (the default): fewer steps after
+# restarts, less robust (bench/results/profile.md).
+FAST_STEP_GROWTH = ["run.step_growth_max=10", "run.step_hold_min=0.8", "run.step_hold_max=1.2"]
 SIM1 = [
     ("default (rtol 1e-4)", []),
     ("rtol 1e-3", ["run.rtol=1e-3", "run.atol=1e-5"]),
@@ -33,6 +36,7 @@ SIM1 = [
     ("rtol 1e-6", ["run.rtol=1e-6", "run.atol=1e-8"]),
     ("rtol 1e-7", ["run.rtol=1e-7", "run.atol=1e-9"]),
     ("SPMe filter", ["ekf.model=spme"]),
+    ("step growth 10x, hold 0.8-1.2", FAST_STEP_GROWTH),
 ]
 SIM1_REFERENCE = ["run.rtol=1e-8", "run.atol=1e-9"]  # tighter atol: the restarts' Newton stalls at round-off
 DISCHARGE = [
@@ -40,6 +44,7 @@ DISCHARGE = [
     ("rtol 1e-6", ["run.rtol=1e-6", "run.atol=1e-8"]),
     ("rtol 1e-4", ["run.rtol=1e-4", "run.atol=1e-6"]),
     ("rtol 1e-7", ["run.rtol=1e-7", "run.atol=1e-9"]),
+    ("step growth 10x, hold 0.8-1.2", FAST_STEP_GROWTH),
 ]
 DISCHARGE_REFERENCE = ["run.rtol=1e-10", "run.atol=1e-12"]
 C_RATES = [1, 10, 40]

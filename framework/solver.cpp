@@ -302,6 +302,8 @@ void Simulation::setup_ida() {
   check(IDASetJacFn(im.ida, ida_jacobian), "IDASetJacFn");
   check(IDASetMaxNumSteps(im.ida, options_.max_steps), "IDASetMaxNumSteps");
   if (options_.max_step > 0) check(IDASetMaxStep(im.ida, options_.max_step), "IDASetMaxStep");
+  check(IDASetEtaMax(im.ida, options_.step_growth_max), "IDASetEtaMax");
+  check(IDASetEtaFixedStepBounds(im.ida, options_.step_hold_min, options_.step_hold_max), "IDASetEtaFixedStepBounds");
 }
 
 // ---------------------------------------------------------------- initialisation

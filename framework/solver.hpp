@@ -44,6 +44,13 @@ struct SolverOptions {
   double rtol = 1e-6;
   double atol = 1e-8;  // absolute tolerance = atol * nominal, unless a variable sets abs_tol
   double max_step = 0.0;  // 0: no limit
+  // Step-size adaptivity, IDA's own by default: after an accepted step with
+  // ideal ratio eta = h_new / h, the step is kept while step_hold_min < eta <
+  // step_hold_max, grows by at most step_growth_max once eta reaches
+  // step_hold_max, and shrinks once eta falls to step_hold_min. Faster growth
+  // takes fewer steps after restarts but is less robust (bench/results/profile.md).
+  double step_growth_max = 2.0;
+  double step_hold_min = 1.0, step_hold_max = 2.0;
   long max_steps = 500000;
   InitMode init = InitMode::Consistent;
   std::vector<std::string> steady_states;  // for SteadyState; empty = all differential states

@@ -22,6 +22,12 @@ const Fields<SolverOptions>& solver_fields() {
               "absolute tolerance, times each variable's nominal value")
         .real("max_step_s", &O::max_step, "s", Range::closed(0, horizon), "largest step (0: no limit)")
         .integer("max_steps", &O::max_steps, 1, 1000000000L, "most integrator steps between two outputs")
+        .real("step_growth_max", &O::step_growth_max, "1", Range::closed(1, 1e6),
+              "largest factor a step may grow by after an accepted step")
+        .real("step_hold_min", &O::step_hold_min, "1", Range::closed(0, 1),
+              "the step shrinks when its ideal ratio h_new/h falls to this")
+        .real("step_hold_max", &O::step_hold_max, "1", Range::closed(1, 1e6),
+              "the step grows when its ideal ratio h_new/h reaches this")
         .choice("init", &O::init, {"consistent", "steady", "given"},
                 "initialisation: keep differential states / steady state / trust the start values")
         .texts("steady_states", &O::steady_states,
@@ -38,6 +44,9 @@ const Fields<SolverOptions>& solver_fields() {
         where.fail("dense_interval_s", "must be positive when dense_window_s = " + number_text(o.dense_window) + " s");
       if (o.dense_window > 0 && o.dense_window / o.dense_interval > 1e6)
         where.fail("dense_interval_s", "= " + number_text(o.dense_interval) + " s would write more than 1e6 rows after each discontinuity");
+      if (o.step_growth_max < o.step_hold_max)
+        where.fail("step_growth_max", "= " + number_text(o.step_growth_max) + " is below step_hold_max = " +
+                                          number_text(o.step_hold_max) + ": a step could then grow by less than the ratio that lets it grow");
       if (o.rtol == 0 && o.atol == 0) where.fail("atol", "and rtol are both 0: the error test needs one of them");
     });
     return f;

@@ -192,6 +192,8 @@ TEST(Reliability, UnboundedOutputAndUnphysicalValuesAreRefusedByName) {
       {"battery.n_r=nan", "'battery.n_r' = nan is not a whole number"},
       {"noise.seed=1e300", "'noise.seed' = 1e+300 is outside"},
       {"run.max_steps=1e300", "'run.max_steps' = 1e+300 is outside"},
+      {"run.step_hold_min=1.5", "'run.step_hold_min' = 1.5 is outside [0, 1]"},
+      {"run.step_growth_max=1.5", "'run.step_growth_max' = 1.5 is below step_hold_max = 2"},
       {"ekf.sample_time_s=1e-308", "'ekf.sample_time_s' = 1e-308 s is outside"},
       // A standard deviation whose square underflows to 0 (found by tests/fuzz).
       {"ekf.sigma_v_V=1e-308", "'ekf.sigma_v_V' = 1e-308 V is outside [1e-09, 10] V"},

@@ -51,6 +51,32 @@ TEST(Robertson, MatchesSundialsReferenceTable) {
   EXPECT_EQ(st.jacobian_evals, 54);
 }
 
+// The step-size adaptivity settings reach IDA: faster growth with a narrow
+// hold band takes fewer steps and still matches the reference table (rtol
+// 1e-4) to 1e-3 wherever y1 lies above the absolute tolerance's reach; no
+// growth beyond BDF's start takes four times the steps.
+TEST(Robertson, StepGrowthSettingsChangeTheSteps) {
+  auto run_with = [](double growth, double hold_min, double hold_max) {
+    auto sc = testing::prepare("robertson");
+    SolverOptions o = sc.build.options;
+    o.step_growth_max = growth;
+    o.step_hold_min = hold_min;
+    o.step_hold_max = hold_max;
+    return testing::simulate(std::move(sc.build.model), o, {"y1", "y3"});
+  };
+  const auto fast = run_with(10.0, 0.8, 1.2);
+  EXPECT_LT(fast.simulation->stats().steps, 350);  // 319 against IDA's 375
+  const auto y1 = fast.column("y1"), y3 = fast.column("y3");
+  for (int k = 0; k < 12; ++k) {
+    SCOPED_TRACE("t = " + std::to_string(kOutputs[k].t));
+    if (kOutputs[k].y1 > 1e-5) {
+      EXPECT_LT(testing::relative_error(y1[k + 1], kOutputs[k].y1), 1e-3);
+    }
+    EXPECT_LT(testing::relative_error(y3[k + 1], kOutputs[k].y3), 1e-3);
+  }
+  EXPECT_GT(run_with(1.0, 1.0, 1.0).simulation->stats().steps, 1000);  // 1 497
+}
+
 TEST(Robertson, MassIsConservedAlongTheTrajectory) {
   auto sc = testing::prepare("robertson");
   auto run = testing::simulate(std::move(sc.build.model), sc.build.options, {"y1", "y2", "y3"});
