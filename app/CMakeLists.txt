@@ -29,12 +29,21 @@ else()
   target_compile_definitions(fchps_app PRIVATE FCHPS_PARALLEL_LIBRARY="$<TARGET_FILE_NAME:fchps_parallel>")
 endif()
 
+# A program whose command line runs the parallel verbs: in a static build a
+# library cannot be loaded, so the verbs are linked in (their entry points
+# kept although nothing calls them by name) and exported, where
+# app/cli.cpp finds them before it tries to open the library.
+function(fchps_link_parallel_verbs target)
+  if(BUILD_SHARED_LIBS)
+    add_dependencies(${target} fchps_parallel)  # built with the program that loads it
+  else()
+    target_link_libraries(${target} PRIVATE fchps_parallel)
+    target_link_options(${target} PRIVATE "LINKER:--undefined=fchps_parallel_tune"
+                        "LINKER:--undefined=fchps_parallel_sweep_mpi")
+    set_target_properties(${target} PROPERTIES ENABLE_EXPORTS ON)
+  endif()
+endfunction()
+
 add_executable(fchps main.cpp)
 target_link_libraries(fchps PRIVATE fchps_app)
-if(BUILD_SHARED_LIBS)
-  add_dependencies(fchps fchps_parallel)  # built with the program that loads it
-else()
-  # Static libraries cannot be loaded: link the verbs in and export them.
-  target_link_libraries(fchps PRIVATE fchps_parallel)
-  set_target_properties(fchps PROPERTIES ENABLE_EXPORTS ON)
-endif()
+fchps_link_parallel_verbs(fchps)

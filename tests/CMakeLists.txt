@@ -47,6 +47,7 @@ add_executable(fchps_tests
   app/run_warnings_test.cpp
 )
 target_link_libraries(fchps_tests PRIVATE fchps_parallel GTest::gtest_main)  # fchps_app and the tuner
+fchps_link_parallel_verbs(fchps_tests)  # fchps_main's tune verb, in process
 target_include_directories(fchps_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(fchps_tests PRIVATE FCHPS_CLI="$<TARGET_FILE:fchps>" FCHPS_MPIEXEC="${MPIEXEC_EXECUTABLE}"
                            FCHPS_PROJECT_VERSION="${PROJECT_VERSION}")
