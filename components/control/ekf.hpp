@@ -31,6 +31,7 @@
 #include <limits>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <utility>
 
 #include "fchps/framework/dual.hpp"
@@ -174,6 +175,11 @@ class ExtendedKalmanFilter {
     Mx A;
     Vx unused;
     unpack(dXdt, unused, A);
+    // Qd depends on A alone (Qc and Ts are fixed): a model linear in x (the
+    // SPM's diffusion) has the same A at every sample, and the last Qd then
+    // serves again, bit for bit, without another 2nx x 2nx exponential.
+    if constexpr (std::is_same_v<S, double>)
+      if (noise_memo_.valid && noise_memo_.A == A) return noise_memo_.Qd;
     Eigen::Matrix<S, 2 * nx, 2 * nx> M;
     // Fixed-size blocks rather than the comma initializer: for nx = 1, GCC 12
     // reads the latter's packet copy as out of bounds (-Warray-bounds).
@@ -184,7 +190,9 @@ class ExtendedKalmanFilter {
     const Eigen::Matrix<S, 2 * nx, 2 * nx> MTs = M * Ts;
     const Eigen::Matrix<S, 2 * nx, 2 * nx> E = matrix_exp(MTs);
     const Mx Phi = E.template bottomRightCorner<nx, nx>().transpose();
-    return symmetrised(Phi * E.template topRightCorner<nx, nx>());
+    const Mx Qd = symmetrised(Phi * E.template topRightCorner<nx, nx>());
+    if constexpr (std::is_same_v<S, double>) noise_memo_ = {true, A, Qd};
+    return Qd;
   }
 
  private:
@@ -234,6 +242,11 @@ class ExtendedKalmanFilter {
   Options options_;
   Vx x_;
   Mx P_, Qc_;
+  struct NoiseMemo {  // the last Van Loan Qd and the A it was computed for (S = double)
+    bool valid = false;
+    Mx A, Qd;
+  };
+  mutable NoiseMemo noise_memo_;
   My R_;
 };
 

@@ -240,6 +240,31 @@ TEST(ExtendedKalmanFilter, VanLoanMatchesClosedForms) {
   EXPECT_GT(Qd.determinant(), 0.0);  // noise on x2 alone still spreads to x1
 }
 
+// process_noise keeps the last Qd for the A it was computed at: a nonlinear
+// model's Qd must follow its state (no stale value), a linear one's is the
+// same at every state, and either equals a fresh filter's to the bit.
+TEST(ExtendedKalmanFilter, VanLoanNoiseFollowsTheLinearisation) {
+  using F = Ekf<Pendulum>;
+  const Eigen::Matrix2d Qc = Eigen::Vector2d(0.0, 0.4).asDiagonal();
+  auto fresh = [&] { return F(Pendulum{}, {.sample_time = 0.5}, F::Vx::Zero(), F::Mx::Identity(), Qc, F::My(1.0)); };
+  const F kept = fresh();
+  const F::Vu u(0.2);
+  const F::Mx at_rest = kept.process_noise(F::Vx(0.0, 0.0), u);
+  const F::Mx tilted = kept.process_noise(F::Vx(1.2, 0.3), u);  // A depends on cos(angle)
+  EXPECT_GT((at_rest - tilted).norm(), 1e-3 * at_rest.norm());
+  EXPECT_EQ(tilted, fresh().process_noise(F::Vx(1.2, 0.3), u));
+  EXPECT_EQ(kept.process_noise(F::Vx(0.0, 0.0), u), at_rest);
+  // The pendulum's A does not see the angular rate: the same A, the same Qd.
+  EXPECT_EQ(kept.process_noise(F::Vx(0.0, 5.0), u), at_rest);
+
+  using G = Ekf<Oscillator>;
+  const G linear(Oscillator{}, {.sample_time = 0.5}, G::Vx::Zero(), G::Mx::Identity(), Qc, G::My(1.0));
+  const G::Mx Qd = linear.process_noise(G::Vx(0.0, 0.0), G::Vu(0.0));
+  EXPECT_EQ(linear.process_noise(G::Vx(3.0, -2.0), G::Vu(1.0)), Qd);
+  const G other(Oscillator{}, {.sample_time = 0.5}, G::Vx::Zero(), G::Mx::Identity(), Qc, G::My(1.0));
+  EXPECT_EQ(other.process_noise(G::Vx(3.0, -2.0), G::Vu(1.0)), Qd);
+}
+
 // Chi-square quantile by the Wilson-Hilferty approximation
 //   chi2_p(k) ~= k (1 - 2/(9k) + z_p sqrt(2/(9k)))^3,
 // relative error ~1e-3 at k = 100 (exact 95 % bounds: 74.222, 129.561).
