@@ -93,7 +93,7 @@ def discharge_errors(csv_path, ref_csv, s, ref):
     v, v_ref = dict(column(csv_path, "cell.v")), dict(column(ref_csv, "cell.v"))
     t_common = sorted(set(v) & set(v_ref))[:-1]  # the last row is each run's own cut-off
     return {
-        "max |dv| [mV]": 1e3 * max(abs(v[t] - v_ref[t]) for t in t_common),
+        "max abs dv [mV]": 1e3 * max(abs(v[t] - v_ref[t]) for t in t_common),
         "capacity (rel.)": abs(s["t_reached"] / ref["t_reached"] - 1),
     }
 
