@@ -1,13 +1,15 @@
 #!/usr/bin/env python3
-"""Wall time against error for sim1 and the P2D cell discharges (issue 17's
-Pareto table): each setting is run several times through the command line,
+"""Wall time against error for the FCHPS scenarios and the P2D cell discharges
+(issue 17's Pareto table): each setting is run several times through the command line,
 its median solve time (summary.json's wall_time_s) and median whole-process
 time are reported with its steps, Jacobians, events and restarts, and its
 error against a tight-tolerance reference run of the same target.
 
   start-up:  `fchps --help`, `fchps list`, `fchps info rc` as whole processes.
-  sim1:      final SOC, lambda_O2 at every plateau end (absolute), lambda_O2
-             min and max (relative), against rtol = 1e-8, atol = 1e-9.
+  sim1, sim2, step-20-35, step-30-35: final SOC and the filter's final SOC,
+             lambda_O2 at every plateau end (absolute), lambda_O2 min and max
+             (relative), the tuning cost J where the scenario has one
+             (relative), against rtol = 1e-8, atol = 1e-9.
   discharge: terminal voltage at every common output time (max |dv|) and the
              capacity delivered to the cut-off (relative), against rtol = 1e-10.
 
@@ -39,6 +41,31 @@ SIM1 = [
     ("step growth 10x, hold 0.8-1.2", FAST_STEP_GROWTH),
 ]
 SIM1_REFERENCE = ["run.rtol=1e-8", "run.atol=1e-9"]  # tighter atol: the restarts' Newton stalls at round-off
+TOLERANCES = {r: [f"run.rtol={r}", f"run.atol={r * 1e-2:g}"] for r in (1e-4, 1e-5, 1e-6)}
+# The paper's other runs and the studies' manoeuvres (the robustness table runs on sim1).
+# The tuning's searched edge: where every search of docs/studies.md ends.
+TUNED_EDGE = ["power_ctrl.q_I_conv_per_A2=0.003537", "power_ctrl.q_soc=0.0485"]
+# (target, title, --set arguments of every run, settings as above).
+STUDIES = [
+    ("sim2", "sim2 (500 s with measurement noise; limits as sim1's)", [], [
+        ("default (rtol 1e-4)", []),
+        ("rtol 1e-5", TOLERANCES[1e-5]),
+        ("rtol 1e-6", TOLERANCES[1e-6])]),
+    ("step-20-35", "step-20-35 (Fig. 6: the filter with 10 % model error; limits as sim1's, the filter's SOC "
+     "as the SOC)", [], [
+        ("default (rtol 1e-6)", []),
+        ("rtol 1e-5", TOLERANCES[1e-5]),
+        ("rtol 1e-4", TOLERANCES[1e-4])]),
+    ("step-30-35", "step-30-35 (the tuning manoeuvre at the paper's weights; J within 1e-3)", [], [
+        ("default (rtol 1e-6)", []),
+        ("rtol 1e-5", TOLERANCES[1e-5]),
+        ("rtol 1e-4", TOLERANCES[1e-4])]),
+    ("step-30-35", "step-30-35 at the tuning's searched edge (q_I = 0.003537, q_SOC = 0.0485; J within 1e-3)",
+     TUNED_EDGE, [
+        ("default (rtol 1e-6)", []),
+        ("rtol 1e-5", TOLERANCES[1e-5]),
+        ("rtol 1e-4", TOLERANCES[1e-4])]),
+]
 DISCHARGE = [
     ("default (rtol 1e-5)", []),
     ("rtol 1e-6", ["run.rtol=1e-6", "run.atol=1e-8"]),
@@ -79,14 +106,18 @@ def column(path, name):
     return [(float(r[t]), float(r[k])) for r in rows[1:]]
 
 
-def sim1_errors(s, ref):
+def fchps_errors(s, ref):
     plateaus = sorted(k for k in ref if k.startswith("lambda_O2_plateau_end_"))
-    return {
+    errors = {
         "final SOC": abs(s["soc_final"] - ref["soc_final"]),
+        "filter's final SOC": abs(s["ekf_soc_final"] - ref["ekf_soc_final"]),
         "lambda_O2 plateau ends": max(abs(s[k] - ref[k]) for k in plateaus),
         "lambda_O2 min, max (rel.)": max(abs(s["lambda_O2_min"] / ref["lambda_O2_min"] - 1),
                                           abs(s["lambda_O2_max"] / ref["lambda_O2_max"] - 1)),
     }
+    if ref.get("lambda_cost", 0) > 0:
+        errors["J (rel.)"] = abs(s["lambda_cost"] / ref["lambda_cost"] - 1)
+    return errors
 
 
 def discharge_errors(csv_path, ref_csv, s, ref):
@@ -139,10 +170,18 @@ def main():
         rows = []
         for i, (label, sets) in enumerate(SIM1):
             s = measured(a.fchps, "sim1", sets, a.repeat, tmp / f"sim1-{i}")
-            errors = sim1_errors(s, ref)
+            errors = fchps_errors(s, ref)
             rows.append(row(label, s, errors, i == 0))
         lines += table("sim1 (500 s; goals: <= 50 ms solve, final SOC within 1e-4, plateau ends within 1e-3, "
                        "min/max within 1 %)", list(errors), rows)
+        for k, (target, title, base, settings) in enumerate(STUDIES):
+            ref = measured(a.fchps, target, base + SIM1_REFERENCE, 1, tmp / f"study{k}-ref")
+            rows = []
+            for i, (label, sets) in enumerate(settings):
+                s = measured(a.fchps, target, base + sets, a.repeat, tmp / f"study{k}-{i}")
+                errors = fchps_errors(s, ref)
+                rows.append(row(label, s, errors, i == 0))
+            lines += table(title, list(errors), rows)
         for c in C_RATES:
             base = [f"c_rate={c}", f"run.output_interval_s={15.0 / c:g}"]
             ref_dir = tmp / f"cell{c}-ref"

@@ -59,6 +59,12 @@ pid_t spawn(const std::vector<std::string>& args) {
   return pid;
 }
 
+// sim2 stretched to 2000 s (about 4 s of solving in Release): long enough to
+// be killed or interrupted mid-way whatever its tolerance and the machine.
+std::vector<std::string> long_run(const fs::path& out) {
+  return {"run", "sim2", "--set", "run.t_end_s=2000", "--out", out.string()};
+}
+
 // Waits until `file` exists (or a few seconds have passed).
 void wait_for(const fs::path& file) {
   for (int k = 0; k < 400 && !fs::exists(file); ++k) std::this_thread::sleep_for(std::chrono::milliseconds(10));
@@ -86,7 +92,7 @@ TEST(Reliability, AKilledRunLeavesASummaryThatSaysItDidNotFinish) {
   const fs::path dir = scratch("killed");
   ASSERT_EQ(fchps("run sim1 --set run.t_end_s=5 --out " + dir.string()).status, 0);
   EXPECT_EQ(summary(dir)["status"], "ok");
-  const pid_t pid = spawn({"run", "sim2", "--out", dir.string()});
+  const pid_t pid = spawn(long_run(dir));
   // Killed while it runs: after its summary says "running" and its first rows are out.
   for (int k = 0; k < 400 && read(dir / "summary.json").find("\"running\"") == std::string::npos; ++k)
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
@@ -101,7 +107,7 @@ TEST(Reliability, AKilledRunLeavesASummaryThatSaysItDidNotFinish) {
 
 TEST(Reliability, AnInterruptFinishesTheRowAndWritesAnInterruptedSummary) {
   const fs::path dir = scratch("interrupted");
-  const pid_t pid = spawn({"run", "sim2", "--out", dir.string()});
+  const pid_t pid = spawn(long_run(dir));
   for (int k = 0; k < 400 && read(dir / "summary.json").find("\"running\"") == std::string::npos; ++k)
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
@@ -113,7 +119,7 @@ TEST(Reliability, AnInterruptFinishesTheRowAndWritesAnInterruptedSummary) {
   const auto s = summary(dir);
   EXPECT_EQ(s["status"], "interrupted");
   EXPECT_GT(s["t_reached"].get<double>(), 0.0);
-  EXPECT_LT(s["t_reached"].get<double>(), 500.0);
+  EXPECT_LT(s["t_reached"].get<double>(), 2000.0);
   // Every row of results.csv is whole: as many cells as the header.
   std::istringstream csv(read(dir / "results.csv"));
   std::string line;
@@ -138,7 +144,7 @@ TEST(Reliability, ARefusedRunLeavesTheFolderAsItWasAndTwoRunsCannotShareOne) {
   EXPECT_EQ(read(dir / "summary.json"), before);
   // A second run into a folder another run is writing is refused, not interleaved.
   const fs::path busy = scratch("busy");
-  const pid_t pid = spawn({"run", "sim2", "--out", busy.string()});
+  const pid_t pid = spawn(long_run(busy));
   wait_for(busy / "results.csv");
   r = fchps("run rc --out " + busy.string());
   kill(pid, SIGKILL);
