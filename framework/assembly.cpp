@@ -626,14 +626,16 @@ void Assembly::gather(const Leaf& L, const double* y, const double* yp) const {
   }
 }
 
+void Assembly::leaf_residual(const Leaf& L, double t, const double* y, const double* yp, const double* discrete,
+                             double* rows) const {
+  gather(L, y, yp);
+  std::fill(rows, rows + L.component->equation_count(), 0.0);
+  Local<double> e(t, xd_.data(), xpd_.data(), rows, discrete + L.discrete0);
+  L.component->residual(e);
+}
+
 void Assembly::residual(double t, const double* y, const double* yp, double* r) const {
-  for (const Leaf& L : leaves_) {
-    gather(L, y, yp);
-    double* rows = r + L.row0;
-    std::fill(rows, rows + L.component->equation_count(), 0.0);
-    Local<double> e(t, xd_.data(), xpd_.data(), rows, discrete_.data() + L.discrete0);
-    L.component->residual(e);
-  }
+  for (const Leaf& L : leaves_) leaf_residual(L, t, y, yp, discrete_.data(), r + L.row0);
   for (std::size_t f = 0; f < flow_sets_.size(); ++f) {
     double sum = 0.0;
     for (int col : flow_sets_[f]) sum += y[col];
@@ -736,13 +738,16 @@ void Assembly::check_output(const Leaf& L, double t, const double* y, const doub
   L.component->check_output(e, w);
 }
 
+void Assembly::leaf_roots(const Leaf& L, double t, const double* y, const double* yp, const double* discrete,
+                          double* g) const {
+  if (L.component->root_count() == 0) return;
+  gather(L, y, yp);
+  const Local<double> e(t, xd_.data(), xpd_.data(), nullptr, discrete + L.discrete0);
+  L.component->roots(e, g);
+}
+
 void Assembly::roots(double t, const double* y, const double* yp, double* g) const {
-  for (const Leaf& L : leaves_) {
-    if (L.component->root_count() == 0) continue;
-    gather(L, y, yp);
-    const Local<double> e(t, xd_.data(), xpd_.data(), nullptr, discrete_.data() + L.discrete0);
-    L.component->roots(e, g + L.root0);
-  }
+  for (const Leaf& L : leaves_) leaf_roots(L, t, y, yp, discrete_.data(), g + L.root0);
 }
 
 }  // namespace fchps

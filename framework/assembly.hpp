@@ -116,6 +116,14 @@ class Assembly {
   const std::vector<Leaf>& leaves() const { return leaves_; }
   int root_count() const { return root_count_; }
   void roots(double t, const double* y, const double* yp, double* g) const;
+  // One leaf's residual rows and root functions with the discrete states
+  // `discrete` (the whole vector, as discrete()): an event changes only the
+  // leaves whose discrete states it sets, so comparing those leaves before
+  // and after it tells whether the event left the DAE as it was.
+  void leaf_residual(const Leaf& leaf, double t, const double* y, const double* yp, const double* discrete,
+                     double* rows) const;
+  void leaf_roots(const Leaf& leaf, double t, const double* y, const double* yp, const double* discrete,
+                  double* g) const;
   // AtomicComponent::check_output of one leaf at (t, y, yp).
   void check_output(const Leaf& leaf, double t, const double* y, const double* yp, OutputWarnings& w) const;
 

@@ -94,10 +94,6 @@ void Simulation::fire_roots(const std::vector<int>& found) {
 bool Simulation::handle_events_at(double t, bool initial) {
   const double eps = 1e-12 * std::max(1.0, std::abs(t));
   const std::vector<double> before = assembly_.discrete();
-  const int nr = assembly_.root_count();
-  std::vector<double> g_before(nr), g_after(nr), r_before(assembly_.equation_count()), r_after(r_before.size());
-  if (nr > 0) assembly_.roots(t_, y_.data(), yp_.data(), g_before.data());
-  if (!initial) assembly_.residual(t_, y_.data(), yp_.data(), r_before.data());
   const auto& leaves = assembly_.leaves();
   auto notify = [&](const AtomicComponent& c, const char* what) {
     for (Observer* o : observers_) o->event(t, std::string(what) + " of '" + c.path() + "'", y_.data());
@@ -133,25 +129,45 @@ bool Simulation::handle_events_at(double t, bool initial) {
   if (initial) return true;
   // An event that leaves every residual as it was (a held signal that now
   // ramps on from its present value) leaves the state consistent: the
-  // integrator goes on without a restart, keeping its order and step.
-  assembly_.residual(t_, y_.data(), yp_.data(), r_after.data());
-  bool unchanged = true;
+  // integrator goes on without a restart, keeping its order and step. Only
+  // the leaves whose discrete states changed can have changed residuals
+  // and root functions (events set discrete states only), so only those
+  // are evaluated, with the discrete states before and after.
+  const double* y = y_.data();
+  const double* yp = yp_.data();
   const auto& after = assembly_.discrete();
+  bool unchanged = true;
+  std::vector<double> r_before, r_after, g_before, g_after;
   for (std::size_t k = 0; k < leaves.size() && unchanged; ++k) {
-    const std::size_t d0 = leaves[k].discrete0, d1 = k + 1 < leaves.size() ? leaves[k + 1].discrete0 : after.size();
-    if (!std::equal(after.begin() + d0, after.begin() + d1, before.begin() + d0))
-      unchanged = leaves[k].component->continuous_events();
-  }
-  for (std::size_t i = 0; i < r_after.size() && unchanged; ++i)
-    unchanged = std::abs(r_after[i] - r_before[i]) <= 1e-14 * (1.0 + std::abs(r_before[i]));
-  if (unchanged && nr > 0) {  // and root functions IDA compares against their last values
-    assembly_.roots(t_, y_.data(), yp_.data(), g_after.data());
-    unchanged = g_after == g_before;
+    const auto& L = leaves[k];
+    const std::size_t d0 = L.discrete0, d1 = k + 1 < leaves.size() ? leaves[k + 1].discrete0 : after.size();
+    if (std::equal(after.begin() + d0, after.begin() + d1, before.begin() + d0)) continue;
+    unchanged = L.component->continuous_events();
+    if (!unchanged) break;
+    r_before.resize(static_cast<std::size_t>(L.component->equation_count()));
+    r_after.resize(r_before.size());
+    assembly_.leaf_residual(L, t_, y, yp, before.data(), r_before.data());
+    assembly_.leaf_residual(L, t_, y, yp, after.data(), r_after.data());
+    for (std::size_t i = 0; i < r_after.size() && unchanged; ++i)
+      unchanged = std::abs(r_after[i] - r_before[i]) <= 1e-14 * (1.0 + std::abs(r_before[i]));
+    if (unchanged && L.component->root_count() > 0) {  // IDA compares root functions against their last values
+      g_before.resize(static_cast<std::size_t>(L.component->root_count()));
+      g_after.resize(g_before.size());
+      assembly_.leaf_roots(L, t_, y, yp, before.data(), g_before.data());
+      assembly_.leaf_roots(L, t_, y, yp, after.data(), g_after.data());
+      unchanged = g_after == g_before;
+    }
   }
   if (unchanged) return true;
   // Event iteration: the jump can carry a root function across zero (a load
   // step moving a scheduling signal past its threshold). IDA never sees
-  // such a crossing, so fire it here, with the new consistent values.
+  // such a crossing, so fire it here, with the new consistent values. The
+  // root functions before the events: every leaf's, with the discrete
+  // states before them.
+  const int nr = assembly_.root_count();
+  g_before.assign(static_cast<std::size_t>(nr), 0.0);
+  g_after.assign(static_cast<std::size_t>(nr), 0.0);
+  for (const auto& L : leaves) assembly_.leaf_roots(L, t_, y, yp, before.data(), g_before.data() + L.root0);
   impl_->ida_before_reinit += impl_->ida_counters();
   for (int pass = 0;; ++pass) {
     consistent_start("re-initialization after an event");
