@@ -68,11 +68,10 @@ int ida_residual(sunrealtype t, N_Vector y, N_Vector yp, N_Vector r, void* user)
 // IDA zeroes the Jacobian before each evaluation (SUNMatZero). The sparse
 // matrix's own zero clears its index arrays too (in Debian's unoptimised
 // SUNDIALS, 4 % of sim1), which the fixed pattern would then rewrite every
-// time: ours clears the values only, and the pattern is written once.
-int zero_sparse_values(SUNMatrix A) {
-  std::fill_n(SUNSparseMatrix_Data(A), SUNSparseMatrix_NNZ(A), 0.0);
-  return SUNMAT_SUCCESS;
-}
+// time. Ours leaves the matrix as it is: the pattern is written once, and
+// every Jacobian (Assembly::jacobian and jacobian_fd) clears and writes
+// all the values itself.
+int keep_sparse_pattern(SUNMatrix) { return SUNMAT_SUCCESS; }
 
 int ida_jacobian(sunrealtype t, sunrealtype cj, N_Vector y, N_Vector yp, N_Vector, SUNMatrix J, void* user,
                  N_Vector, N_Vector, N_Vector) {
@@ -81,7 +80,7 @@ int ida_jacobian(sunrealtype t, sunrealtype cj, N_Vector y, N_Vector yp, N_Vecto
   const SparsityPattern& p = im->assembly->pattern();
   const LinearSolver solver = im->options->linear_solver;
   double* values = im->csc_values.data();
-  if (solver == LinearSolver::KLU) values = SUNSparseMatrix_Data(J);  // the pattern is in place (zero_sparse_values)
+  if (solver == LinearSolver::KLU) values = SUNSparseMatrix_Data(J);  // the pattern is in place (keep_sparse_pattern)
   std::fill(im->cj.begin(), im->cj.end(), cj);
   if (im->options->jacobian == JacobianMethod::AutomaticDifferentiation)
     im->assembly->jacobian(t, N_VGetArrayPointer(y), N_VGetArrayPointer(yp), im->ones.data(), im->cj.data(), values);
@@ -274,7 +273,7 @@ void Simulation::setup_ida() {
       if (im.J) {
         std::copy(P.colptr.begin(), P.colptr.end(), SUNSparseMatrix_IndexPointers(im.J));
         std::copy(P.rowind.begin(), P.rowind.end(), SUNSparseMatrix_IndexValues(im.J));
-        im.J->ops->zero = zero_sparse_values;
+        im.J->ops->zero = keep_sparse_pattern;
       }
       im.LS = SUNLinSol_KLU(im.y, im.J, im.ctx);
       if (im.LS) SUNLinSol_KLUSetOrdering(im.LS, options_.klu_ordering);
@@ -346,7 +345,7 @@ void Simulation::run() { advance_to(options_.t_end); }
 
 void Simulation::advance_to(double target) {
   if (!initialized_) initialize();
-  const auto wall = Clock::now();
+  const TimedInto timed(impl_->own.wall_time_s);
   Impl& im = *impl_;
   target = std::min(target, options_.t_end);
   const double eps = 1e-12 * std::max(1.0, std::abs(options_.t_end));
@@ -370,10 +369,7 @@ void Simulation::advance_to(double target) {
       interrupted_ = true;  // the state stays at the last output: nothing half-written
       break;
     }
-    if (flag < 0) {
-      im.own.wall_time_s += seconds_since(wall);
-      fail("IDASolve failed", flag);
-    }
+    if (flag < 0) fail("IDASolve failed", flag);
     if (by_step) emit_outputs_within_step(t_, t_reached);
     t_ = t_reached;
     if (by_step && flag != IDA_ROOT_RETURN && ++steps_since_output_ >= options_.output_steps) {
@@ -405,7 +401,6 @@ void Simulation::advance_to(double target) {
       break;
     }
   }
-  im.own.wall_time_s += seconds_since(wall);
 }
 
 namespace {

@@ -23,6 +23,20 @@ namespace fchps {
 using Clock = std::chrono::steady_clock;
 inline double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
+// Adds the time since its construction to `total` however the scope is
+// left: a failure thrown from an event handler still counts its run's time.
+class TimedInto {
+ public:
+  explicit TimedInto(double& total) : total_(total) {}
+  TimedInto(const TimedInto&) = delete;
+  TimedInto& operator=(const TimedInto&) = delete;
+  ~TimedInto() { total_ += seconds_since(start_); }
+
+ private:
+  double& total_;
+  const Clock::time_point start_ = Clock::now();
+};
+
 struct Simulation::Impl {
   Assembly* assembly = nullptr;
   const SolverOptions* options = nullptr;

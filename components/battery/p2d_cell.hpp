@@ -317,22 +317,33 @@ class P2DCell : public Atomic<P2DCell> {
     x[soc.index] = x[soc_n.index] = soc0();
   }
 
-  // Roots: 0 v - v_min, 1 v_max - v, then per electrode cell the surface
-  // stoichiometry margins (anode low/high, cathode low/high), then c_e.
-  int root_count() const override { return 2 + 2 * (Nn + Np) + Nx; }
+  // Roots: 0 v - v_min, 1 v_max - v, then the worst margin of each bound
+  // over the cells: 2 / 3 the anode's surface stoichiometry above
+  // theta_margin / below 1 - theta_margin, 4 / 5 the cathode's, 6 c_e above
+  // c_e_min. The smallest of continuous functions is continuous, so its
+  // first zero is the first cell's crossing, located as exactly as one root
+  // per cell would locate it; IDA's root check costs per function at every
+  // step, so 7 functions instead of 2 + 2 (N_neg + N_pos) + N_x.
+  enum Root { kVMin, kVMax, kAnodeLow, kAnodeHigh, kCathodeLow, kCathodeHigh, kElectrolyteLow, kRoots };
+  int root_count() const override { return kRoots; }
   void roots(const Local<double>& e, double* g) const override {
-    g[0] = e(v) - v_min();
-    g[1] = v_max() - e(v);
-    int r = 2;
-    for (int k = 0; k < Nn; ++k) {
-      g[r++] = e(theta_se_n[k]) - theta_margin();
-      g[r++] = 1.0 - theta_margin() - e(theta_se_n[k]);
-    }
-    for (int k = 0; k < Np; ++k) {
-      g[r++] = e(theta_se_p[k]) - theta_margin();
-      g[r++] = 1.0 - theta_margin() - e(theta_se_p[k]);
-    }
-    for (int k = 0; k < Nx; ++k) g[r++] = e(c_e[k]) - c_e_min();
+    g[kVMin] = e(v) - v_min();
+    g[kVMax] = v_max() - e(v);
+    const auto lowest = [&](VarArray a) {
+      double m = e(a[0]);
+      for (int k = 1; k < a.size(); ++k) m = std::min(m, e(a[k]));
+      return m;
+    };
+    const auto highest = [&](VarArray a) {
+      double m = e(a[0]);
+      for (int k = 1; k < a.size(); ++k) m = std::max(m, e(a[k]));
+      return m;
+    };
+    g[kAnodeLow] = lowest(theta_se_n) - theta_margin();
+    g[kAnodeHigh] = 1.0 - theta_margin() - highest(theta_se_n);
+    g[kCathodeLow] = lowest(theta_se_p) - theta_margin();
+    g[kCathodeHigh] = 1.0 - theta_margin() - highest(theta_se_p);
+    g[kElectrolyteLow] = lowest(c_e) - c_e_min();
   }
   // The radial grid's accuracy at an output (AtomicComponent::check_output).
   // In each particle the shells hold a surface-to-bulk difference Delta
@@ -387,27 +398,64 @@ class P2DCell : public Atomic<P2DCell> {
   void on_event(EventContext& ctx) const override {
     std::ostringstream msg;
     msg << "battery cell '" << path() << "': ";
-    const int w = ctx.which;
-    if (w == 0) {
-      msg << "terminal voltage reached the cut-off v_min = " << v_min() << " V";
-    } else if (w == 1) {
-      msg << "terminal voltage reached the charge cut-off v_max = " << v_max() << " V";
-    } else if (w < 2 + 2 * Nn) {
-      const int k = (w - 2) / 2;
-      msg << "anode surface stoichiometry theta_se_n[" << k << "] = " << ctx(theta_se_n[k]) << " left ("
-          << theta_margin() << ", " << 1 - theta_margin() << ") (" << ((w - 2) % 2 ? "saturation" : "depletion") << ")";
-    } else if (w < 2 + 2 * (Nn + Np)) {
-      const int k = (w - 2 - 2 * Nn) / 2;
-      msg << "cathode surface stoichiometry theta_se_p[" << k << "] = " << ctx(theta_se_p[k]) << " left ("
-          << theta_margin() << ", " << 1 - theta_margin() << ") (" << ((w - 2) % 2 ? "saturation" : "depletion") << ")";
-    } else {
-      const int k = w - 2 - 2 * (Nn + Np);
-      msg << "electrolyte concentration c_e[" << k << "] fell below c_e_min = " << c_e_min() << " mol/m3";
+    // The cell whose value set the root function: the lowest or the highest.
+    const auto worst = [&](VarArray a, bool low) {
+      int q = 0;
+      for (int k = 1; k < a.size(); ++k)
+        if (low ? ctx(a[k]) < ctx(a[q]) : ctx(a[k]) > ctx(a[q])) q = k;
+      return q;
+    };
+    const auto surface = [&](const char* electrode, const char* name, VarArray th, bool low, int first_cell) {
+      const int k = worst(th, low);
+      msg << electrode << " surface stoichiometry " << name << "[" << k << "] = " << ctx(th[k])
+          << " (x cell " << first_cell + k << ") left (" << theta_margin() << ", " << 1 - theta_margin() << ") ("
+          << (low ? "depletion" : "saturation") << ")";
+    };
+    // A cut-off crossed against the current (v rising to v_max on a
+    // discharge, falling to v_min on a charge) is no cut-off: the cell
+    // cannot do that, the model has left its range (a surface nearly
+    // emptied or filled, where the voltage runs away in microseconds).
+    const bool against = ctx.which == kVMax ? ctx(i) > 0 : ctx.which == kVMin && ctx(i) < 0;
+    const auto closest_surface = [&] {
+      const int qn = worst(theta_se_n, true), Qn = worst(theta_se_n, false);
+      const int qp = worst(theta_se_p, true), Qp = worst(theta_se_p, false);
+      const double margins[4] = {ctx(theta_se_n[qn]), 1 - ctx(theta_se_n[Qn]), ctx(theta_se_p[qp]),
+                                 1 - ctx(theta_se_p[Qp])};
+      const int m = static_cast<int>(std::min_element(margins, margins + 4) - margins);
+      const char* names[4] = {"theta_se_n", "theta_se_n", "theta_se_p", "theta_se_p"};
+      const int cells[4] = {qn, Qn, qp, Qp};
+      msg << "; the surface stoichiometry closest to its bounds is " << names[m] << "[" << cells[m]
+          << "] = " << ctx((m < 2 ? theta_se_n : theta_se_p)[cells[m]])
+          << " (a larger cell.theta_margin stops the run there)";
+    };
+    switch (ctx.which) {
+      case kVMin:
+      case kVMax:
+        if (against) {
+          msg << "terminal voltage " << (ctx.which == kVMax ? "rose to v_max = " : "fell to v_min = ")
+              << (ctx.which == kVMax ? v_max() : v_min()) << " V while " << (ctx(i) > 0 ? "discharging" : "charging")
+              << ": the model has left its range";
+          closest_surface();
+        } else if (ctx.which == kVMin) {
+          msg << "terminal voltage reached the cut-off v_min = " << v_min() << " V";
+        } else {
+          msg << "terminal voltage reached the charge cut-off v_max = " << v_max() << " V";
+        }
+        break;
+      case kAnodeLow: surface("anode", "theta_se_n", theta_se_n, true, 0); break;
+      case kAnodeHigh: surface("anode", "theta_se_n", theta_se_n, false, 0); break;
+      case kCathodeLow: surface("cathode", "theta_se_p", theta_se_p, true, Nn + Ns); break;
+      case kCathodeHigh: surface("cathode", "theta_se_p", theta_se_p, false, Nn + Ns); break;
+      default: {
+        const int k = worst(c_e, true);
+        msg << "electrolyte concentration c_e[" << k << "] = " << ctx(c_e[k]) << " mol/m3 fell below c_e_min = "
+            << c_e_min() << " mol/m3";
+      }
     }
     msg << " at t = " << ctx.t << " s (v = " << ctx(v) << " V, i = " << ctx(i) << " A, soc = " << ctx(soc) << ")";
     // Reaching a voltage cut-off is how a discharge ends; leaving the
     // physical range of a concentration is an error.
-    if (w <= 1) ctx.stop(msg.str());
+    if (ctx.which <= kVMax && !against) ctx.stop(msg.str());
     else throw SolverError(msg.str(), ctx.t);
   }
 
