@@ -518,6 +518,7 @@ nlohmann::ordered_json solver_stats_json(const SolverStats& st) {
           {"klu_analyses", st.klu_analyses},
           {"klu_factorizations", st.klu_factorizations},
           {"klu_refactorizations", st.klu_refactorizations},
+          {"jacobian_reuses", st.jacobian_reuses},
           {"reinits", st.reinits},
           {"ic_newton_iterations", st.ic_newton_iterations},
           {"events", st.events}};

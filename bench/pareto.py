@@ -39,6 +39,7 @@ SIM1 = [
     ("rtol 1e-7", ["run.rtol=1e-7", "run.atol=1e-9"]),
     ("SPMe filter", ["ekf.model=spme"]),
     ("step growth 10x, hold 0.8-1.2", FAST_STEP_GROWTH),
+    ("every Jacobian evaluated (no reuse)", ["run.jacobian_reuse_steps=0"]),
 ]
 SIM1_REFERENCE = ["run.rtol=1e-8", "run.atol=1e-9"]  # tighter atol: the restarts' Newton stalls at round-off
 TOLERANCES = {r: [f"run.rtol={r}", f"run.atol={r * 1e-2:g}"] for r in (1e-4, 1e-5, 1e-6)}
@@ -72,6 +73,7 @@ DISCHARGE = [
     ("rtol 1e-4", ["run.rtol=1e-4", "run.atol=1e-6"]),
     ("rtol 1e-7", ["run.rtol=1e-7", "run.atol=1e-9"]),
     ("step growth 10x, hold 0.8-1.2", FAST_STEP_GROWTH),
+    ("Jacobians formed up to 20 steps (sim1's setting)", ["run.jacobian_reuse_steps=20"]),
 ]
 DISCHARGE_REFERENCE = ["run.rtol=1e-10", "run.atol=1e-12"]
 C_RATES = [1, 10, 40]

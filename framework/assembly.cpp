@@ -367,6 +367,7 @@ struct Assembly::Traced {
   std::vector<double> y, yp;  // the start values traced at
   std::vector<std::vector<std::pair<int32_t, int32_t>>> local_nz;  // per leaf: (row, index in cols)
   std::vector<std::vector<std::pair<int32_t, int32_t>>> var_nz;    // per leaf: (row, local var)
+  std::vector<std::vector<std::pair<int32_t, int32_t>>> mass_nz;   // per leaf: (row, index in cols) of y' only
   std::size_t max_local = 0, max_rows = 0;
 };
 
@@ -391,6 +392,7 @@ Assembly::Traced Assembly::trace_patterns() {
   std::vector<std::pair<int64_t, int64_t>> entries;  // (col, row)
   t.local_nz.resize(leaves_.size());
   t.var_nz.resize(leaves_.size());
+  t.mass_nz.resize(leaves_.size());
   for (std::size_t li = 0; li < leaves_.size(); ++li) {
     Leaf& L = leaves_[li];
     const AtomicComponent& c = *L.component;
@@ -423,7 +425,10 @@ Assembly::Traced Assembly::trace_patterns() {
         const bool is_derivative = dep >= nl;
         const int j = is_derivative ? dep - nl : dep;
         const int g = L.global[j];
-        if (is_derivative) unknowns_[g].differential = true;
+        if (is_derivative) {
+          unknowns_[g].differential = true;
+          t.mass_nz[li].emplace_back(i, L.local_col[j]);
+        }
         entries.emplace_back(g, L.row0 + i);
         t.local_nz[li].emplace_back(i, L.local_col[j]);
         t.var_nz[li].emplace_back(i, j);
@@ -455,44 +460,68 @@ Assembly::Traced Assembly::trace_patterns() {
   return t;
 }
 
+namespace {
+// Sorted and without repeats.
+void make_unique(std::vector<std::pair<int32_t, int32_t>>& nz) {
+  std::sort(nz.begin(), nz.end());
+  nz.erase(std::unique(nz.begin(), nz.end()), nz.end());
+}
+
+// A component's non-zeros nz (row, index in cols) coloured over its local
+// rows, and grouped by sweep with the seeds of the columns `seeded` marks.
+Assembly::Leaf::Sweeps coloured_sweeps(const Assembly::Leaf& L, const std::vector<std::pair<int32_t, int32_t>>& nz,
+                                       const std::vector<char>& seeded, const SparsityPattern& pattern,
+                                       std::vector<int32_t>* colour_of = nullptr, int* colour_count = nullptr) {
+  const std::size_t nc = L.cols.size();
+  std::vector<std::vector<int32_t>> rows_of(nc);
+  for (const auto& [i, c] : nz) rows_of[c].push_back(i);
+  int colors = 0;
+  const std::vector<int32_t> color = greedy_column_coloring(L.component->equation_count(), rows_of, &colors);
+  if (nz.empty()) colors = 0;
+  const int sweeps = (colors + kLanes - 1) / kLanes;
+  Assembly::Leaf::Sweeps out;
+  std::vector<std::pair<int32_t, Assembly::Leaf::Entry>> by_sweep;
+  for (const auto& [i, c] : nz)
+    by_sweep.push_back({color[c] / kLanes, {i, color[c] % kLanes, pattern.slot(L.row0 + i, L.cols[c])}});
+  std::stable_sort(by_sweep.begin(), by_sweep.end(), [](const auto& p, const auto& q) { return p.first < q.first; });
+  out.entry_begin.assign(sweeps + 1, 0);
+  for (const auto& [s, en] : by_sweep) {
+    out.entries.push_back(en);
+    ++out.entry_begin[s + 1];
+  }
+  for (int s = 0; s < sweeps; ++s) out.entry_begin[s + 1] += out.entry_begin[s];
+  out.seed_begin.assign(sweeps + 1, 0);
+  for (int s = 0; s < sweeps; ++s) {
+    for (std::size_t j = 0; j < L.global.size(); ++j) {
+      const int32_t c = L.local_col[j];
+      if (seeded[c] && color[c] / kLanes == s) out.seeds.push_back({static_cast<int32_t>(j), color[c] % kLanes});
+    }
+    out.seed_begin[s + 1] = static_cast<int32_t>(out.seeds.size());
+  }
+  if (colour_of) *colour_of = color;
+  if (colour_count) *colour_count = colors;
+  return out;
+}
+}  // namespace
+
 // Per-component colouring of the distinct global columns (over the local
-// rows), the sweeps of 8 colours, and the CSC slot of every local non-zero.
+// rows), the sweeps of 8 colours, and the CSC slot of every local non-zero;
+// the same over the y' dependences alone for the mass matrix.
 void Assembly::color_components(Traced& t) {
   for (std::size_t li = 0; li < leaves_.size(); ++li) {
     Leaf& L = leaves_[li];
     auto& nz = t.local_nz[li];
-    std::sort(nz.begin(), nz.end());
-    nz.erase(std::unique(nz.begin(), nz.end()), nz.end());
-    const int nc = static_cast<int>(L.cols.size());
-    std::vector<std::vector<int32_t>> rows_of(nc);
-    for (const auto& [i, c] : nz) rows_of[c].push_back(i);
-    L.color = greedy_column_coloring(L.component->equation_count(), rows_of, &L.colors);
-    const int sweeps = (L.colors + kLanes - 1) / kLanes;
-    // Entries and seeds grouped by sweep (colour / kLanes), each with its lane.
-    std::vector<std::pair<int32_t, Leaf::Entry>> by_sweep;
-    for (const auto& [i, c] : nz)
-      by_sweep.push_back({L.color[c] / kLanes, {i, L.color[c] % kLanes, pattern_.slot(L.row0 + i, L.cols[c])}});
-    std::stable_sort(by_sweep.begin(), by_sweep.end(), [](const auto& p, const auto& q) { return p.first < q.first; });
-    L.entries.clear();
-    L.sweep_begin.assign(sweeps + 1, 0);
-    for (const auto& [s, en] : by_sweep) {
-      L.entries.push_back(en);
-      ++L.sweep_begin[s + 1];
-    }
-    for (int s = 0; s < sweeps; ++s) L.sweep_begin[s + 1] += L.sweep_begin[s];
-    L.seeds.clear();
-    L.seed_begin.assign(sweeps + 1, 0);
-    for (int s = 0; s < sweeps; ++s) {
-      for (std::size_t j = 0; j < L.global.size(); ++j) {
-        const int32_t c = L.color[L.local_col[j]];
-        if (c / kLanes == s) L.seeds.push_back({static_cast<int32_t>(j), c % kLanes});
-      }
-      L.seed_begin[s + 1] = static_cast<int32_t>(L.seeds.size());
-    }
+    make_unique(nz);
+    const std::size_t nc = L.cols.size();
+    L.jacobian_sweeps = coloured_sweeps(L, nz, std::vector<char>(nc, 1), pattern_, &L.color, &L.colors);
+    auto& mz = t.mass_nz[li];
+    make_unique(mz);
+    std::vector<char> has_derivative(nc, 0);
+    for (const auto& [i, c] : mz) has_derivative[c] = 1;
+    L.mass_sweeps = coloured_sweeps(L, mz, has_derivative, pattern_);
 
     auto& vz = t.var_nz[li];
-    std::sort(vz.begin(), vz.end());
-    vz.erase(std::unique(vz.begin(), vz.end()), vz.end());
+    make_unique(vz);
     L.row_begin.assign(L.component->equation_count() + 1, 0);
     L.row_entries.clear();
     for (const auto& [i, j] : vz) {
@@ -521,9 +550,11 @@ void Assembly::prepare_hot_path(const Traced& t) {
   fd_yp_.assign(n, 0.0);
   fd_r1_.assign(rows, 0.0);
   fd_r2_.assign(rows, 0.0);
-  std::vector<double> scratch(pattern_.nnz()), ones(n, 1.0);
+  zeros_.assign(n, 0.0);
+  ones_.assign(n, 1.0);
+  std::vector<double> scratch(pattern_.nnz());
   for (Leaf& L : leaves_)
-    L.hand_jacobian = hand_jacobian(L, 0.0, t.y.data(), t.yp.data(), ones.data(), ones.data(), scratch.data());
+    L.hand_jacobian = hand_jacobian(L, 0.0, t.y.data(), t.yp.data(), ones_.data(), ones_.data(), scratch.data());
 }
 
 void Assembly::color_columns() {
@@ -643,42 +674,51 @@ void Assembly::residual(double t, const double* y, const double* yp, double* r) 
   }
 }
 
+// One component's AD sweeps: the values once; each sweep seeds its
+// variables' lanes (y_j with a_j, y'_j with b_j), evaluates, scatters its
+// entries into their CSC slots and clears its seeds again.
+void Assembly::ad_sweeps(const Leaf& L, const Leaf::Sweeps& sweeps, double t, const double* y, const double* yp,
+                         const double* a, const double* b, double* values) const {
+  const int nr = L.component->equation_count();
+  for (std::size_t j = 0; j < L.global.size(); ++j) {
+    xj_[j] = Jet(y[L.global[j]]);
+    xpj_[j] = Jet(yp[L.global[j]]);
+  }
+  for (int s = 0; s < sweeps.count(); ++s) {
+    const Leaf::Seed* first = sweeps.seeds.data() + sweeps.seed_begin[s];
+    const Leaf::Seed* last = sweeps.seeds.data() + sweeps.seed_begin[s + 1];
+    for (const Leaf::Seed* sd = first; sd != last; ++sd) {
+      xj_[sd->var].d[sd->lane] = a[L.global[sd->var]];
+      xpj_[sd->var].d[sd->lane] = b[L.global[sd->var]];
+    }
+    std::fill(rj_.begin(), rj_.begin() + nr, Jet());
+    Local<Jet> e(Jet(t), xj_.data(), xpj_.data(), rj_.data(), discrete_.data() + L.discrete0);
+    L.component->residual(e);
+    for (int32_t k = sweeps.entry_begin[s]; k < sweeps.entry_begin[s + 1]; ++k) {
+      const Leaf::Entry& en = sweeps.entries[k];
+      values[en.slot] = rj_[en.row].d[en.lane];
+    }
+    for (const Leaf::Seed* sd = first; sd != last; ++sd) xj_[sd->var].d[sd->lane] = xpj_[sd->var].d[sd->lane] = 0.0;
+  }
+}
+
 void Assembly::jacobian(double t, const double* y, const double* yp, const double* a, const double* b,
                         double* values) const {
   std::fill(values, values + pattern_.nnz(), 0.0);
   for (const Leaf& L : leaves_) {
-    const std::size_t nl = L.global.size();
-    const int nr = L.component->equation_count();
-    if (use_hand_jacobians_ && L.hand_jacobian) {
-      hand_jacobian(L, t, y, yp, a, b, values);
-      continue;
-    }
-    // The values once; each sweep seeds its columns' lanes, evaluates,
-    // scatters and clears its seeds again.
-    for (std::size_t j = 0; j < nl; ++j) {
-      xj_[j] = Jet(y[L.global[j]]);
-      xpj_[j] = Jet(yp[L.global[j]]);
-    }
-    const int sweeps = static_cast<int>(L.sweep_begin.size()) - 1;
-    for (int s = 0; s < sweeps; ++s) {
-      const Leaf::Seed* first = L.seeds.data() + L.seed_begin[s];
-      const Leaf::Seed* last = L.seeds.data() + L.seed_begin[s + 1];
-      for (const Leaf::Seed* sd = first; sd != last; ++sd) {
-        xj_[sd->var].d[sd->lane] = a[L.global[sd->var]];
-        xpj_[sd->var].d[sd->lane] = b[L.global[sd->var]];
-      }
-      std::fill(rj_.begin(), rj_.begin() + nr, Jet());
-      Local<Jet> e(Jet(t), xj_.data(), xpj_.data(), rj_.data(), discrete_.data() + L.discrete0);
-      L.component->residual(e);
-      for (int32_t k = L.sweep_begin[s]; k < L.sweep_begin[s + 1]; ++k) {
-        const Leaf::Entry& en = L.entries[k];
-        values[en.slot] = rj_[en.row].d[en.lane];
-      }
-      for (const Leaf::Seed* sd = first; sd != last; ++sd) xj_[sd->var].d[sd->lane] = xpj_[sd->var].d[sd->lane] = 0.0;
-    }
+    if (use_hand_jacobians_ && L.hand_jacobian) hand_jacobian(L, t, y, yp, a, b, values);
+    else ad_sweeps(L, L.jacobian_sweeps, t, y, yp, a, b, values);
   }
   for (std::size_t f = 0; f < flow_sets_.size(); ++f)
     for (std::size_t k = 0; k < flow_sets_[f].size(); ++k) values[flow_slots_[f][k]] = a[flow_sets_[f][k]];
+}
+
+void Assembly::mass_matrix(double t, const double* y, const double* yp, double* values) const {
+  std::fill(values, values + pattern_.nnz(), 0.0);
+  for (const Leaf& L : leaves_) {
+    if (use_hand_jacobians_ && L.hand_jacobian) hand_jacobian(L, t, y, yp, zeros_.data(), ones_.data(), values);
+    else if (L.mass_sweeps.count() > 0) ad_sweeps(L, L.mass_sweeps, t, y, yp, zeros_.data(), ones_.data(), values);
+  }
 }
 
 bool Assembly::hand_jacobian(const Leaf& L, double t, const double* y, const double* yp, const double* a,

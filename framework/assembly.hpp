@@ -82,6 +82,11 @@ class Assembly {
   void residual(double t, const double* y, const double* yp, double* r) const;
   void jacobian(double t, const double* y, const double* yp, const double* a, const double* b,
                 double* values) const;
+  // dF/dy' alone at (t, y, yp) on the same pattern (zero where F does not
+  // depend on y'): with the Jacobian dF/dy + cj dF/dy' at one cj, the
+  // Jacobian at any other cj without a new evaluation. Costs only the
+  // components with derivatives in their equations, most in one sweep.
+  void mass_matrix(double t, const double* y, const double* yp, double* values) const;
   // Hand-written component Jacobians replace AD where they exist (default);
   // switch off to compare the two.
   void use_hand_jacobians(bool on) { use_hand_jacobians_ = on; }
@@ -103,11 +108,19 @@ class Assembly {
     std::vector<int32_t> color;       // colour of each cols entry
     int32_t colors = 0;
     struct Entry { int32_t row; int32_t lane; int64_t slot; };  // row local, lane of its column's colour
-    std::vector<Entry> entries;       // grouped by sweep
-    std::vector<int32_t> sweep_begin; // entries of sweep s: [sweep_begin[s], sweep_begin[s+1])
     struct Seed { int32_t var; int32_t lane; };  // a local variable seeded in one sweep
-    std::vector<Seed> seeds;          // grouped by sweep
-    std::vector<int32_t> seed_begin;  // seeds of sweep s: [seed_begin[s], seed_begin[s+1])
+    // The non-zeros and seeds of the AD sweeps (colour / 8), grouped by
+    // sweep: sweep s has entries [entry_begin[s], entry_begin[s+1]) and
+    // seeds [seed_begin[s], seed_begin[s+1]).
+    struct Sweeps {
+      std::vector<Entry> entries;
+      std::vector<int32_t> entry_begin;
+      std::vector<Seed> seeds;
+      std::vector<int32_t> seed_begin;
+      int count() const { return static_cast<int>(entry_begin.size()) - 1; }
+    };
+    Sweeps jacobian_sweeps;  // dF/dy and dF/dy' together, coloured over all the columns
+    Sweeps mass_sweeps;      // dF/dy' alone (mass_matrix), coloured over the y' columns
     // For hand-written Jacobians: (local variable, slot) per local row.
     std::vector<int32_t> row_begin;
     std::vector<std::pair<int32_t, int64_t>> row_entries;
@@ -156,6 +169,8 @@ class Assembly {
   void gather(const Leaf& L, const double* y, const double* yp) const;
   bool hand_jacobian(const Leaf& L, double t, const double* y, const double* yp, const double* a, const double* b,
                      double* values) const;
+  void ad_sweeps(const Leaf& L, const Leaf::Sweeps& sweeps, double t, const double* y, const double* yp,
+                 const double* a, const double* b, double* values) const;
 
   std::vector<Unknown> unknowns_;
   std::vector<std::string> equations_;
@@ -175,6 +190,7 @@ class Assembly {
   int32_t fd_colors_ = 0;
   // Scratch for the hot path, sized once.
   mutable std::vector<double> xd_, xpd_;
+  std::vector<double> zeros_, ones_;  // seeds for the hand-written Jacobians' mass part
   mutable std::vector<Jet> xj_, xpj_, rj_;
   mutable std::vector<double> fd_y_, fd_yp_, fd_r1_, fd_r2_;
 };

@@ -40,6 +40,7 @@ SolverStats& SolverStats::operator+=(const SolverStats& o) {
   klu_analyses += o.klu_analyses;
   klu_factorizations += o.klu_factorizations;
   klu_refactorizations += o.klu_refactorizations;
+  jacobian_reuses += o.jacobian_reuses;
   reinits += o.reinits;
   events += o.events;
   ic_newton_iterations += o.ic_newton_iterations;
@@ -73,6 +74,32 @@ int ida_residual(sunrealtype t, N_Vector y, N_Vector yp, N_Vector r, void* user)
 // all the values itself.
 int keep_sparse_pattern(SUNMatrix) { return SUNMAT_SUCCESS; }
 
+// SolverOptions::jacobian_reuse_steps: IDA asks for a new Jacobian when cj
+// has changed by more than a quarter, every 20 steps, and after a
+// convergence failure. For the first of these the kept parts give the new
+// Jacobian exactly in cj and as old in y as IDA's own reuse would keep it.
+void kept_or_new_jacobian(Simulation::Impl& im, double t, double cj, const double* y, const double* yp,
+                          double* values) {
+  long step = 0, conv_fails = 0;
+  IDAGetNumSteps(im.ida, &step);
+  IDAGetNumNonlinSolvConvFails(im.ida, &conv_fails);
+  const std::size_t nnz = im.kept_jacobian.size();
+  if (im.kept_reinits == im.own.reinits && conv_fails == im.kept_conv_fails && step >= im.kept_step &&
+      step - im.kept_step < im.options->jacobian_reuse_steps) {
+    const double dcj = cj - im.kept_cj;
+    for (std::size_t k = 0; k < nnz; ++k) values[k] = im.kept_jacobian[k] + dcj * im.kept_mass[k];
+    ++im.own.jacobian_reuses;
+    return;
+  }
+  im.assembly->jacobian(t, y, yp, im.ones.data(), im.cj.data(), values);
+  im.assembly->mass_matrix(t, y, yp, im.kept_mass.data());
+  std::copy(values, values + nnz, im.kept_jacobian.begin());
+  im.kept_cj = cj;
+  im.kept_step = step;
+  im.kept_conv_fails = conv_fails;
+  im.kept_reinits = im.own.reinits;
+}
+
 int ida_jacobian(sunrealtype t, sunrealtype cj, N_Vector y, N_Vector yp, N_Vector, SUNMatrix J, void* user,
                  N_Vector, N_Vector, N_Vector) {
   auto* im = static_cast<Simulation::Impl*>(user);
@@ -82,7 +109,10 @@ int ida_jacobian(sunrealtype t, sunrealtype cj, N_Vector y, N_Vector yp, N_Vecto
   double* values = im->csc_values.data();
   if (solver == LinearSolver::KLU) values = SUNSparseMatrix_Data(J);  // the pattern is in place (keep_sparse_pattern)
   std::fill(im->cj.begin(), im->cj.end(), cj);
-  if (im->options->jacobian == JacobianMethod::AutomaticDifferentiation)
+  if (im->options->jacobian == JacobianMethod::AutomaticDifferentiation && solver == LinearSolver::KLU &&
+      im->options->jacobian_reuse_steps > 0)
+    kept_or_new_jacobian(*im, t, cj, N_VGetArrayPointer(y), N_VGetArrayPointer(yp), values);
+  else if (im->options->jacobian == JacobianMethod::AutomaticDifferentiation)
     im->assembly->jacobian(t, N_VGetArrayPointer(y), N_VGetArrayPointer(yp), im->ones.data(), im->cj.data(), values);
   else
     im->assembly->jacobian_fd(t, N_VGetArrayPointer(y), N_VGetArrayPointer(yp), im->ones.data(), im->cj.data(),
@@ -134,6 +164,10 @@ Simulation::Simulation(Assembly& assembly, SolverOptions options)
   yp_.assign(n, 0.0);
   impl_->ones.assign(n, 1.0);
   impl_->cj.assign(n, 0.0);
+  if (options_.jacobian_reuse_steps > 0) {
+    impl_->kept_jacobian.assign(static_cast<std::size_t>(assembly_.pattern().nnz()), 0.0);
+    impl_->kept_mass.assign(impl_->kept_jacobian.size(), 0.0);
+  }
   const auto& leaves = assembly_.leaves();
   for (std::size_t k = 0; k < leaves.size(); ++k)
     if (leaves[k].component->checks_outputs()) checked_leaves_.push_back(static_cast<int>(k));

@@ -52,6 +52,13 @@ struct SolverOptions {
   double step_growth_max = 2.0;
   double step_hold_min = 1.0, step_hold_max = 2.0;
   long max_steps = 500000;
+  // When IDA asks for a new Jacobian dF/dy + cj dF/dy' only because cj has
+  // changed (the step size: after every restart it doubles about ten
+  // times), form it from the last evaluated one and its mass part dF/dy',
+  // exact in cj, if that one is at most jacobian_reuse_steps steps old and no
+  // convergence failure or restart came since (0: evaluate every time). IDA
+  // itself keeps an iteration matrix up to 20 steps.
+  long jacobian_reuse_steps = 0;
   InitMode init = InitMode::Consistent;
   std::vector<std::string> steady_states;  // for SteadyState; empty = all differential states
   // Start values by name that replace the components' own (a warm start,
@@ -72,6 +79,7 @@ struct SolverStats {
   long error_test_failures = 0, convergence_failures = 0, root_evals = 0;
   long klu_analyses = 0, klu_factorizations = 0, klu_refactorizations = 0;
   long reinits = 0, events = 0, ic_newton_iterations = 0;
+  long jacobian_reuses = 0;  // of jacobian_evals, formed from the kept parts (jacobian_reuse_steps)
   double wall_time_s = 0.0, residual_time_s = 0.0, jacobian_time_s = 0.0, linear_setup_time_s = 0.0;
   SolverStats& operator+=(const SolverStats& o);
 };

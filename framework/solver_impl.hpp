@@ -47,6 +47,12 @@ struct Simulation::Impl {
   SUNMatrix J = nullptr;
   SUNLinearSolver LS = nullptr;
   std::vector<double> ones, cj;  // Jacobian seeds: a_j = 1, b_j = cj
+  // The last evaluated Jacobian at kept_cj and its mass part dF/dy', with
+  // IDA's step and convergence-failure counts and our restart count then
+  // (SolverOptions::jacobian_reuse_steps).
+  std::vector<double> kept_jacobian, kept_mass;
+  double kept_cj = 0.0;
+  long kept_step = 0, kept_conv_fails = 0, kept_reinits = -1;
   std::vector<double> csc_values;  // for the dense and band solvers: CSC values, then scattered
   SolverStats ida_before_reinit;  // IDA's counters reset at IDAReInit: keep the sums
   SolverStats own;                // counters and timers kept by fchps itself

@@ -122,6 +122,11 @@ SystemBuild fchps_system(const FchpsConfig& c, const GivenValues* given) {
   b.options.output_interval = 0.5;
   b.options.rtol = 1e-6;
   b.options.atol = 1e-8;
+  // After each of the LQ split's restarts the step doubles about ten times,
+  // and IDA asks for a Jacobian at every doubling: formed from the kept one
+  // and its mass part, sim1 takes 15 % fewer instructions, step-20-35 and
+  // step-30-35 12-14 % (bench/results/profile.md), its figures within 2e-6.
+  b.options.jacobian_reuse_steps = 20;
   b.record = {"fc.P_st", "fc.lambda_O2", "fc.I_st", "fc.W_cp", "air_ctrl.W_cp_ref", "fc.v_st", "fc.v_cm", "fc.P_cm",
               "ekf.soc", "converter.I_conv", "converter.D", "lambda_cost.y", "fc.p_sm",
               // powers, the pack as a whole, the cell's observables

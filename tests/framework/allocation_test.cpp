@@ -39,7 +39,7 @@ TEST(HotPath, TheCounterSeesAllocations) {
   EXPECT_GE(allocations.load(), 2);
 }
 
-TEST(HotPath, ResidualAndJacobianDoNotAllocate) {
+TEST(HotPath, ResidualJacobianAndMassMatrixDoNotAllocate) {
   for (const auto& name : testing::all_targets()) {
     SCOPED_TRACE(name);
     auto model = std::move(testing::prepare(name).build.model);
@@ -51,6 +51,7 @@ TEST(HotPath, ResidualAndJacobianDoNotAllocate) {
     for (int k = 0; k < 10; ++k) {
       a.residual(0.1, y.data(), yp.data(), r.data());
       a.jacobian(0.1, y.data(), yp.data(), ones.data(), cj.data(), values.data());
+      a.mass_matrix(0.1, y.data(), yp.data(), values.data());
     }
     counting = false;
     EXPECT_EQ(allocations.load(), 0);

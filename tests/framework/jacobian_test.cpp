@@ -85,6 +85,43 @@ TEST(Jacobian, AssembledSystemsMatchFiniteDifferences) {
   }
 }
 
+// The mass matrix dF/dy' (its own colouring over the y' columns) is the
+// Jacobian's derivative part: equal to the Jacobian with a = 0, b = 1, and
+// with it the Jacobian at any cj follows from the one at another cj, for
+// every component type (AD and hand-written) and every run target.
+void expect_mass_matrix_is_the_derivative_part(Assembly& a, unsigned seed) {
+  Point p = random_point(a, seed);
+  const std::size_t nnz = static_cast<std::size_t>(a.pattern().nnz());
+  std::vector<double> mass(nnz), part(nnz), j1(nnz), j2(nnz);
+  a.mass_matrix(0.3, p.y.data(), p.yp.data(), mass.data());
+  std::vector<double> zeros(p.a.size(), 0.0), ones(p.a.size(), 1.0), cj2(p.a.size(), 2.0e4);
+  a.jacobian(0.3, p.y.data(), p.yp.data(), zeros.data(), ones.data(), part.data());
+  a.jacobian(0.3, p.y.data(), p.yp.data(), p.a.data(), p.b.data(), j1.data());
+  a.jacobian(0.3, p.y.data(), p.yp.data(), p.a.data(), cj2.data(), j2.data());
+  for (std::size_t k = 0; k < nnz; ++k) {
+    EXPECT_NEAR(mass[k], part[k], 1e-14 * std::max(1.0, std::abs(part[k]))) << "entry " << k;
+    const double formed = j1[k] + (cj2[0] - p.b[0]) * mass[k];
+    EXPECT_NEAR(formed, j2[k], 1e-12 * std::max({1.0, std::abs(j2[k]), std::abs(j1[k])})) << "entry " << k;
+  }
+}
+
+TEST(Jacobian, MassMatrixIsTheDerivativePart) {
+  for (const auto& entry : testing::library_instances()) {
+    SCOPED_TRACE(entry.label);
+    Assembly a = Assembly::isolated(*entry.atomic);
+    for (bool hand : {false, true}) {
+      a.use_hand_jacobians(hand);
+      expect_mass_matrix_is_the_derivative_part(a, 5);
+    }
+  }
+  for (const auto& name : testing::all_targets()) {
+    SCOPED_TRACE(name);
+    const PreparedRun p = testing::prepare(name);
+    Assembly a(*p.build.model);
+    expect_mass_matrix_is_the_derivative_part(a, 13);
+  }
+}
+
 TEST(Jacobian, SeedsSelectDerivativeColumns) {
   // With a = 0, b = 1 the matrix is dF/dy': for a capacitor that is C on its charge row.
   auto model = build_rc_charge();

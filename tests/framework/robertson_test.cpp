@@ -51,6 +51,19 @@ TEST(Robertson, MatchesSundialsReferenceTable) {
   EXPECT_EQ(st.jacobian_evals, 54);
 }
 
+// A run at the reference's rtol 1e-4 matches its table to 1e-3 wherever y1
+// lies above the absolute tolerance's reach.
+void expect_within_1e3_of_the_table(const testing::Run& run) {
+  const auto y1 = run.column("y1"), y3 = run.column("y3");
+  for (int k = 0; k < 12; ++k) {
+    SCOPED_TRACE("t = " + std::to_string(kOutputs[k].t));
+    if (kOutputs[k].y1 > 1e-5) {
+      EXPECT_LT(testing::relative_error(y1[k + 1], kOutputs[k].y1), 1e-3);
+    }
+    EXPECT_LT(testing::relative_error(y3[k + 1], kOutputs[k].y3), 1e-3);
+  }
+}
+
 // The step-size adaptivity settings reach IDA: faster growth with a narrow
 // hold band takes fewer steps and still matches the reference table (rtol
 // 1e-4) to 1e-3 wherever y1 lies above the absolute tolerance's reach; no
@@ -66,15 +79,26 @@ TEST(Robertson, StepGrowthSettingsChangeTheSteps) {
   };
   const auto fast = run_with(10.0, 0.8, 1.2);
   EXPECT_LT(fast.simulation->stats().steps, 350);  // 319 against IDA's 375
-  const auto y1 = fast.column("y1"), y3 = fast.column("y3");
-  for (int k = 0; k < 12; ++k) {
-    SCOPED_TRACE("t = " + std::to_string(kOutputs[k].t));
-    if (kOutputs[k].y1 > 1e-5) {
-      EXPECT_LT(testing::relative_error(y1[k + 1], kOutputs[k].y1), 1e-3);
-    }
-    EXPECT_LT(testing::relative_error(y3[k + 1], kOutputs[k].y3), 1e-3);
-  }
+  expect_within_1e3_of_the_table(fast);
   EXPECT_GT(run_with(1.0, 1.0, 1.0).simulation->stats().steps, 1000);  // 1 497
+}
+
+// Jacobians formed from the kept one and its mass part when IDA asks only
+// because cj changed: some are, the solution still matches the reference
+// table to the tolerance's accuracy, and without the setting none are.
+TEST(Robertson, JacobiansFormedFromTheKeptPartsKeepTheSolution) {
+  auto run_with = [](long reuse_steps) {
+    auto sc = testing::prepare("robertson");
+    SolverOptions o = sc.build.options;
+    o.jacobian_reuse_steps = reuse_steps;
+    return testing::simulate(std::move(sc.build.model), o, {"y1", "y3"});
+  };
+  const auto kept = run_with(20), fresh = run_with(0);
+  const SolverStats& s = kept.simulation->stats();
+  EXPECT_GT(s.jacobian_reuses, 0);
+  EXPECT_LT(s.jacobian_reuses, s.jacobian_evals);
+  EXPECT_EQ(fresh.simulation->stats().jacobian_reuses, 0);
+  expect_within_1e3_of_the_table(kept);
 }
 
 TEST(Robertson, MassIsConservedAlongTheTrajectory) {
