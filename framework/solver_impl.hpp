@@ -62,6 +62,7 @@ struct Simulation::Impl {
   int (*klu_setup)(SUNLinearSolver, SUNMatrix) = nullptr;
   bool klu_analyzed = false;
   bool pivot_again = false;  // the next factorisation pivots afresh (after a restart)
+  long conv_fails_at_setup = 0;  // IDA's Newton convergence failures at the last linear-solver setup
   std::unique_ptr<InitialNewton> newton;
   NewtonCounts newton_counts;  // reported as SolverStats::ic_newton_iterations
 

@@ -43,8 +43,24 @@ int klu_factor_again(SUNLinearSolver S, SUNMatrix A) {
   return content->last_flag;
 }
 
+// A refactorisation on the kept pivot sequence without SUNDIALS' condition
+// estimate after it (min/max |U_kk|, and when that is small a condest of
+// several solves, which in sim1 ran at one setup in six): what the estimate
+// guards against, a pivot sequence gone stale, shows where it matters, as a
+// Newton convergence failure, and klu_setup_counted then pivots afresh. The
+// row scaling stays: without it the factors round differently and
+// Robertson's run leaves SUNDIALS' own step sequence.
+int klu_refactor_kept_pivots(SUNLinearSolver S, SUNMatrix A) {
+  auto* content = static_cast<SUNLinearSolverContent_KLU>(S->content);
+  const int ok = sun_klu_refactor(SUNSparseMatrix_IndexPointers(A), SUNSparseMatrix_IndexValues(A),
+                                  SUNSparseMatrix_Data(A), content->symbolic, content->numeric, &content->common);
+  content->last_flag = ok ? SUNLS_SUCCESS : SUNLS_PACKAGE_FAIL_REC;
+  return content->last_flag;
+}
+
 // KLU's refactorisation reuses the pivot sequence of the last factorisation.
-// After a restart (the state may have jumped) or when a refactorisation
+// After a restart (the state may have jumped), after a Newton convergence
+// failure (the iteration matrix may be poor) or when a refactorisation
 // fails, factor again with pivoting instead: a stale pivot sequence can meet
 // an exact zero and look like a singular Jacobian.
 int klu_setup_counted(SUNLinearSolver S, SUNMatrix A) {
@@ -52,22 +68,25 @@ int klu_setup_counted(SUNLinearSolver S, SUNMatrix A) {
   const bool klu = im->options->linear_solver == LinearSolver::KLU;
   const bool first = klu ? static_cast<SUNLinearSolverContent_KLU>(S->content)->first_factorize != 0 : true;
   const auto start = Clock::now();
+  long conv_fails = 0;
+  IDAGetNumNonlinSolvConvFails(im->ida, &conv_fails);
+  const bool failed_since = conv_fails != im->conv_fails_at_setup;
+  im->conv_fails_at_setup = conv_fails;
   int flag;
-  if (klu && !first && im->pivot_again) {
+  if (klu && !first && (im->pivot_again || failed_since)) {
     flag = klu_factor_again(S, A);
     ++im->own.klu_factorizations;
-  } else {
-    flag = im->klu_setup(S, A);
-    if (first) {
-      im->own.klu_analyses += klu;
+  } else if (klu && !first) {
+    flag = klu_refactor_kept_pivots(S, A);
+    ++im->own.klu_refactorizations;
+    if (flag != SUNLS_SUCCESS) {
+      flag = klu_factor_again(S, A);
       ++im->own.klu_factorizations;
-    } else {
-      ++im->own.klu_refactorizations;
-      if (flag != SUNLS_SUCCESS) {
-        flag = klu_factor_again(S, A);
-        ++im->own.klu_factorizations;
-      }
     }
+  } else {  // KLU's first setup (analysis and factorisation); the dense and band solvers' every setup
+    flag = im->klu_setup(S, A);
+    im->own.klu_analyses += klu;
+    ++im->own.klu_factorizations;
   }
   im->pivot_again = false;
   im->own.linear_setup_time_s += seconds_since(start);
