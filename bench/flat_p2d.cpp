@@ -397,13 +397,19 @@ void FlatP2D::jacobian(const double* y, double cj, double* values) const {
   jacobian_entries(y, cj, fill);
 }
 
+// P2DCell's 7: the cut-offs, then each range bound's lowest margin over the cells.
 void FlatP2D::roots(const double* y, double* g) const {
   g[0] = y[o_v_] - v_min_;
   g[1] = v_max_ - y[o_v_];
-  int r = 2;
-  for (int q = 0; q < Nn; ++q) g[r++] = y[th_se_n(q)] - theta_margin_, g[r++] = 1.0 - theta_margin_ - y[th_se_n(q)];
-  for (int q = 0; q < Np; ++q) g[r++] = y[th_se_p(q)] - theta_margin_, g[r++] = 1.0 - theta_margin_ - y[th_se_p(q)];
-  for (int k = 0; k < Nx; ++k) g[r++] = y[ce(k)] - c_e_min_;
+  double n_lo = y[th_se_n(0)], n_hi = n_lo, p_lo = y[th_se_p(0)], p_hi = p_lo, c_lo = y[ce(0)];
+  for (int q = 1; q < Nn; ++q) n_lo = std::min(n_lo, y[th_se_n(q)]), n_hi = std::max(n_hi, y[th_se_n(q)]);
+  for (int q = 1; q < Np; ++q) p_lo = std::min(p_lo, y[th_se_p(q)]), p_hi = std::max(p_hi, y[th_se_p(q)]);
+  for (int k = 1; k < Nx; ++k) c_lo = std::min(c_lo, y[ce(k)]);
+  g[2] = n_lo - theta_margin_;
+  g[3] = 1.0 - theta_margin_ - n_hi;
+  g[4] = p_lo - theta_margin_;
+  g[5] = 1.0 - theta_margin_ - p_hi;
+  g[6] = c_lo - c_e_min_;
 }
 
 // ---------------------------------------------------------------- IDA + KLU

@@ -75,7 +75,7 @@ class FlatP2D {
   int64_t nnz() const { return static_cast<int64_t>(rowind_.size()); }
 
   // P2DCell's roots: v - v_min, v_max - v, surface stoichiometry margins, c_e floor.
-  int root_count() const { return 2 + 2 * (Nn + Np) + Nx; }
+  int root_count() const { return 7; }
   void roots(const double* y, double* g) const;
 
  private:

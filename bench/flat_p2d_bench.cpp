@@ -46,11 +46,11 @@ void BM_AbstractionCostEval(benchmark::State& state) {
 BENCHMARK(BM_AbstractionCostEval)->DenseRange(0, 3);
 
 // Arg: 0 assembled (Simulation on a built Assembly: consistent start, IDA,
-// events); 1 flat with P2DCell's 86 root functions, started from the
+// events); 1 flat with P2DCell's 7 root functions, started from the
 // assembled model's consistent (y, y') mapped by name (the same initial
 // conditions, computed once outside the timing; IDACalcIC still runs);
 // 2 the same with the cut-off root only (what a hand-written discharge
-// needs); 3 flat, 86 roots, from its own uniform start (IDACalcIC alone:
+// needs); 3 flat, 7 roots, from its own uniform start (IDACalcIC alone:
 // the algebraic y' start at 0, which costs IDA some extra steps). The Assembly's
 // construction (flattening, tracing, colouring), done once per model, is
 // reported apart as build_ms.
@@ -88,8 +88,8 @@ void BM_AbstractionCostDischarge(benchmark::State& state) {
       t_cut = r.t_stop, steps = r.steps, residuals = r.residual_evals, jacobians = r.jacobian_evals;
     }
   }
-  static const char* labels[] = {"assembled", "flat, 86 roots, same start", "flat, cut-off root only, same start",
-                                 "flat, 86 roots, own start"};
+  static const char* labels[] = {"assembled", "flat, 7 roots, same start", "flat, cut-off root only, same start",
+                                 "flat, 7 roots, own start"};
   state.SetLabel(labels[which]);
   state.counters["unknowns"] = which == 0 ? a.size() : f.size();
   state.counters["steps"] = static_cast<double>(steps);

@@ -96,7 +96,7 @@ def main(path):
     ratios = []
     pairs = [("residual", "BM_AbstractionCostEval/0", "BM_AbstractionCostEval/1"),
              ("Jacobian (AD vs hand-written)", "BM_AbstractionCostEval/2", "BM_AbstractionCostEval/3"),
-             ("1C discharge, same start, same 86 roots", "BM_AbstractionCostDischarge/0", "BM_AbstractionCostDischarge/1"),
+             ("1C discharge, same start, same 7 roots", "BM_AbstractionCostDischarge/0", "BM_AbstractionCostDischarge/1"),
              ("1C discharge vs flat with the cut-off root only", "BM_AbstractionCostDischarge/0",
               "BM_AbstractionCostDischarge/2"),
              ("1C discharge vs flat from its own start", "BM_AbstractionCostDischarge/0", "BM_AbstractionCostDischarge/3")]
