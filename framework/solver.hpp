@@ -57,7 +57,8 @@ struct SolverOptions {
   // times), form it from the last evaluated one and its mass part dF/dy',
   // exact in cj, if that one is at most jacobian_reuse_steps steps old and no
   // convergence failure or restart came since (0: evaluate every time). IDA
-  // itself keeps an iteration matrix up to 20 steps.
+  // itself keeps an iteration matrix up to 20 steps. KLU with the AD
+  // Jacobian only; the finite-difference, dense and band paths ignore it.
   long jacobian_reuse_steps = 0;
   InitMode init = InitMode::Consistent;
   std::vector<std::string> steady_states;  // for SteadyState; empty = all differential states

@@ -24,7 +24,7 @@ const Fields<SolverOptions>& solver_fields() {
         .integer("max_steps", &O::max_steps, 1, 1000000000L, "most integrator steps between two outputs")
         .integer("jacobian_reuse_steps", &O::jacobian_reuse_steps, 0, 1000000L,
                  "form a Jacobian asked for at a new c_j from the last one and its dF/dy' when that one is at most "
-                 "this many steps old (0: evaluate every time)")
+                 "this many steps old (0: evaluate every time; AD Jacobians with KLU)")
         .real("step_growth_max", &O::step_growth_max, "1", Range::closed(1, 1e6),
               "largest factor a step may grow by after an accepted step")
         .real("step_hold_min", &O::step_hold_min, "1", Range::closed(0, 1),
