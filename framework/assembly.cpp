@@ -470,16 +470,14 @@ void make_unique(std::vector<std::pair<int32_t, int32_t>>& nz) {
 // A component's non-zeros nz (row, index in cols) coloured over its local
 // rows, and grouped by sweep with the seeds of the columns `seeded` marks.
 Assembly::Leaf::Sweeps coloured_sweeps(const Assembly::Leaf& L, const std::vector<std::pair<int32_t, int32_t>>& nz,
-                                       const std::vector<char>& seeded, const SparsityPattern& pattern,
-                                       std::vector<int32_t>* colour_of = nullptr, int* colour_count = nullptr) {
+                                       const std::vector<char>& seeded, const SparsityPattern& pattern) {
   const std::size_t nc = L.cols.size();
   std::vector<std::vector<int32_t>> rows_of(nc);
   for (const auto& [i, c] : nz) rows_of[c].push_back(i);
-  int colors = 0;
-  const std::vector<int32_t> color = greedy_column_coloring(L.component->equation_count(), rows_of, &colors);
-  if (nz.empty()) colors = 0;
-  const int sweeps = (colors + kLanes - 1) / kLanes;
   Assembly::Leaf::Sweeps out;
+  const std::vector<int32_t> color = greedy_column_coloring(L.component->equation_count(), rows_of, &out.colors);
+  if (nz.empty()) out.colors = 0;
+  const int sweeps = (out.colors + kLanes - 1) / kLanes;
   std::vector<std::pair<int32_t, Assembly::Leaf::Entry>> by_sweep;
   for (const auto& [i, c] : nz)
     by_sweep.push_back({color[c] / kLanes, {i, color[c] % kLanes, pattern.slot(L.row0 + i, L.cols[c])}});
@@ -498,8 +496,6 @@ Assembly::Leaf::Sweeps coloured_sweeps(const Assembly::Leaf& L, const std::vecto
     }
     out.seed_begin[s + 1] = static_cast<int32_t>(out.seeds.size());
   }
-  if (colour_of) *colour_of = color;
-  if (colour_count) *colour_count = colors;
   return out;
 }
 }  // namespace
@@ -513,7 +509,7 @@ void Assembly::color_components(Traced& t) {
     auto& nz = t.local_nz[li];
     make_unique(nz);
     const std::size_t nc = L.cols.size();
-    L.jacobian_sweeps = coloured_sweeps(L, nz, std::vector<char>(nc, 1), pattern_, &L.color, &L.colors);
+    L.jacobian_sweeps = coloured_sweeps(L, nz, std::vector<char>(nc, 1), pattern_);
     auto& mz = t.mass_nz[li];
     make_unique(mz);
     std::vector<char> has_derivative(nc, 0);
@@ -589,13 +585,13 @@ int Assembly::differential_count() const {
 
 int Assembly::max_colors() const {
   int m = 0;
-  for (const auto& L : leaves_) m = std::max(m, L.colors);
+  for (const auto& L : leaves_) m = std::max(m, L.jacobian_sweeps.colors);
   return m;
 }
 
 int Assembly::total_sweeps() const {
   int s = 0;
-  for (const auto& L : leaves_) s += (L.colors + kLanes - 1) / kLanes;
+  for (const auto& L : leaves_) s += L.jacobian_sweeps.count();
   return s;
 }
 

@@ -105,8 +105,6 @@ class Assembly {
     // AD colouring (distinct global columns of this component).
     std::vector<int32_t> cols;        // distinct global columns
     std::vector<int32_t> local_col;   // local variable -> index in cols
-    std::vector<int32_t> color;       // colour of each cols entry
-    int32_t colors = 0;
     struct Entry { int32_t row; int32_t lane; int64_t slot; };  // row local, lane of its column's colour
     struct Seed { int32_t var; int32_t lane; };  // a local variable seeded in one sweep
     // The non-zeros and seeds of the AD sweeps (colour / 8), grouped by
@@ -117,6 +115,7 @@ class Assembly {
       std::vector<int32_t> entry_begin;
       std::vector<Seed> seeds;
       std::vector<int32_t> seed_begin;
+      int colors = 0;
       int count() const { return static_cast<int>(entry_begin.size()) - 1; }
     };
     Sweeps jacobian_sweeps;  // dF/dy and dF/dy' together, coloured over all the columns
