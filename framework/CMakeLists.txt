@@ -5,6 +5,7 @@ add_library(fchps_framework
   serial_vector_ops.cpp
   solver.cpp
   solver_klu.cpp
+  kept_pivot_lu.cpp
   solver_events.cpp
   initial_newton.cpp
   recorder.cpp

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "fchps/framework/initial_newton.hpp"
+#include "fchps/framework/kept_pivot_lu.hpp"
 #include "fchps/framework/solver.hpp"
 
 namespace fchps {
@@ -60,6 +61,8 @@ struct Simulation::Impl {
   // The linear solver's own ops, called by the wrappers of solver_klu.cpp.
   int (*klu_initialize)(SUNLinearSolver) = nullptr;
   int (*klu_setup)(SUNLinearSolver, SUNMatrix) = nullptr;
+  int (*klu_solve)(SUNLinearSolver, SUNMatrix, N_Vector, N_Vector, realtype) = nullptr;
+  KeptPivotLU kept_lu;  // KLU's last pivoting factorisation, refactorised and solved by our loops
   bool klu_analyzed = false;
   bool pivot_again = false;  // the next factorisation pivots afresh (after a restart)
   long conv_fails_at_setup = 0;  // IDA's Newton convergence failures at the last linear-solver setup

@@ -2,8 +2,10 @@
 // symbolic analysis at every IDAReInit although the pattern is fixed for the
 // whole run, and it reuses a stale pivot sequence after a restart; the
 // wrappers below keep the analysis, factor afresh where needed and count
-// analyses, factorisations and refactorisations. The ops receive only the
-// solver object, so a registry maps it back to its simulation.
+// analyses, factorisations and refactorisations. Between KLU's pivoting
+// factorisations, the refactorisations and solves are KeptPivotLU's (the
+// same arithmetic without KLU's per-call overhead). The ops receive only
+// the solver object, so a registry maps it back to its simulation.
 #include <mutex>
 #include <unordered_map>
 
@@ -30,16 +32,28 @@ Simulation::Impl* impl_of(SUNLinearSolver S) {
 int klu_initialize_keeping_analysis(SUNLinearSolver S) {
   Simulation::Impl* im = impl_of(S);
   if (im->klu_analyzed && im->options->reuse_klu_analysis) return SUNLS_SUCCESS;
+  im->kept_lu.invalidate();  // the next setup analyses and factors afresh
   return im->klu_initialize(S);
 }
 
+// KLU's factors copied into im's KeptPivotLU, for the refactorisations and
+// solves until the next pivoting factorisation (if the copy fails, KLU's
+// own refactorisations and solves carry on).
+void capture_factors(Simulation::Impl* im, SUNLinearSolver S, SUNMatrix A) {
+  auto* content = static_cast<SUNLinearSolverContent_KLU>(S->content);
+  im->kept_lu.capture(content->symbolic, content->numeric, &content->common, SUNSparseMatrix_IndexPointers(A),
+                      SUNSparseMatrix_IndexValues(A));
+}
+
 // A fresh numeric factorisation (partial pivoting) on the kept analysis.
-int klu_factor_again(SUNLinearSolver S, SUNMatrix A) {
+int klu_factor_again(Simulation::Impl* im, SUNLinearSolver S, SUNMatrix A) {
   auto* content = static_cast<SUNLinearSolverContent_KLU>(S->content);
   if (content->numeric) sun_klu_free_numeric(&content->numeric, &content->common);
   content->numeric = sun_klu_factor(SUNSparseMatrix_IndexPointers(A), SUNSparseMatrix_IndexValues(A),
                                     SUNSparseMatrix_Data(A), content->symbolic, &content->common);
   content->last_flag = content->numeric ? SUNLS_SUCCESS : SUNLS_PACKAGE_FAIL_REC;
+  im->kept_lu.invalidate();
+  if (content->numeric) capture_factors(im, S, A);
   return content->last_flag;
 }
 
@@ -50,8 +64,12 @@ int klu_factor_again(SUNLinearSolver S, SUNMatrix A) {
 // Newton convergence failure, and klu_setup_counted then pivots afresh. The
 // row scaling stays: without it the factors round differently and
 // Robertson's run leaves SUNDIALS' own step sequence.
-int klu_refactor_kept_pivots(SUNLinearSolver S, SUNMatrix A) {
+int klu_refactor_kept_pivots(Simulation::Impl* im, SUNLinearSolver S, SUNMatrix A) {
   auto* content = static_cast<SUNLinearSolverContent_KLU>(S->content);
+  if (im->kept_lu.valid()) {
+    content->last_flag = im->kept_lu.refactor(SUNSparseMatrix_Data(A)) ? SUNLS_SUCCESS : SUNLS_PACKAGE_FAIL_REC;
+    return content->last_flag;
+  }
   const int ok = sun_klu_refactor(SUNSparseMatrix_IndexPointers(A), SUNSparseMatrix_IndexValues(A),
                                   SUNSparseMatrix_Data(A), content->symbolic, content->numeric, &content->common);
   content->last_flag = ok ? SUNLS_SUCCESS : SUNLS_PACKAGE_FAIL_REC;
@@ -74,24 +92,35 @@ int klu_setup_counted(SUNLinearSolver S, SUNMatrix A) {
   im->conv_fails_at_setup = conv_fails;
   int flag;
   if (klu && !first && (im->pivot_again || failed_since)) {
-    flag = klu_factor_again(S, A);
+    flag = klu_factor_again(im, S, A);
     ++im->own.klu_factorizations;
   } else if (klu && !first) {
-    flag = klu_refactor_kept_pivots(S, A);
+    flag = klu_refactor_kept_pivots(im, S, A);
     ++im->own.klu_refactorizations;
     if (flag != SUNLS_SUCCESS) {
-      flag = klu_factor_again(S, A);
+      flag = klu_factor_again(im, S, A);
       ++im->own.klu_factorizations;
     }
   } else {  // KLU's first setup (analysis and factorisation); the dense and band solvers' every setup
     flag = im->klu_setup(S, A);
     im->own.klu_analyses += klu;
     ++im->own.klu_factorizations;
+    if (klu && flag == SUNLS_SUCCESS) capture_factors(im, S, A);
   }
   im->pivot_again = false;
   im->own.linear_setup_time_s += seconds_since(start);
   if (flag == SUNLS_SUCCESS) im->klu_analyzed = true;
   return flag;
+}
+
+// x = A^-1 b by the kept factors (what SUNDIALS' KLU solve computes, with
+// KLU's own factors when they could not be copied).
+int klu_solve_kept(SUNLinearSolver S, SUNMatrix A, N_Vector x, N_Vector b, realtype tol) {
+  Simulation::Impl* im = impl_of(S);
+  if (!im->kept_lu.valid()) return im->klu_solve(S, A, x, b, tol);
+  im->kept_lu.solve(N_VGetArrayPointer(b), N_VGetArrayPointer(x));
+  static_cast<SUNLinearSolverContent_KLU>(S->content)->last_flag = SUNLS_SUCCESS;
+  return SUNLS_SUCCESS;
 }
 
 }  // namespace
@@ -103,7 +132,11 @@ void patch_linear_solver_ops(Simulation::Impl& im) {
   }
   im.klu_initialize = im.LS->ops->initialize;
   im.klu_setup = im.LS->ops->setup;
-  if (im.options->linear_solver == LinearSolver::KLU) im.LS->ops->initialize = klu_initialize_keeping_analysis;
+  im.klu_solve = im.LS->ops->solve;
+  if (im.options->linear_solver == LinearSolver::KLU) {
+    im.LS->ops->initialize = klu_initialize_keeping_analysis;
+    im.LS->ops->solve = klu_solve_kept;
+  }
   im.LS->ops->setup = klu_setup_counted;
 }
 

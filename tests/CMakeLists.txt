@@ -5,6 +5,7 @@ add_executable(fchps_tests
   library_instances.cpp
   framework/dual_test.cpp
   framework/serial_vector_ops_test.cpp
+  framework/kept_pivot_lu_test.cpp
   framework/model_test.cpp
   framework/structure_test.cpp
   framework/jacobian_test.cpp
