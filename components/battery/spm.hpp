@@ -68,6 +68,7 @@ template <int Nr = 4, class P = double>
 struct SingleParticleModel : SpmFixedParameters {
   static_assert(Nr >= 2, "SingleParticleModel needs at least two radial nodes (centre and surface)");
   static constexpr int nx = Nr, nu = 1, ny = 1;
+  static constexpr bool affine_in_x = true;  // linear diffusion driven by the current (ExtendedKalmanFilter)
 
   // ---- the paper's Table 2 parameters
   P c_smax_p = 0.0, c_smax_n = 0.0;  // mol/m^3
@@ -215,6 +216,7 @@ struct SingleParticleModel : SpmFixedParameters {
 template <int Nr = 4, class P = double>
 struct SpmWithAnodeLag {
   static constexpr int nx = Nr + 1, nu = 1, ny = 1;
+  static constexpr bool affine_in_x = true;  // linear diffusion and lag, driven by the current (ExtendedKalmanFilter)
   SingleParticleModel<Nr, P> spm;
 
   template <class Q> SpmWithAnodeLag<Nr, Q> with_parameters() const { return {spm.template with_parameters<Q>()}; }

@@ -42,6 +42,7 @@ struct SpmeModel {
   static constexpr int Ne = Ne_n + Ne_s + Ne_p;
   static constexpr int ce0_index = Nr + 1;  // first electrolyte state
   static constexpr int nx = Nr + 1 + Ne, nu = 1, ny = 1;
+  static constexpr bool affine_in_x = true;  // linear diffusion in the particle and the electrolyte (ExtendedKalmanFilter)
 
   SpmWithAnodeLag<Nr, P> lag;  // cathode particle, anode lag, kinetics, ohmic drops
   // Electrolyte (always double: not among Table 2's parameters).

@@ -14,6 +14,12 @@
 // identity. The mean is propagated by `substeps` RK4 steps done in Dual
 // arithmetic, so F is the exact derivative of the discrete map the filter
 // actually uses, not an approximation of the ODE's sensitivity.
+// A model may declare `static constexpr bool affine_in_x = true;` when f is
+// A x + b(u) with A fixed (written so that no product of two x-dependent
+// values appears). Then F is the same at every sample: it is kept with the A
+// it was computed for, and while A is unchanged the mean is stepped on
+// Dual<0> (the Dual steps' value arithmetic without lanes: bit for bit their
+// values) and the kept F serves again.
 //
 // The filter's own scalar S is double. With S = Dual<M> (and a model whose
 // parameters are Dual<M>) the whole recursion (gain, Joseph update, Van Loan
@@ -124,23 +130,32 @@ class ExtendedKalmanFilter {
     P_ = symmetrised(P);
   }
   const Options& options() const { return options_; }
+  // Steps that reused a kept F (models affine in x; see the top of the file).
+  long steps_with_kept_jacobian() const { return step_memo_.served; }
 
   // The discrete map x_(k+1) = phi(x_k, u_k) (substeps RK4 steps over Ts) and
   // F = d phi / d x, exact to round-off because the steps run on Dual<nx>.
   std::pair<Vx, Mx> discrete_step(const Vx& x, const Vu& u) const {
-    const double dt = options_.sample_time / options_.substeps;
-    State X = seeded(x), k1, k2, k3, k4, stage;
-    for (int s = 0; s < options_.substeps; ++s) {
-      model_.f(X.data(), u.data(), k1.data());
-      for (int i = 0; i < nx; ++i) stage[i] = X[i] + (0.5 * dt) * k1[i];
-      model_.f(stage.data(), u.data(), k2.data());
-      for (int i = 0; i < nx; ++i) stage[i] = X[i] + (0.5 * dt) * k2[i];
-      model_.f(stage.data(), u.data(), k3.data());
-      for (int i = 0; i < nx; ++i) stage[i] = X[i] + dt * k3[i];
-      model_.f(stage.data(), u.data(), k4.data());
-      for (int i = 0; i < nx; ++i) X[i] += (dt / 6.0) * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
-    }
     std::pair<Vx, Mx> result;
+    if constexpr (kAffine) {
+      const Mx A = drift_jacobian(x, u);
+      if (step_memo_.valid && step_memo_.A == A) {
+        std::array<Dual<0, S>, nx> X;  // Dual's value arithmetic without lanes (it divides by reciprocals)
+        for (int i = 0; i < nx; ++i) X[i] = x[i];
+        rk4_steps(X, u);
+        for (int i = 0; i < nx; ++i) result.first[i] = X[i].v;
+        result.second = step_memo_.F;
+        ++step_memo_.served;
+        return result;
+      }
+      State X = seeded(x);
+      rk4_steps(X, u);
+      unpack(X, result.first, result.second);
+      step_memo_ = {true, A, result.second, step_memo_.served};
+      return result;
+    }
+    State X = seeded(x);
+    rk4_steps(X, u);
     unpack(X, result.first, result.second);
     return result;
   }
@@ -169,12 +184,7 @@ class ExtendedKalmanFilter {
     //   expm(M) = [[e^(-A Ts), Phi^-1 Qd], [0, Phi^T]],  Phi = e^(A Ts),
     // so Phi = (lower-right block)^T and Qd = Phi (upper-right block).
     // (Noise enters every state directly: G = I, so G Qc G^T = Qc.)
-    const State X = seeded(x);
-    State dXdt;
-    model_.f(X.data(), u.data(), dXdt.data());
-    Mx A;
-    Vx unused;
-    unpack(dXdt, unused, A);
+    const Mx A = drift_jacobian(x, u);
     // Qd depends on A alone (Qc and Ts are fixed): a model linear in x (the
     // SPM's diffusion) has the same A at every sample, and the last Qd then
     // serves again, bit for bit, without another 2nx x 2nx exponential.
@@ -198,6 +208,37 @@ class ExtendedKalmanFilter {
  private:
   using D = Dual<nx, S>;
   using State = std::array<D, nx>;
+  static constexpr bool kAffine = [] {
+    if constexpr (requires { Model::affine_in_x; }) return Model::affine_in_x && std::is_same_v<S, double>;
+    return false;
+  }();
+
+  // `substeps` RK4 steps over Ts on X (Dual with or without lanes: the same value arithmetic).
+  template <class T>
+  void rk4_steps(std::array<T, nx>& X, const Vu& u) const {
+    const double dt = options_.sample_time / options_.substeps;
+    std::array<T, nx> k1, k2, k3, k4, stage;
+    for (int s = 0; s < options_.substeps; ++s) {
+      model_.f(X.data(), u.data(), k1.data());
+      for (int i = 0; i < nx; ++i) stage[i] = X[i] + (0.5 * dt) * k1[i];
+      model_.f(stage.data(), u.data(), k2.data());
+      for (int i = 0; i < nx; ++i) stage[i] = X[i] + (0.5 * dt) * k2[i];
+      model_.f(stage.data(), u.data(), k3.data());
+      for (int i = 0; i < nx; ++i) stage[i] = X[i] + dt * k3[i];
+      model_.f(stage.data(), u.data(), k4.data());
+      for (int i = 0; i < nx; ++i) X[i] += (dt / 6.0) * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+    }
+  }
+  // A = df/dx at (x, u).
+  Mx drift_jacobian(const Vx& x, const Vu& u) const {
+    const State X = seeded(x);
+    State dXdt;
+    model_.f(X.data(), u.data(), dXdt.data());
+    Mx A;
+    Vx unused;
+    unpack(dXdt, unused, A);
+    return A;
+  }
 
   // x with dx_i/dx_j = delta_ij in the derivative lanes.
   static State seeded(const Vx& x) {
@@ -247,6 +288,12 @@ class ExtendedKalmanFilter {
     Mx A, Qd;
   };
   mutable NoiseMemo noise_memo_;
+  struct StepMemo {  // F of the last Dual step and the A it was taken with (affine models)
+    bool valid = false;
+    Mx A, F;
+    long served = 0;  // steps that used it
+  };
+  mutable StepMemo step_memo_;
   My R_;
 };
 

@@ -6,9 +6,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <random>
 #include <string>
 
 #include "fchps/components/battery/ocv_table.hpp"
+#include "fchps/components/battery/paper_filter.hpp"
 #include "fchps/components/battery/smith_cell.hpp"
 #include "fchps/components/battery/soc_sensitivity.hpp"
 #include "fchps/components/battery/spm.hpp"
@@ -229,6 +231,45 @@ TEST(SpmEkfModel, RunsInTheExtendedKalmanFilterAndRecoversSoc) {
   EXPECT_NEAR(truth.soc(xa.data()), truth.soc(x_true.data()), 1e-3);
   std::cout << "EKF on the 4-state SPM: true SOC " << truth.soc(x_true.data()) << ", estimate " << truth.soc(xa.data())
             << " (started 10 % off)\n";
+}
+
+// The filter models declare themselves affine in x, so the EKF keeps F and
+// steps the mean on doubles while A is unchanged. At states and currents
+// other than the first, that step is bit for bit the Dual step a fresh
+// filter takes (a model that were not affine would fail here).
+template <class M>
+void expect_kept_steps_equal_dual_steps(const M& model) {
+  using EKF = control::ExtendedKalmanFilter<M>;
+  static_assert(M::affine_in_x);
+  const auto x_rest = model.uniform_state(0.6);
+  typename EKF::Vx x0;
+  for (int i = 0; i < M::nx; ++i) x0[i] = x_rest[i];
+  const EKF prototype(model, {.sample_time = 1.0}, x0, EKF::Mx::Identity() * 1e-4, EKF::Mx::Identity() * 1e-10,
+                      EKF::My::Identity() * 1e-6);
+  EKF warmed = prototype;
+  typename EKF::Vu u;
+  u[0] = 3.0;
+  warmed.discrete_step(x0, u);
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> shift(-0.05, 0.05), current(-40.0, 40.0);
+  for (int trial = 0; trial < 20; ++trial) {
+    typename EKF::Vx x = x0;
+    for (int i = 0; i < M::nx; ++i) x[i] += shift(rng) * (i < M::nx - 1 ? 1.0 : 1e-3);
+    u[0] = current(rng);
+    const auto [x_kept, F_kept] = warmed.discrete_step(x, u);
+    EKF fresh = prototype;
+    const auto [x_dual, F_dual] = fresh.discrete_step(x, u);
+    EXPECT_TRUE((x_kept.array() == x_dual.array()).all()) << "trial " << trial << ": the mean differs";
+    EXPECT_TRUE((F_kept.array() == F_dual.array()).all()) << "trial " << trial << ": F differs";
+  }
+  EXPECT_EQ(warmed.steps_with_kept_jacobian(), 20);
+}
+
+TEST(SpmEkfModel, AffineFilterModelsKeepTheirStepJacobianBitForBit) {
+  const auto p = battery::smith_cell();
+  expect_kept_steps_equal_dual_steps(battery::PaperFilterModel{battery::PaperSpm::from(p, 0.5)});
+  expect_kept_steps_equal_dual_steps(SingleParticleModel<4>::from(p, 0.5));
+  expect_kept_steps_equal_dual_steps(battery::PaperSpmeModel::from(p, 0.5));
 }
 
 // The filter of the FCHPS (11 nodes plus the anode lag, Van Loan noise) on
