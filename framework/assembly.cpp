@@ -548,6 +548,11 @@ void Assembly::prepare_hot_path(const Traced& t) {
   fd_r2_.assign(rows, 0.0);
   zeros_.assign(n, 0.0);
   ones_.assign(n, 1.0);
+  for (Leaf& L : leaves_) {
+    bool consecutive = !L.global.empty();
+    for (std::size_t j = 1; j < L.global.size() && consecutive; ++j) consecutive = L.global[j] == L.global[0] + int32_t(j);
+    L.contiguous_from = consecutive ? L.global[0] : -1;
+  }
   std::vector<double> scratch(pattern_.nnz());
   for (Leaf& L : leaves_)
     L.hand_jacobian = hand_jacobian(L, 0.0, t.y.data(), t.yp.data(), ones_.data(), ones_.data(), scratch.data());
@@ -645,19 +650,21 @@ void Assembly::start_values(double* y, double* yp) const {
 
 // ---------------------------------------------------------------- hot path
 // A component's local y and y' from the global vectors, into the scratch.
-void Assembly::gather(const Leaf& L, const double* y, const double* yp) const {
+std::pair<const double*, const double*> Assembly::gather(const Leaf& L, const double* y, const double* yp) const {
+  if (L.contiguous_from >= 0) return {y + L.contiguous_from, yp + L.contiguous_from};
   const std::size_t nl = L.global.size();
   for (std::size_t j = 0; j < nl; ++j) {
     xd_[j] = y[L.global[j]];
     xpd_[j] = yp[L.global[j]];
   }
+  return {xd_.data(), xpd_.data()};
 }
 
 void Assembly::leaf_residual(const Leaf& L, double t, const double* y, const double* yp, const double* discrete,
                              double* rows) const {
-  gather(L, y, yp);
+  const auto [x, xp] = gather(L, y, yp);
   std::fill(rows, rows + L.component->equation_count(), 0.0);
-  Local<double> e(t, xd_.data(), xpd_.data(), rows, discrete + L.discrete0);
+  Local<double> e(t, x, xp, rows, discrete + L.discrete0);
   L.component->residual(e);
 }
 
@@ -719,8 +726,8 @@ void Assembly::mass_matrix(double t, const double* y, const double* yp, double* 
 
 bool Assembly::hand_jacobian(const Leaf& L, double t, const double* y, const double* yp, const double* a,
                              const double* b, double* values) const {
-  gather(L, y, yp);
-  const Local<double> e(t, xd_.data(), xpd_.data(), nullptr, discrete_.data() + L.discrete0);
+  const auto [x, xp] = gather(L, y, yp);
+  const Local<double> e(t, x, xp, nullptr, discrete_.data() + L.discrete0);
   JacobianWriter writer;
   writer.global_ = L.global.data();
   writer.a_ = a;
@@ -769,16 +776,16 @@ void Assembly::jacobian_fd(double t, const double* y, const double* yp, const do
 }
 
 void Assembly::check_output(const Leaf& L, double t, const double* y, const double* yp, OutputWarnings& w) const {
-  gather(L, y, yp);
-  const Local<double> e(t, xd_.data(), xpd_.data(), nullptr, discrete_.data() + L.discrete0);
+  const auto [x, xp] = gather(L, y, yp);
+  const Local<double> e(t, x, xp, nullptr, discrete_.data() + L.discrete0);
   L.component->check_output(e, w);
 }
 
 void Assembly::leaf_roots(const Leaf& L, double t, const double* y, const double* yp, const double* discrete,
                           double* g) const {
   if (L.component->root_count() == 0) return;
-  gather(L, y, yp);
-  const Local<double> e(t, xd_.data(), xpd_.data(), nullptr, discrete + L.discrete0);
+  const auto [x, xp] = gather(L, y, yp);
+  const Local<double> e(t, x, xp, nullptr, discrete + L.discrete0);
   L.component->roots(e, g);
 }
 

@@ -102,6 +102,10 @@ class Assembly {
     int32_t discrete0 = 0;            // first discrete state
     int32_t root0 = 0;                // first root function
     std::vector<int32_t> global;      // local variable -> global unknown
+    // The first unknown when the locals are consecutive unknowns (a cell's
+    // hundreds of locals usually are): the residual then reads y in place
+    // instead of gathering. -1 otherwise.
+    int32_t contiguous_from = -1;
     // AD colouring (distinct global columns of this component).
     std::vector<int32_t> cols;        // distinct global columns
     std::vector<int32_t> local_col;   // local variable -> index in cols
@@ -165,7 +169,8 @@ class Assembly {
   void prepare_hot_path(const Traced& t);
   void check_structure() const;
   void color_columns();
-  void gather(const Leaf& L, const double* y, const double* yp) const;
+  // The leaf's local values: y and yp in place, or gathered into xd_, xpd_.
+  std::pair<const double*, const double*> gather(const Leaf& L, const double* y, const double* yp) const;
   bool hand_jacobian(const Leaf& L, double t, const double* y, const double* yp, const double* a, const double* b,
                      double* values) const;
   void ad_sweeps(const Leaf& L, const Leaf::Sweeps& sweeps, double t, const double* y, const double* yp,
