@@ -32,25 +32,51 @@ void InitialNewton::factor(double t, const std::vector<double>& y, const std::ve
   }
   assembly_.jacobian(t, y.data(), yp.data(), seed_y_.data(), seed_yp_.data(), values_.data());
   forget_factors();
-  numeric_ = klu_l_factor(colptr_.data(), rowind_.data(), values_.data(), symbolic_, &common_);
   factored_for_ = unknown_is_y;
+  // The restarts after events solve for the same unknowns each time: the
+  // pivots of the last factorisation for them serve again, refactorised on
+  // the new values, unless they met a zero pivot or failed a Newton step.
+  if (!pivot_afresh_ && kept_.valid() && kept_for_ == unknown_is_y && kept_.refactor(values_.data())) {
+    factors_from_kept_ = true;
+    return;
+  }
+  pivot_afresh_ = false;
+  numeric_ = klu_l_factor(colptr_.data(), rowind_.data(), values_.data(), symbolic_, &common_);
+  if (numeric_ && common_.status != KLU_SINGULAR &&
+      kept_.capture(symbolic_, numeric_, &common_, colptr_.data(), rowind_.data()))
+    kept_for_ = unknown_is_y;
+  else
+    kept_.invalidate();
+}
+
+bool InitialNewton::has_factors() const { return factors_from_kept_ || numeric_ != nullptr; }
+
+bool InitialNewton::singular() const {
+  return !factors_from_kept_ && (!numeric_ || common_.status == KLU_SINGULAR);
+}
+
+void InitialNewton::apply_inverse(std::vector<double>& v) {
+  if (factors_from_kept_) kept_.solve(v.data(), v.data());
+  else klu_l_solve(symbolic_, numeric_, static_cast<SuiteSparse_long>(v.size()), 1, v.data(), &common_);
 }
 
 bool InitialNewton::solve_linear(double t, const std::vector<double>& y, const std::vector<double>& yp,
                                  const std::vector<char>& unknown_is_y, std::vector<double>& rhs) {
   const int n = assembly_.size();
   if (!symbolic_ || static_cast<int>(rhs.size()) != n) return false;
-  if (numeric_ && factored_for_ != unknown_is_y) forget_factors();
-  if (!numeric_) {
+  if (has_factors() && factored_for_ != unknown_is_y) forget_factors();
+  if (!has_factors()) {
     factor(t, y, yp, unknown_is_y);
-    if (numeric_ && common_.status == KLU_SINGULAR) forget_factors();
-    if (!numeric_) return false;
+    if (singular()) forget_factors();
+    if (!has_factors()) return false;
   }
-  return klu_l_solve(symbolic_, numeric_, n, 1, rhs.data(), &common_) != 0;
+  apply_inverse(rhs);
+  return true;
 }
 
 void InitialNewton::forget_factors() {
   if (numeric_) klu_l_free_numeric(&numeric_, &common_);
+  factors_from_kept_ = false;  // the kept pivots stay for the next factorisation
 }
 
 void InitialNewton::solve(double t, std::vector<double>& y, std::vector<double>& yp,
@@ -68,9 +94,9 @@ void InitialNewton::solve(double t, std::vector<double>& y, std::vector<double>&
     symbolic_ = klu_l_analyze(n, colptr_.data(), rowind_.data(), &common_);
     if (!symbolic_) throw SolverError(std::string(purpose) + ": KLU analysis failed", t);
   }
-  klu_l_symbolic* const symbolic = symbolic_;
-  klu_l_numeric*& numeric = numeric_;  // this solve's factors: kept after success (solve_linear), freed on failure
-  forget_factors();
+  forget_factors();  // this solve's factors: kept after success (solve_linear), freed on failure
+  atol_.resize(n);
+  for (int j = 0; j < n; ++j) atol_[j] = u[j].abs_tol > 0 ? u[j].abs_tol : atol_scale * u[j].nominal;
   auto norm2 = [&](const std::vector<double>& v) {
     double s = 0;
     for (double x : v) s += x * x;
@@ -78,8 +104,7 @@ void InitialNewton::solve(double t, std::vector<double>& y, std::vector<double>&
   };
   auto weight = [&](int j) {  // of the present iterate
     const double ref = unknown_is_y[j] ? y[j] : yp[j];
-    const double atol = u[j].abs_tol > 0 ? u[j].abs_tol : atol_scale * u[j].nominal;
-    return 1.0 / (std::max(rtol, 1e-10) * std::abs(ref) + atol);
+    return 1.0 / (std::max(rtol, 1e-10) * std::abs(ref) + atol_[j]);
   };
   assembly_.residual(t, y.data(), yp.data(), r.data());
   ++counts.residual_evals;
@@ -104,7 +129,7 @@ void InitialNewton::solve(double t, std::vector<double>& y, std::vector<double>&
     if (!chord) {  // a fresh Jacobian, factored with partial pivoting
       factor(t, y, yp, unknown_is_y);
       ++counts.jacobians;
-      if (!numeric || common_.status == KLU_SINGULAR) {
+      if (singular()) {
         const long col = common_.singular_col;
         std::string which = (col >= 0 && col < n) ? "'" + u[col].name + "'" : "?";
         forget_factors();
@@ -114,7 +139,7 @@ void InitialNewton::solve(double t, std::vector<double>& y, std::vector<double>&
                           t);
       }
       dx = r;
-      klu_l_solve(symbolic, numeric, n, 1, dx.data(), &common_);
+      apply_inverse(dx);
     }
     ++counts.iterations;
     // Damped step: halve until the residual norm decreases, or the
@@ -141,7 +166,7 @@ void InitialNewton::solve(double t, std::vector<double>& y, std::vector<double>&
         accepted = trial_norm <= (1.0 - 1e-4 * lambda) * rnorm;
         if (accepted) break;
         simplified = r;
-        klu_l_solve(symbolic, numeric, n, 1, simplified.data(), &common_);
+        apply_inverse(simplified);
         have_simplified = true;
         accepted = wnorm(simplified) <= (1.0 - 0.25 * lambda) * dx_norm;
         if (accepted) break;
@@ -160,6 +185,11 @@ void InitialNewton::solve(double t, std::vector<double>& y, std::vector<double>&
         chord = false;
         continue;
       }
+      if (factors_from_kept_) {  // a fresh Jacobian on another solve's pivots: pivot afresh
+        pivot_afresh_ = true;
+        chord = false;
+        continue;
+      }
       forget_factors();
       throw SolverError(std::string(purpose) + ": no damped Newton step decreases the residual; " +
                             worst_residuals(assembly_, r.data(), 5),
@@ -173,7 +203,7 @@ void InitialNewton::solve(double t, std::vector<double>& y, std::vector<double>&
     if (lambda == 1.0) {
       if (!have_simplified) {
         simplified = r;
-        klu_l_solve(symbolic, numeric, n, 1, simplified.data(), &common_);
+        apply_inverse(simplified);
       }
       chord = wnorm(simplified) <= 0.25 * dx_norm;
     }

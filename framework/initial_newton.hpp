@@ -9,7 +9,10 @@
 // not contract by 4x; otherwise the iteration goes on with the same factors
 // (a restart after an event starts close: one Jacobian instead of four). The
 // last factors are kept for one more linear solve (the derivatives of a
-// consistent start). Internal to the
+// consistent start). The pivots of the last pivoting factorisation for a set
+// of unknowns serve the next Jacobians for the same set (KeptPivotLU: the
+// restarts after events factor the same structure each time), until they
+// meet a zero pivot or a fresh Jacobian's step fails. Internal to the
 // framework (used by solver.cpp, and by the bench that compares it with
 // KINSOL).
 #pragma once
@@ -20,6 +23,7 @@
 #include <vector>
 
 #include "fchps/framework/assembly.hpp"
+#include "fchps/framework/kept_pivot_lu.hpp"
 
 namespace fchps {
 
@@ -60,8 +64,16 @@ class InitialNewton {
   // pivoting (null if KLU failed; singular factors are the caller's to name).
   void factor(double t, const std::vector<double>& y, const std::vector<double>& yp,
               const std::vector<char>& unknown_is_y);
-  klu_l_numeric* numeric_ = nullptr;  // the last solve's last factorisation
+  klu_l_numeric* numeric_ = nullptr;  // the last solve's last factorisation, if KLU's
   std::vector<char> factored_for_;     // its unknown_is_y
+  KeptPivotLU kept_;                   // the last pivoting factorisation's pivots and its factors
+  std::vector<char> kept_for_;         // their unknown_is_y
+  bool factors_from_kept_ = false;     // the last factorisation is kept_'s refactorisation
+  bool pivot_afresh_ = false;          // the next factorisation pivots (the kept pivots failed a step)
+  bool has_factors() const;
+  bool singular() const;               // the last factorisation found no pivot for some column
+  void apply_inverse(std::vector<double>& v);  // v = J^-1 v with the last factors
+  std::vector<double> atol_;           // absolute tolerance of each unknown in this solve
   std::vector<double> seed_y_, seed_yp_, values_;  // factor()'s seeds and Jacobian values, kept sized
   std::vector<SuiteSparse_long> colptr_, rowind_;  // KLU takes non-const index arrays
 };
