@@ -64,7 +64,7 @@ struct Simulation::Impl {
   int (*klu_solve)(SUNLinearSolver, SUNMatrix, N_Vector, N_Vector, realtype) = nullptr;
   KeptPivotLU kept_lu;  // KLU's last pivoting factorisation, refactorised and solved by our loops
   bool klu_analyzed = false;
-  bool pivot_again = false;  // the next factorisation pivots afresh (after a restart)
+  bool pivot_again = false;  // after a restart: the next factorisation pivots afresh unless kept_lu serves
   long conv_fails_at_setup = 0;  // IDA's Newton convergence failures at the last linear-solver setup
   std::unique_ptr<InitialNewton> newton;
   NewtonCounts newton_counts;  // reported as SolverStats::ic_newton_iterations

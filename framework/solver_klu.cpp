@@ -76,11 +76,14 @@ int klu_refactor_kept_pivots(Simulation::Impl* im, SUNLinearSolver S, SUNMatrix 
   return content->last_flag;
 }
 
-// KLU's refactorisation reuses the pivot sequence of the last factorisation.
-// After a restart (the state may have jumped), after a Newton convergence
-// failure (the iteration matrix may be poor) or when a refactorisation
-// fails, factor again with pivoting instead: a stale pivot sequence can meet
-// an exact zero and look like a singular Jacobian.
+// A refactorisation reuses the pivot sequence of the last factorisation.
+// After a Newton convergence failure (the iteration matrix may be poor) or
+// when a refactorisation meets a zero pivot, factor again with pivoting
+// instead: a stale pivot sequence can meet an exact zero and look like a
+// singular Jacobian. KeptPivotLU reports every zero pivot, so its pivots
+// also serve after a restart (sim1: 11 pivoting factorisations instead of
+// 64, 2 % fewer instructions); KLU's own refactorisation, which lets a
+// singleton's zero through, pivots afresh after each restart.
 int klu_setup_counted(SUNLinearSolver S, SUNMatrix A) {
   Simulation::Impl* im = impl_of(S);
   const bool klu = im->options->linear_solver == LinearSolver::KLU;
@@ -91,7 +94,7 @@ int klu_setup_counted(SUNLinearSolver S, SUNMatrix A) {
   const bool failed_since = conv_fails != im->conv_fails_at_setup;
   im->conv_fails_at_setup = conv_fails;
   int flag;
-  if (klu && !first && (im->pivot_again || failed_since)) {
+  if (klu && !first && ((im->pivot_again && !im->kept_lu.valid()) || failed_since)) {
     flag = klu_factor_again(im, S, A);
     ++im->own.klu_factorizations;
   } else if (klu && !first) {
