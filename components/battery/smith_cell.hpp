@@ -133,7 +133,8 @@ T limited_exp(const T& z) {
 // Negative electrode (Li_x C6), x = theta_n. Volts vs Li/Li+.
 template <class T>
 T U_n(const T& x) {
-  return 8.00229 + 5.0647 * x - 12.578 * sqrt(x) - 8.6322e-4 / x + 2.1765e-5 * pow(x, 1.5) -
+  const T sqrt_x = sqrt(x);  // x^1.5 = x sqrt(x): a square root instead of a library power
+  return 8.00229 + 5.0647 * x - 12.578 * sqrt_x - 8.6322e-4 / x + 2.1765e-5 * (x * sqrt_x) -
          0.46016 * exp(15.0 * (0.06 - x)) - 0.55364 * exp(-2.4326 * (x - 0.92));
 }
 
