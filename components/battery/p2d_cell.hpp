@@ -247,8 +247,8 @@ class P2DCell : public Atomic<P2DCell> {
     for (int k = 0; k < Nx; ++k) {
       const Cell c = cell(k);
       const S ce = smooth_positive(e(c_e[k]), dl);
-      const S kap = eps_brug[c.region] * kappa(ce, kappa_b());  // kappa_eff
       const S lnc = log(ce);
+      const S kap = eps_brug[c.region] * kappa_from_log(ce, lnc, kappa_b());  // kappa_eff
       const double rd = c.dx / (2.0 * eps_brug[c.region] * D_e());  // half-cell diffusion resistance
       S source_mol{}, source_charge{};
       if (c.region == 0) {

@@ -156,6 +156,14 @@ T kappa(const T& c_e, double b) {
   const T c = c_e * 1e-3;  // mol/L
   return 1.58 * c * exp(b * pow(c, 1.4));
 }
+// The same with ln(c_e) at hand (the P2D residual needs it for the
+// diffusion potential): c^1.4 = exp(1.4 (ln c_e - ln 1000)), an exponential
+// instead of a library power.
+template <class T>
+T kappa_from_log(const T& c_e, const T& ln_c_e, double b) {
+  const T c = c_e * 1e-3;  // mol/L
+  return 1.58 * c * exp(b * exp(1.4 * (ln_c_e - 6.907755278982137)));
+}
 
 // Open-circuit voltage [V] at a state of charge, both electrodes placed in
 // their windows at that SOC (docs/references/battery.md §1.1: 3.8922 V at 100 %,

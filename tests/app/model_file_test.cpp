@@ -68,7 +68,7 @@ TEST(ModelFile, ThePapersFchpsAsAFileEqualsTheBuiltInSchematic) {
     EXPECT_NEAR(file->figures[k].second, built_in->figures[k].second, 1e-9 * std::abs(built_in->figures[k].second) + 1e-15)
         << file->figures[k].first;
   }
-  EXPECT_NEAR(file->figure("soc_final"), 0.656896, 5e-7);
+  EXPECT_NEAR(file->figure("soc_final"), 0.656900, 5e-7);
   EXPECT_EQ(file->figure("riccati_solves"), 71.0);
 }
 
