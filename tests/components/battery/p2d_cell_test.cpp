@@ -59,6 +59,20 @@ TEST(P2DCell, ParametersAreStoredInTheCellsOwnCellParams) {
   EXPECT_THROW(P2DCell("bad", bad), ModelError);
 }
 
+// The residual's conductivity from ln c_e is the conductivity, value and
+// derivative, to a few units of round-off over the range c_e takes.
+TEST(SmithCell, ConductivityFromTheLogarithmIsTheConductivity) {
+  const double b = battery::smith_cell().kappa_exponent_coeff;
+  for (double c = 1.0; c < 5000.0; c *= 1.37) {
+    const double k = battery::kappa(c, b);
+    EXPECT_NEAR(battery::kappa_from_log(c, std::log(c), b), k, 1e-14 * k) << "c_e = " << c;
+    Dual<1> x(c);
+    x.d[0] = 1.0;
+    const Dual<1> a = battery::kappa(x, b), f = battery::kappa_from_log(x, log(x), b);
+    EXPECT_NEAR(f.d[0], a.d[0], 1e-12 * std::abs(a.d[0])) << "c_e = " << c;
+  }
+}
+
 TEST(SmithCell, ParametersInSIWithTheFourCorrections) {
   const auto p = battery::smith_cell();
   EXPECT_NEAR(battery::specific_area(p.neg, false), 1.74e6, 1.0);              // 3 eps_s / R_s = 1.74e4 1/cm
