@@ -47,17 +47,16 @@ bool KeptPivotLU::capture(klu_l_symbolic* symbolic, klu_l_numeric* numeric, klu_
     l_begin_[k + 1] = static_cast<Index>(l_row_.size());
     u_begin_[k + 1] = static_cast<Index>(u_row_.size());
   }
-  off_begin_.assign(fp_.begin(), fp_.begin() + n + 1);
   off_row_.assign(fi_.begin(), fi_.begin() + nzoff);
   off_value_.assign(fx_.begin(), fx_.begin() + nzoff);
   // The solve's columns of L and of the blocks above, empty ones left out
-  // (most are: the structure is thin), by block.
+  // (a singleton block has no L column), by block.
   l_columns_.clear(), off_columns_.clear();
   block_l_columns_.assign(nblocks + 1, 0), block_off_columns_.assign(nblocks + 1, 0);
   for (SuiteSparse_long block = 0; block < nblocks; ++block) {
     for (Index k = block_begin_[block]; k < block_begin_[block + 1]; ++k) {
       if (l_begin_[k + 1] > l_begin_[k]) l_columns_.push_back({k, l_begin_[k], l_begin_[k + 1]});
-      if (off_begin_[k + 1] > off_begin_[k]) off_columns_.push_back({k, off_begin_[k], off_begin_[k + 1]});
+      if (fp_[k + 1] > fp_[k]) off_columns_.push_back({k, static_cast<Index>(fp_[k]), static_cast<Index>(fp_[k + 1])});
     }
     block_l_columns_[block + 1] = static_cast<Index>(l_columns_.size());
     block_off_columns_[block + 1] = static_cast<Index>(off_columns_.size());

@@ -54,7 +54,7 @@ class KeptPivotLU {
   std::vector<double> row_scale_;      // in pivotal row order
   // L without its unit diagonal, U without its diagonal (kept apart), and
   // the blocks above the diagonal blocks, by pivotal column, in KLU's order.
-  std::vector<Index> l_begin_, l_row_, u_begin_, u_row_, off_begin_, off_row_;
+  std::vector<Index> l_begin_, l_row_, u_begin_, u_row_, off_row_;
   std::vector<double> l_value_, u_value_, u_diagonal_, off_value_;
   struct Column {
     Index k, begin, end;  // pivotal column k: entries begin..end-1
