@@ -649,7 +649,8 @@ void Assembly::start_values(double* y, double* yp) const {
 }
 
 // ---------------------------------------------------------------- hot path
-// A component's local y and y' from the global vectors, into the scratch.
+// A component's local y and y': in place when its unknowns are consecutive,
+// else gathered from the global vectors into the scratch.
 std::pair<const double*, const double*> Assembly::gather(const Leaf& L, const double* y, const double* yp) const {
   if (L.contiguous_from >= 0) return {y + L.contiguous_from, yp + L.contiguous_from};
   const std::size_t nl = L.global.size();

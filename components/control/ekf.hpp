@@ -137,8 +137,9 @@ class ExtendedKalmanFilter {
   // F = d phi / d x, exact to round-off because the steps run on Dual<nx>.
   std::pair<Vx, Mx> discrete_step(const Vx& x, const Vu& u) const {
     std::pair<Vx, Mx> result;
+    [[maybe_unused]] Mx A;
     if constexpr (kAffine) {
-      const Mx A = drift_jacobian(x, u);
+      A = drift_jacobian(x, u);
       if (step_memo_.valid && step_memo_.A == A) {
         std::array<Dual<0, S>, nx> X;  // Dual's value arithmetic without lanes (it divides by reciprocals)
         for (int i = 0; i < nx; ++i) X[i] = x[i];
@@ -148,15 +149,11 @@ class ExtendedKalmanFilter {
         ++step_memo_.served;
         return result;
       }
-      State X = seeded(x);
-      rk4_steps(X, u);
-      unpack(X, result.first, result.second);
-      step_memo_ = {true, A, result.second, step_memo_.served};
-      return result;
     }
     State X = seeded(x);
     rk4_steps(X, u);
     unpack(X, result.first, result.second);
+    if constexpr (kAffine) step_memo_ = {true, A, result.second, step_memo_.served};
     return result;
   }
 
