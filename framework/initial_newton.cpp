@@ -43,7 +43,7 @@ void InitialNewton::factor(double t, const std::vector<double>& y, const std::ve
   pivot_afresh_ = false;
   numeric_ = klu_l_factor(colptr_.data(), rowind_.data(), values_.data(), symbolic_, &common_);
   if (numeric_ && common_.status != KLU_SINGULAR &&
-      kept_.capture(symbolic_, numeric_, &common_, colptr_.data(), rowind_.data()))
+      kept_.capture(symbolic_, numeric_, &common_, colptr_.data(), rowind_.data(), values_.data()))
     kept_for_ = unknown_is_y;
   else
     kept_.invalidate();

@@ -13,11 +13,13 @@ void size_at_least_one(std::vector<T>& v, SuiteSparse_long n) {  // klu_l_extrac
 }  // namespace
 
 bool KeptPivotLU::capture(klu_l_symbolic* symbolic, klu_l_numeric* numeric, klu_l_common* common,
-                          const SuiteSparse_long* Ap, const SuiteSparse_long* Ai) {
+                          const SuiteSparse_long* Ap, const SuiteSparse_long* Ai, const double* Ax) {
   valid_ = false;
   if (!symbolic || !numeric || !common) return false;
   const SuiteSparse_long n = symbolic->n, nblocks = symbolic->nblocks;
   const SuiteSparse_long lnz = numeric->lnz, unz = numeric->unz, nzoff = numeric->nzoff;
+  // Their values are recomputed unscaled below, but klu_l_extract gives a
+  // part's pattern only with its values.
   size_at_least_one(lp_, n + 1), size_at_least_one(li_, lnz), size_at_least_one(lx_, lnz);
   size_at_least_one(up_, n + 1), size_at_least_one(ui_, unz), size_at_least_one(ux_, unz);
   size_at_least_one(fp_, n + 1), size_at_least_one(fi_, nzoff), size_at_least_one(fx_, nzoff);
@@ -27,28 +29,26 @@ bool KeptPivotLU::capture(klu_l_symbolic* symbolic, klu_l_numeric* numeric, klu_
     return false;
 
   n_ = static_cast<Index>(n);
-  scale_ = static_cast<int>(common->scale);
   block_begin_.assign(r_.begin(), r_.begin() + nblocks + 1);
   row_of_.assign(p_.begin(), p_.begin() + n);
   column_of_.assign(q_.begin(), q_.begin() + n);
-  row_scale_.assign(rs_.begin(), rs_.begin() + n);  // already in pivotal order (1 when KLU does not scale)
 
   // klu_l_extract puts L's unit diagonal first in each column and U's
-  // diagonal last; the entries between keep KLU's stored order.
-  l_begin_.assign(n + 1, 0), u_begin_.assign(n + 1, 0), u_diagonal_.assign(n, 0.0);
+  // diagonal last; the entries between keep KLU's stored order (the
+  // refactorisation computes them in that order, each final before use).
+  l_begin_.assign(n + 1, 0), u_begin_.assign(n + 1, 0), inverse_pivot_.assign(n, 0.0);
   l_row_.clear(), l_value_.clear(), u_row_.clear(), u_value_.clear();
   for (SuiteSparse_long k = 0; k < n; ++k) {
     if (lp_[k + 1] <= lp_[k] || li_[lp_[k]] != k || up_[k + 1] <= up_[k] || ui_[up_[k + 1] - 1] != k) return false;
     for (SuiteSparse_long p = lp_[k] + 1; p < lp_[k + 1]; ++p)
-      l_row_.push_back(static_cast<Index>(li_[p])), l_value_.push_back(lx_[p]);
+      l_row_.push_back(static_cast<Index>(li_[p])), l_value_.push_back(0.0);
     for (SuiteSparse_long p = up_[k]; p < up_[k + 1] - 1; ++p)
-      u_row_.push_back(static_cast<Index>(ui_[p])), u_value_.push_back(ux_[p]);
-    u_diagonal_[k] = ux_[up_[k + 1] - 1];
+      u_row_.push_back(static_cast<Index>(ui_[p])), u_value_.push_back(0.0);
     l_begin_[k + 1] = static_cast<Index>(l_row_.size());
     u_begin_[k + 1] = static_cast<Index>(u_row_.size());
   }
   off_row_.assign(fi_.begin(), fi_.begin() + nzoff);
-  off_value_.assign(fx_.begin(), fx_.begin() + nzoff);
+  off_value_.assign(nzoff, 0.0);
   // The solve's columns of L and of the blocks above, empty ones left out
   // (a singleton block has no L column), by block.
   l_columns_.clear(), off_columns_.clear();
@@ -67,16 +67,13 @@ bool KeptPivotLU::capture(klu_l_symbolic* symbolic, klu_l_numeric* numeric, klu_
   // off-diagonal slot, the others land in the block.
   inverse_row_.assign(n, 0);
   for (Index k = 0; k < n_; ++k) inverse_row_[row_of_[k]] = k;
-  const SuiteSparse_long nnz = Ap[n];
-  pivotal_row_of_entry_.resize(nnz);
-  for (SuiteSparse_long p = 0; p < nnz; ++p) pivotal_row_of_entry_[p] = inverse_row_[Ai[p]];
   scatter_begin_.assign(n + 1, 0), scatter_entry_.clear(), scatter_row_.clear(), scatter_off_.clear();
   Index slot = 0;
   for (SuiteSparse_long block = 0; block < nblocks; ++block) {
     for (Index k = block_begin_[block]; k < block_begin_[block + 1]; ++k) {
       const SuiteSparse_long col = column_of_[k];
       for (SuiteSparse_long p = Ap[col]; p < Ap[col + 1]; ++p) {
-        const Index row = pivotal_row_of_entry_[p];
+        const Index row = inverse_row_[Ai[p]];
         const bool off = row < block_begin_[block] && slot < nzoff;
         if (off && off_row_[slot] != row) return false;  // not KLU's layout: leave it to KLU
         scatter_entry_.push_back(static_cast<Index>(p));
@@ -89,24 +86,11 @@ bool KeptPivotLU::capture(klu_l_symbolic* symbolic, klu_l_numeric* numeric, klu_
   if (slot != nzoff) return false;
   work_.assign(n, 0.0), solve_work_.assign(n, 0.0);
   valid_ = true;
-  return true;
+  return refactor(Ax);
 }
 
 bool KeptPivotLU::refactor(const double* Ax) {
   if (!valid_) return false;
-  // The row scaling, as KLU's: maxima (or sums) of |a| in A's entry order
-  // (a NaN then propagates as it does there), empty rows scaled by 1.
-  if (scale_ > 0) {
-    std::fill(row_scale_.begin(), row_scale_.end(), 0.0);
-    const Index nnz = static_cast<Index>(pivotal_row_of_entry_.size());
-    for (Index p = 0; p < nnz; ++p) {
-      const double a = std::fabs(Ax[p]);
-      double& s = row_scale_[pivotal_row_of_entry_[p]];
-      s = scale_ == 1 ? s + a : (s > a ? s : a);
-    }
-    for (double& s : row_scale_)
-      if (s == 0.0) s = 1.0;
-  }
   double* x = work_.data();
   const Index nblocks = static_cast<Index>(block_begin_.size()) - 1;
   for (Index block = 0; block < nblocks; ++block) {
@@ -114,17 +98,17 @@ bool KeptPivotLU::refactor(const double* Ax) {
     if (k2 - k1 == 1) {  // a singleton: its pivot and the entries above the block
       double s = 0.0;
       for (Index e = scatter_begin_[k1]; e < scatter_begin_[k1 + 1]; ++e) {
-        const double v = Ax[scatter_entry_[e]] / row_scale_[scatter_row_[e]];
+        const double v = Ax[scatter_entry_[e]];
         if (scatter_off_[e] >= 0) off_value_[scatter_off_[e]] = v;
         else s = v;
       }
       if (s == 0.0) return fail_on_zero_pivot();  // KLU's refactorisation would pass it on to the solve
-      u_diagonal_[k1] = s;
+      inverse_pivot_[k1] = 1.0 / s;
       continue;
     }
     for (Index k = k1; k < k2; ++k) {
       for (Index e = scatter_begin_[k]; e < scatter_begin_[k + 1]; ++e) {
-        const double v = Ax[scatter_entry_[e]] / row_scale_[scatter_row_[e]];
+        const double v = Ax[scatter_entry_[e]];
         if (scatter_off_[e] >= 0) off_value_[scatter_off_[e]] = v;
         else x[scatter_row_[e]] = v;
       }
@@ -140,9 +124,10 @@ bool KeptPivotLU::refactor(const double* Ax) {
       const double ukk = x[k];
       x[k] = 0.0;
       if (ukk == 0.0) return fail_on_zero_pivot();
-      u_diagonal_[k] = ukk;
+      const double inverse = 1.0 / ukk;
+      inverse_pivot_[k] = inverse;
       for (Index p = l_begin_[k]; p < l_begin_[k + 1]; ++p) {
-        l_value_[p] = x[l_row_[p]] / ukk;
+        l_value_[p] = x[l_row_[p]] * inverse;
         x[l_row_[p]] = 0.0;
       }
     }
@@ -158,13 +143,13 @@ bool KeptPivotLU::fail_on_zero_pivot() {
 
 void KeptPivotLU::solve(const double* b, double* out) {
   double* x = solve_work_.data();
-  for (Index k = 0; k < n_; ++k) x[k] = b[row_of_[k]] / row_scale_[k];
+  for (Index k = 0; k < n_; ++k) x[k] = b[row_of_[k]];
   // Block back-substitution: each diagonal block by L then U, then its
   // columns' entries above it moved to the right-hand side.
   for (Index block = static_cast<Index>(block_begin_.size()) - 2; block >= 0; --block) {
     const Index k1 = block_begin_[block], k2 = block_begin_[block + 1];
     if (k2 - k1 == 1) {
-      x[k1] = x[k1] / u_diagonal_[k1];
+      x[k1] *= inverse_pivot_[k1];
     } else {
       for (Index c = block_l_columns_[block]; c < block_l_columns_[block + 1]; ++c) {
         const Column& col = l_columns_[c];
@@ -172,7 +157,7 @@ void KeptPivotLU::solve(const double* b, double* out) {
         for (Index p = col.begin; p < col.end; ++p) x[l_row_[p]] -= l_value_[p] * xk;
       }
       for (Index k = k2 - 1; k >= k1; --k) {
-        const double xk = x[k] / u_diagonal_[k];
+        const double xk = x[k] * inverse_pivot_[k];
         x[k] = xk;
         for (Index p = u_begin_[k]; p < u_begin_[k + 1]; ++p) x[u_row_[p]] -= u_value_[p] * xk;
       }

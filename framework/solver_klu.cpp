@@ -3,8 +3,8 @@
 // whole run, and it reuses a stale pivot sequence after a restart; the
 // wrappers below keep the analysis, factor afresh where needed and count
 // analyses, factorisations and refactorisations. Between KLU's pivoting
-// factorisations, the refactorisations and solves are KeptPivotLU's (the
-// same arithmetic without KLU's per-call overhead). The ops receive only
+// factorisations, the refactorisations and solves are KeptPivotLU's (KLU's
+// pivots, without its per-call overhead, its row scaling and divisions). The ops receive only
 // the solver object, so a registry maps it back to its simulation.
 #include <mutex>
 #include <unordered_map>
@@ -36,13 +36,13 @@ int klu_initialize_keeping_analysis(SUNLinearSolver S) {
   return im->klu_initialize(S);
 }
 
-// KLU's factors copied into im's KeptPivotLU, for the refactorisations and
-// solves until the next pivoting factorisation (if the copy fails, KLU's
-// own refactorisations and solves carry on).
+// KLU's pivots and pattern copied into im's KeptPivotLU, which refactorises
+// A on them, for the solves and refactorisations until the next pivoting
+// factorisation (if the copy fails, KLU's own carry on).
 void capture_factors(Simulation::Impl* im, SUNLinearSolver S, SUNMatrix A) {
   auto* content = static_cast<SUNLinearSolverContent_KLU>(S->content);
   im->kept_lu.capture(content->symbolic, content->numeric, &content->common, SUNSparseMatrix_IndexPointers(A),
-                      SUNSparseMatrix_IndexValues(A));
+                      SUNSparseMatrix_IndexValues(A), SUNSparseMatrix_Data(A));
 }
 
 // A fresh numeric factorisation (partial pivoting) on the kept analysis.

@@ -68,7 +68,9 @@ TEST(ModelFile, ThePapersFchpsAsAFileEqualsTheBuiltInSchematic) {
     EXPECT_NEAR(file->figures[k].second, built_in->figures[k].second, 1e-9 * std::abs(built_in->figures[k].second) + 1e-15)
         << file->figures[k].first;
   }
-  EXPECT_NEAR(file->figure("soc_final"), 0.656900, 5e-7);
+  // The paper's run, not another: its final SOC within the default
+  // tolerance's error (measured 7e-6 to 1.3e-5) of a rtol 1e-8 run's 0.656893.
+  EXPECT_NEAR(file->figure("soc_final"), 0.656893, 3e-5);
   EXPECT_EQ(file->figure("riccati_solves"), 71.0);
 }
 

@@ -1,14 +1,15 @@
 // KeptPivotLU against KLU itself: on matrices whose block triangular form
 // has singletons, larger blocks and entries above the blocks, hidden by
-// random row and column permutations, the refactorisation and the solve
-// give bit for bit what klu_l_refactor and klu_l_solve give, with each of
-// KLU's row scalings, and they solve the system. A zero pivot on the kept
-// sequence is reported, as KLU reports it.
+// random row and column permutations, the refactorisation and the solve on
+// KLU's pivots (chosen with each of KLU's row scalings) solve the system to
+// round-off and agree with klu_l_refactor and klu_l_solve to round-off. A
+// zero pivot on the kept sequence is reported, as KLU reports it.
 #include <gtest/gtest.h>
 #include <klu.h>
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <random>
 #include <vector>
@@ -55,9 +56,10 @@ Csc hidden_block_triangular(std::mt19937_64& rng) {
   return a;
 }
 
-void fill_values(Csc& a, std::mt19937_64& rng) {
+// Random values spread over 2 `decades` + 1 powers of ten.
+void fill_values(Csc& a, std::mt19937_64& rng, int decades) {
   std::uniform_real_distribution<double> u(-1.0, 1.0);
-  std::uniform_int_distribution<int> decade(-3, 3);
+  std::uniform_int_distribution<int> decade(-decades, decades);
   for (double& v : a.x) v = u(rng) * std::pow(10.0, decade(rng));
 }
 
@@ -72,12 +74,13 @@ class KeptPivotLUTest : public ::testing::TestWithParam<int> {  // KLU's row sca
     if (symbolic) klu_l_free_symbolic(&symbolic, &common);
   }
   void factor(Csc& a) {
+    TearDown();
     symbolic = klu_l_analyze(a.n, a.p.data(), a.i.data(), &common);
     ASSERT_NE(symbolic, nullptr);
     ASSERT_GT(symbolic->nblocks, 3) << "the test matrix should have a block triangular form";
     numeric = klu_l_factor(a.p.data(), a.i.data(), a.x.data(), symbolic, &common);
     ASSERT_NE(numeric, nullptr);
-    ASSERT_TRUE(lu.capture(symbolic, numeric, &common, a.p.data(), a.i.data()));
+    ASSERT_TRUE(lu.capture(symbolic, numeric, &common, a.p.data(), a.i.data(), a.x.data()));
   }
   klu_l_common common;
   klu_l_symbolic* symbolic = nullptr;
@@ -85,45 +88,59 @@ class KeptPivotLUTest : public ::testing::TestWithParam<int> {  // KLU's row sca
   KeptPivotLU lu;
 };
 
-TEST_P(KeptPivotLUTest, RefactorisationsAndSolvesAreKlusBitForBit) {
-  std::mt19937_64 rng(7 + GetParam());
-  Csc a = hidden_block_triangular(rng);
-  fill_values(a, rng);
-  factor(a);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  for (int round = 0; round < 5; ++round) {
-    if (round > 0) {  // new values on the same pattern, refactorised on the kept pivots by both
-      for (double& v : a.x) v *= 1.0 + 0.2 * u(rng);
-      ASSERT_TRUE(klu_l_refactor(a.p.data(), a.i.data(), a.x.data(), symbolic, numeric, &common));
-      ASSERT_TRUE(lu.refactor(a.x.data()));
-    }
-    std::vector<double> b(a.n);
-    for (double& v : b) v = u(rng);
-    std::vector<double> by_klu = b, ours(a.n);
-    ASSERT_TRUE(klu_l_solve(symbolic, numeric, a.n, 1, by_klu.data(), &common));
-    lu.solve(b.data(), ours.data());
-    for (SuiteSparse_long k = 0; k < a.n; ++k) ASSERT_EQ(ours[k], by_klu[k]) << "round " << round << ", x[" << k << "]";
-    // And it is the solution: A x = b to round-off.
-    std::vector<double> ax(a.n, 0.0);
-    double scale = 0.0;
-    for (SuiteSparse_long c = 0; c < a.n; ++c)
-      for (SuiteSparse_long p = a.p[c]; p < a.p[c + 1]; ++p) {
-        ax[a.i[p]] += a.x[p] * ours[c];
-        scale = std::max(scale, std::fabs(a.x[p] * ours[c]));
+// Values within one decade (condition numbers of 1e2-1e7 here) and over
+// seven (up to 1e16: then only the residual is a sharp check).
+TEST_P(KeptPivotLUTest, RefactorisationsAndSolvesAgreeWithKluToRoundOff) {
+  for (int decades : {0, 3}) {
+    SCOPED_TRACE("values over " + std::to_string(2 * decades + 1) + " decades");
+    std::mt19937_64 rng(7 + GetParam());
+    Csc a = hidden_block_triangular(rng);
+    fill_values(a, rng, decades);
+    factor(a);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    for (int round = 0; round < 5; ++round) {
+      if (round > 0) {  // new values on the same pattern, refactorised on the kept pivots by both
+        for (double& v : a.x) v *= 1.0 + 0.2 * u(rng);
+        ASSERT_TRUE(klu_l_refactor(a.p.data(), a.i.data(), a.x.data(), symbolic, numeric, &common));
+        ASSERT_TRUE(lu.refactor(a.x.data()));
       }
-    for (SuiteSparse_long r = 0; r < a.n; ++r) EXPECT_NEAR(ax[r], b[r], 1e-10 * (scale + 1.0)) << "row " << r;
+      std::vector<double> b(a.n);
+      for (double& v : b) v = u(rng);
+      std::vector<double> by_klu = b, ours(a.n);
+      ASSERT_TRUE(klu_l_solve(symbolic, numeric, a.n, 1, by_klu.data(), &common));
+      lu.solve(b.data(), ours.data());
+      // The same pivots, unscaled and multiplied by the pivots'
+      // reciprocals: KLU's solution to round-off, within a small multiple of
+      // the condition number times the rounding unit...
+      ASSERT_TRUE(klu_l_condest(a.p.data(), a.x.data(), symbolic, numeric, &common));
+      double largest = 0.0;
+      for (double v : by_klu) largest = std::max(largest, std::fabs(v));
+      const double bound = 64.0 * std::numeric_limits<double>::epsilon() * common.condest * largest;
+      for (SuiteSparse_long k = 0; k < a.n; ++k)
+        ASSERT_NEAR(ours[k], by_klu[k], bound) << "round " << round << ", x[" << k << "]";
+      // ...and the solution: A x = b to round-off (backward stable).
+      std::vector<double> ax(a.n, 0.0);
+      double scale = 0.0;
+      for (SuiteSparse_long c = 0; c < a.n; ++c)
+        for (SuiteSparse_long p = a.p[c]; p < a.p[c + 1]; ++p) {
+          ax[a.i[p]] += a.x[p] * ours[c];
+          scale = std::max(scale, std::fabs(a.x[p] * ours[c]));
+        }
+      for (SuiteSparse_long r = 0; r < a.n; ++r)
+        EXPECT_NEAR(ax[r], b[r], 1e-12 * (scale + 1.0)) << "round " << round << ", row " << r;
+    }
+    // The solve may overwrite its right-hand side.
+    std::vector<double> b(a.n, 1.0), separate(a.n);
+    lu.solve(b.data(), separate.data());
+    lu.solve(b.data(), b.data());
+    EXPECT_EQ(b, separate);
   }
-  // The solve may overwrite its right-hand side.
-  std::vector<double> b(a.n, 1.0), separate(a.n);
-  lu.solve(b.data(), separate.data());
-  lu.solve(b.data(), b.data());
-  EXPECT_EQ(b, separate);
 }
 
 TEST_P(KeptPivotLUTest, AZeroPivotOnTheKeptSequenceIsReported) {
   std::mt19937_64 rng(19 + GetParam());
   Csc a = hidden_block_triangular(rng);
-  fill_values(a, rng);
+  fill_values(a, rng, 3);
   factor(a);
   const std::vector<double> good = a.x;
   // A column of zeros makes the matrix singular: a pivot of its block is zero.
@@ -137,7 +154,7 @@ TEST_P(KeptPivotLUTest, AZeroPivotOnTheKeptSequenceIsReported) {
   EXPECT_FALSE(klu_l_refactor(a.p.data(), a.i.data(), a.x.data(), symbolic, numeric, &common));
   EXPECT_FALSE(lu.refactor(a.x.data()));
   EXPECT_FALSE(lu.valid());
-  ASSERT_TRUE(lu.capture(symbolic, numeric, &common, a.p.data(), a.i.data()));
+  ASSERT_TRUE(lu.capture(symbolic, numeric, &common, a.p.data(), a.i.data(), good.data()));
   // A singleton: KLU's refactorisation lets it through to a division by
   // zero in the solve; this one reports it.
   zero_column_in_block_of_size(1);
@@ -147,7 +164,7 @@ TEST_P(KeptPivotLUTest, AZeroPivotOnTheKeptSequenceIsReported) {
   klu_l_free_numeric(&numeric, &common);
   numeric = klu_l_factor(a.p.data(), a.i.data(), a.x.data(), symbolic, &common);
   ASSERT_NE(numeric, nullptr);
-  ASSERT_TRUE(lu.capture(symbolic, numeric, &common, a.p.data(), a.i.data()));
+  ASSERT_TRUE(lu.capture(symbolic, numeric, &common, a.p.data(), a.i.data(), a.x.data()));
   EXPECT_TRUE(lu.refactor(a.x.data()));
 }
 
