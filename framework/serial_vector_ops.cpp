@@ -91,6 +91,44 @@ FCHPS_VECTOR_KERNEL void scale(double c, N_Vector x, N_Vector z) {
   }
 }
 
+// z = sum_k c_k X_k, element by element in one pass. SUNDIALS' generic
+// N_VLinearCombination (the serial vectors' own fused kernel is off) makes
+// nvec passes instead: z = c_0 X_0 by the scaling, then z += c_k X_k by
+// the linear sum for k = 1, 2, ...; per element those are the same products
+// and sums in the same order as here (a coefficient of 1 or -1 changes no
+// bits), so the results are the same. The number of vectors is a template
+// argument so that the element loop vectorises.
+template <int N>
+[[gnu::always_inline]] inline void combine(const double* c, const N_Vector* X, double* zd, sunindextype n) {
+  const double* x[N];
+  double k[N];
+  for (int j = 0; j < N; ++j) x[j] = NV_DATA_S(X[j]), k[j] = c[j];
+  for (sunindextype i = 0; i < n; ++i) {
+    double sum = k[0] * x[0][i];
+    for (int j = 1; j < N; ++j) sum += k[j] * x[j][i];
+    zd[i] = sum;
+  }
+}
+FCHPS_VECTOR_KERNEL int linear_combination(int nvec, double* c, N_Vector* X, N_Vector z) {
+  if (nvec < 1) return -1;
+  bool z_read_later = false;  // then the passes see z's new values: keep them
+  for (int j = 1; j < nvec; ++j) z_read_later |= X[j] == z;
+  const sunindextype n = NV_LENGTH_S(z);
+  double* zd = NV_DATA_S(z);
+  if (!z_read_later) switch (nvec) {
+      case 1: return combine<1>(c, X, zd, n), 0;
+      case 2: return combine<2>(c, X, zd, n), 0;
+      case 3: return combine<3>(c, X, zd, n), 0;
+      case 4: return combine<4>(c, X, zd, n), 0;
+      case 5: return combine<5>(c, X, zd, n), 0;
+      case 6: return combine<6>(c, X, zd, n), 0;
+      default: break;
+    }
+  scale(c[0], X[0], z);
+  for (int j = 1; j < nvec; ++j) linear_sum(c[j], X[j], 1.0, z, z);
+  return 0;
+}
+
 // sum (x_i w_i)^2, in index order (a sequential sum: the compiler may not
 // reassociate it, so it is the same sum SUNDIALS forms).
 double weighted_square_sum(N_Vector x, N_Vector w) {
@@ -165,6 +203,7 @@ void install_fast_serial_ops(N_Vector v) {
   v->ops->nvmin = minimum;
   v->ops->nvlinearsum = linear_sum;
   v->ops->nvscale = scale;
+  v->ops->nvlinearcombination = linear_combination;
   v->ops->nvwrmsnorm = wrms_norm;
   v->ops->nvwrmsnormmask = wrms_norm_masked;
   v->ops->nvwsqrsumlocal = weighted_square_sum;

@@ -4,7 +4,9 @@
 // loops run at about 20 instructions per element, and they were half of the
 // instructions of an FCHPS run (callgrind: linear sums 28 %, weighted RMS
 // norms 12 %, scalings 12 %). install_fast_serial_ops replaces those entries
-// of a serial vector's operation table with loops compiled here; IDA's own
+// of a serial vector's operation table with loops compiled here, and adds a
+// one-pass linear combination of several vectors (SUNDIALS' generic one
+// makes a pass per vector: IDA's predictor and interpolation); IDA's own
 // vectors are clones and inherit the table. Every case does the arithmetic
 // that SUNDIALS' serial kernels document (the same products and sums, in the
 // same order, no reassociation), so results are bit-identical. The

@@ -1,13 +1,15 @@
 // The compiled serial vector kernels (framework/serial_vector_ops.cpp)
 // against SUNDIALS' own serial kernels, bit for bit: every special case of
 // the linear sum (coefficients 1, -1, equal, opposite, general) with every
-// aliasing of the output, the scalings, the weighted RMS norms (plain and
-// masked) and the element-wise operations.
+// aliasing of the output, the linear combinations of 1 to 7 vectors (against
+// SUNDIALS' generic passes) with each aliasing, the scalings, the weighted
+// RMS norms (plain and masked) and the element-wise operations.
 #include <gtest/gtest.h>
 
 #include <sundials/sundials_context.h>
 
 #include <cmath>
+#include <algorithm>
 #include <cstring>
 #include <random>
 #include <vector>
@@ -65,6 +67,38 @@ TEST_F(SerialVectorOps, LinearSumEqualsSundialsInEveryCaseAndAliasing) {
         ++checked;
       }
   EXPECT_EQ(checked, 147);
+}
+
+TEST_F(SerialVectorOps, LinearCombinationEqualsSundialsPassesForEveryCountAndAliasing) {
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(-3.0, 3.0);
+  std::vector<std::vector<double>> values(8);
+  for (auto& v : values)
+    for (sunindextype i = 0; i < n; ++i) v.push_back(u(rng) * std::pow(10.0, (i % 5) - 2));
+  const double coefficients[] = {1.0, -1.0, 0.37, 1.0, -2.5, 1e-3, -1.0};
+  int checked = 0;
+  for (int nvec = 1; nvec <= 7; ++nvec)
+    for (int out = -1; out < nvec; ++out) {  // z distinct (-1) or z = X[out]
+      std::vector<N_Vector> fast, ref;       // X[0..nvec-1] and a separate z last
+      for (int k = 0; k <= nvec; ++k)
+        for (auto* set : {&fast, &ref}) {
+          N_Vector x = N_VNew_Serial(n, ctx);
+          std::memcpy(NV_DATA_S(x), values[k].data(), n * sizeof(double));
+          if (set == &fast) install_fast_serial_ops(x);
+          set->push_back(x);
+        }
+      ASSERT_EQ(ref[0]->ops->nvlinearcombination, nullptr) << "SUNDIALS' generic passes are the reference";
+      const int z = out < 0 ? nvec : out;
+      double c[7];
+      std::copy(coefficients, coefficients + nvec, c);
+      ASSERT_EQ(N_VLinearCombination(nvec, c, fast.data(), fast[z]), 0);
+      ASSERT_EQ(N_VLinearCombination(nvec, c, ref.data(), ref[z]), 0);
+      for (int k = 0; k <= nvec; ++k) EXPECT_TRUE(same_bits(fast[k], ref[k])) << nvec << " vectors, z " << z << ", vector " << k;
+      free(fast);
+      free(ref);
+      ++checked;
+    }
+  EXPECT_EQ(checked, 35);
 }
 
 TEST_F(SerialVectorOps, ScaleNormsAndElementwiseEqualSundials) {
