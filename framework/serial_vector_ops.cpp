@@ -9,9 +9,11 @@ namespace {
 // Element-wise kernels come in an AVX2 version and a baseline one, chosen
 // once at load time by the processor (GCC's function multiversioning): twice
 // the lanes where the machine has them, a portable binary everywhere. No FMA,
-// so the arithmetic and results are the same in both. The weighted sums stay
-// sequential, in SUNDIALS' order: partial sums would be faster, but their
-// round-off moves IDA's step choices (sim1: 3 351 -> 3 410 steps).
+// so the arithmetic and results are the same in both. The weighted sum of
+// squares is formed by partial sums, not in SUNDIALS' order: it then rounds
+// differently (IDA's step choices move by round-off: sim1 3 361 -> 3 425
+// steps), but a running sum waits on every addition (sim1's whole process
+// 0.96x with partial sums).
 #if defined(__x86_64__) && defined(__GLIBC__) && defined(__GNUC__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__)
 #define FCHPS_VECTOR_KERNEL __attribute__((target_clones("avx2", "default")))
 #else
@@ -129,17 +131,24 @@ FCHPS_VECTOR_KERNEL int linear_combination(int nvec, double* c, N_Vector* X, N_V
   return 0;
 }
 
-// sum (x_i w_i)^2, in index order (a sequential sum: the compiler may not
-// reassociate it, so it is the same sum SUNDIALS forms).
-double weighted_square_sum(N_Vector x, N_Vector w) {
+// sum (x_i w_i)^2 by eight partial sums (element i into sum i mod 8),
+// added pairwise at the end: independent additions that vectorise, where
+// one running sum waits on each addition's latency.
+FCHPS_VECTOR_KERNEL double weighted_square_sum(N_Vector x, N_Vector w) {
   const auto [n, xd] = view(x);
   const double* wd = NV_DATA_S(w);
-  double sum = 0.0;
-  for (sunindextype i = 0; i < n; ++i) {
+  double s[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+  sunindextype i = 0;
+  for (; i + 8 <= n; i += 8)
+    for (int j = 0; j < 8; ++j) {
+      const double p = xd[i + j] * wd[i + j];
+      s[j] += p * p;
+    }
+  for (int j = 0; i < n; ++i, ++j) {
     const double p = xd[i] * wd[i];
-    sum += p * p;
+    s[j] += p * p;
   }
-  return sum;
+  return ((s[0] + s[4]) + (s[1] + s[5])) + ((s[2] + s[6]) + (s[3] + s[7]));
 }
 double weighted_square_sum_masked(N_Vector x, N_Vector w, N_Vector id) {
   const auto [n, xd] = view(x);

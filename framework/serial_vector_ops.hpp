@@ -7,9 +7,10 @@
 // of a serial vector's operation table with loops compiled here, and adds a
 // one-pass linear combination of several vectors (SUNDIALS' generic one
 // makes a pass per vector: IDA's predictor and interpolation); IDA's own
-// vectors are clones and inherit the table. Every case does the arithmetic
-// that SUNDIALS' serial kernels document (the same products and sums, in the
-// same order, no reassociation), so results are bit-identical. The
+// vectors are clones and inherit the table. Every case but the weighted norm
+// does the arithmetic that SUNDIALS' serial kernels document (the same
+// products and sums, in the same order, no reassociation), so results are
+// bit-identical; the norm sums by partial sums (round-off apart). The
 // element-wise kernels also come in an AVX2 version, picked at load time
 // where the processor has it (the same arithmetic, twice the lanes).
 #pragma once

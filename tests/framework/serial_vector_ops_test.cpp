@@ -2,8 +2,9 @@
 // against SUNDIALS' own serial kernels, bit for bit: every special case of
 // the linear sum (coefficients 1, -1, equal, opposite, general) with every
 // aliasing of the output, the linear combinations of 1 to 7 vectors (against
-// SUNDIALS' generic passes) with each aliasing, the scalings, the weighted
-// RMS norms (plain and masked) and the element-wise operations.
+// SUNDIALS' generic passes) with each aliasing, the scalings, the masked
+// weighted RMS norm and the element-wise operations; the plain norm (partial
+// sums) to round-off, on a length that leaves a remainder.
 #include <gtest/gtest.h>
 
 #include <sundials/sundials_context.h>
@@ -115,8 +116,11 @@ TEST_F(SerialVectorOps, ScaleNormsAndElementwiseEqualSundials) {
   N_VAbs(fast[1], fast[2]);
   N_VAbs_Serial(ref[1], ref[2]);
   EXPECT_TRUE(same_bits(fast[2], ref[2]));
-  EXPECT_EQ(N_VWrmsNorm(fast[0], fast[2]), N_VWrmsNorm_Serial(ref[0], ref[2]));
-  EXPECT_EQ(N_VWSqrSumLocal(fast[0], fast[2]), N_VWSqrSumLocal_Serial(ref[0], ref[2]));
+  // The weighted sum of squares by partial sums: SUNDIALS' to round-off
+  // (positive terms: a relative error of a few units in the last place).
+  EXPECT_NEAR(N_VWrmsNorm(fast[0], fast[2]), N_VWrmsNorm_Serial(ref[0], ref[2]), 1e-14 * N_VWrmsNorm_Serial(ref[0], ref[2]));
+  EXPECT_NEAR(N_VWSqrSumLocal(fast[0], fast[2]), N_VWSqrSumLocal_Serial(ref[0], ref[2]),
+              1e-14 * N_VWSqrSumLocal_Serial(ref[0], ref[2]));
   EXPECT_GT(N_VWrmsNorm(fast[0], fast[2]), 0.0);
   N_Vector id = N_VNew_Serial(n, ctx);
   std::memcpy(NV_DATA_S(id), mask.data(), n * sizeof(double));
