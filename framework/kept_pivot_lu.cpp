@@ -49,17 +49,32 @@ bool KeptPivotLU::capture(klu_l_symbolic* symbolic, klu_l_numeric* numeric, klu_
   }
   off_row_.assign(fi_.begin(), fi_.begin() + nzoff);
   off_value_.assign(nzoff, 0.0);
-  // The solve's columns of L and of the blocks above, empty ones left out
-  // (a singleton block has no L column), by block.
-  l_columns_.clear(), off_columns_.clear();
-  block_l_columns_.assign(nblocks + 1, 0), block_off_columns_.assign(nblocks + 1, 0);
-  for (SuiteSparse_long block = 0; block < nblocks; ++block) {
-    for (Index k = block_begin_[block]; k < block_begin_[block + 1]; ++k) {
-      if (l_begin_[k + 1] > l_begin_[k]) l_columns_.push_back({k, l_begin_[k], l_begin_[k + 1]});
-      if (fp_[k + 1] > fp_[k]) off_columns_.push_back({k, static_cast<Index>(fp_[k]), static_cast<Index>(fp_[k + 1])});
+  // The solve's rows: row k's entries of the blocks above and of L (one
+  // list: both are known when row k is reached in a block's forward pass),
+  // and of U, with where each value lands from the column-ordered factors.
+  std::vector<Index> lower_count(n + 1, 0), upper_count(n + 1, 0);
+  for (Index row : l_row_) ++lower_count[row + 1];
+  for (Index row : off_row_) ++lower_count[row + 1];
+  for (Index row : u_row_) ++upper_count[row + 1];
+  for (Index k = 0; k < n_; ++k) lower_count[k + 1] += lower_count[k], upper_count[k + 1] += upper_count[k];
+  lower_begin_.assign(lower_count.begin(), lower_count.end());
+  upper_begin_.assign(upper_count.begin(), upper_count.end());
+  lower_col_.assign(lower_begin_[n], 0), lower_value_.assign(lower_begin_[n], 0.0);
+  upper_col_.assign(upper_begin_[n], 0), upper_value_.assign(upper_begin_[n], 0.0);
+  l_to_row_.assign(l_row_.size(), 0), off_to_row_.assign(off_row_.size(), 0), u_to_row_.assign(u_row_.size(), 0);
+  for (Index k = 0; k < n_; ++k) {
+    for (SuiteSparse_long p = fp_[k]; p < fp_[k + 1]; ++p) {
+      const Index at = lower_count[off_row_[p]]++;
+      lower_col_[at] = k, off_to_row_[p] = at;
     }
-    block_l_columns_[block + 1] = static_cast<Index>(l_columns_.size());
-    block_off_columns_[block + 1] = static_cast<Index>(off_columns_.size());
+    for (Index p = l_begin_[k]; p < l_begin_[k + 1]; ++p) {
+      const Index at = lower_count[l_row_[p]]++;
+      lower_col_[at] = k, l_to_row_[p] = at;
+    }
+    for (Index p = u_begin_[k]; p < u_begin_[k + 1]; ++p) {
+      const Index at = upper_count[u_row_[p]]++;
+      upper_col_[at] = k, u_to_row_[p] = at;
+    }
   }
 
   // The scatter of A into pivotal columns, in the order KLU's refactorisation
@@ -132,6 +147,10 @@ bool KeptPivotLU::refactor(const double* Ax) {
       }
     }
   }
+  // The factors by rows, for the solve.
+  for (std::size_t p = 0; p < l_value_.size(); ++p) lower_value_[l_to_row_[p]] = l_value_[p];
+  for (std::size_t p = 0; p < off_value_.size(); ++p) lower_value_[off_to_row_[p]] = off_value_[p];
+  for (std::size_t p = 0; p < u_value_.size(); ++p) upper_value_[u_to_row_[p]] = u_value_[p];
   return true;
 }
 
@@ -144,28 +163,21 @@ bool KeptPivotLU::fail_on_zero_pivot() {
 void KeptPivotLU::solve(const double* b, double* out) {
   double* x = solve_work_.data();
   for (Index k = 0; k < n_; ++k) x[k] = b[row_of_[k]];
-  // Block back-substitution: each diagonal block by L then U, then its
-  // columns' entries above it moved to the right-hand side.
+  // Block back-substitution by rows, the last block first: in each block, a
+  // forward pass (the blocks above and L: every x it reads is final) and a
+  // backward one (U). Each unknown's sum stays in a register; a sweep by
+  // columns would wait on every update through memory.
   for (Index block = static_cast<Index>(block_begin_.size()) - 2; block >= 0; --block) {
     const Index k1 = block_begin_[block], k2 = block_begin_[block + 1];
-    if (k2 - k1 == 1) {
-      x[k1] *= inverse_pivot_[k1];
-    } else {
-      for (Index c = block_l_columns_[block]; c < block_l_columns_[block + 1]; ++c) {
-        const Column& col = l_columns_[c];
-        const double xk = x[col.k];
-        for (Index p = col.begin; p < col.end; ++p) x[l_row_[p]] -= l_value_[p] * xk;
-      }
-      for (Index k = k2 - 1; k >= k1; --k) {
-        const double xk = x[k] * inverse_pivot_[k];
-        x[k] = xk;
-        for (Index p = u_begin_[k]; p < u_begin_[k + 1]; ++p) x[u_row_[p]] -= u_value_[p] * xk;
-      }
+    for (Index k = k1; k < k2; ++k) {
+      double sum = x[k];
+      for (Index q = lower_begin_[k]; q < lower_begin_[k + 1]; ++q) sum -= lower_value_[q] * x[lower_col_[q]];
+      x[k] = sum;
     }
-    for (Index c = block_off_columns_[block]; c < block_off_columns_[block + 1]; ++c) {
-      const Column& col = off_columns_[c];
-      const double xk = x[col.k];
-      for (Index p = col.begin; p < col.end; ++p) x[off_row_[p]] -= off_value_[p] * xk;
+    for (Index k = k2 - 1; k >= k1; --k) {
+      double sum = x[k];
+      for (Index q = upper_begin_[k]; q < upper_begin_[k + 1]; ++q) sum -= upper_value_[q] * x[upper_col_[q]];
+      x[k] = sum * inverse_pivot_[k];
     }
   }
   for (Index k = 0; k < n_; ++k) out[column_of_[k]] = x[k];

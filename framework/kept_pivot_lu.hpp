@@ -11,7 +11,10 @@
 // fixed pivots the factors are recomputed from A unscaled (a row scaling only
 // changes round-off once the pivots are fixed: the factors of DA are D L D^-1
 // and D U) and the pivots' reciprocals are kept, so a solve multiplies and
-// never divides. The results agree with KLU's to round-off, not bit for bit.
+// never divides. The solve runs by rows (a copy of the factors by rows is
+// made at each refactorisation): each unknown's sum stays in a register,
+// where KLU's sweep by columns waits on each update through memory. The
+// results agree with KLU's to round-off, not bit for bit.
 //
 // capture() after every factorisation with partial pivoting; refactor()
 // reports a zero pivot so that the caller can factor afresh. Internal to the
@@ -56,11 +59,11 @@ class KeptPivotLU {
   // column, in KLU's order.
   std::vector<Index> l_begin_, l_row_, u_begin_, u_row_, off_row_;
   std::vector<double> l_value_, u_value_, inverse_pivot_, off_value_;
-  struct Column {
-    Index k, begin, end;  // pivotal column k: entries begin..end-1
-  };
-  std::vector<Column> l_columns_, off_columns_;             // the solve's non-empty columns
-  std::vector<Index> block_l_columns_, block_off_columns_;  // their ranges by block
+  // The same by pivotal rows, for the solve: row k's entries of the blocks
+  // above and of L, and of U; and where each column-ordered entry lands.
+  std::vector<Index> lower_begin_, lower_col_, upper_begin_, upper_col_;
+  std::vector<double> lower_value_, upper_value_;
+  std::vector<Index> l_to_row_, off_to_row_, u_to_row_;
   // The scatter of A's entries by pivotal column: A's entry, its pivotal
   // row, and its slot among the off-diagonal entries (-1: in the block).
   std::vector<Index> scatter_begin_, scatter_entry_, scatter_row_, scatter_off_;
