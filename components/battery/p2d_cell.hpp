@@ -528,7 +528,16 @@ class P2DCell : public Atomic<P2DCell> {
       } else {
         i0 = k_rate * pow(ce * (vac * c_max), alpha_a()) * pow(th * c_max, alpha_c());
       }
-      e[rows[q]] = e(j[q]) - i0 * (limited_exp(alpha_a() * f * eta) - limited_exp(-alpha_c() * f * eta));
+      // Where alpha_a = alpha_c the bracket is e^z - 1/e^z: one exponential
+      // (limited_exp's linear continuation only beyond |z| = 40).
+      S rate;
+      if (const S z = alpha_a() * f * eta; alpha_a() == alpha_c() && std::abs(value_of(z)) < 40.0) {
+        const S ez = exp(z);
+        rate = ez - 1.0 / ez;
+      } else {
+        rate = limited_exp(alpha_a() * f * eta) - limited_exp(-alpha_c() * f * eta);
+      }
+      e[rows[q]] = e(j[q]) - i0 * rate;
     }
   }
 

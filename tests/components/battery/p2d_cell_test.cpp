@@ -394,6 +394,39 @@ TEST(P2DCell, ADJacobianMatchesFiniteDifferencesMidDischarge) {
   EXPECT_LT(worst, 1e-6);
 }
 
+// With alpha_a = alpha_c the residual takes one power for i0 and one
+// exponential for the Butler-Volmer bracket (e^z - 1/e^z); a cathodic
+// coefficient 1e-12 away takes the general form (two powers, two
+// exponentials). Mid-discharge, where the rates are far from zero, both
+// agree to 1e-9 of each row's scale (the largest |dF/dy_k| y_k,nominal).
+TEST(P2DCell, EqualTransferCoefficientsGiveTheGeneralKinetics) {
+  auto model = build_cell_discharge(3.0, 1.0);
+  Assembly a(*model);
+  Simulation sim(a, options(600.0, 600.0, 1e-6, 1e-8));
+  sim.run();
+  const int n = a.size();
+  const std::vector<double> y = sim.y(), yp = sim.yp();
+  std::vector<double> equal(a.equation_count()), general(a.equation_count()), J(a.pattern().nnz());
+  std::vector<double> ca(n, 1.0), cb(n, 0.0);
+  a.residual(600.0, y.data(), yp.data(), equal.data());
+  a.jacobian(600.0, y.data(), yp.data(), ca.data(), cb.data(), J.data());
+  auto& cell = const_cast<P2DCell&>(cell_of(*model));
+  ASSERT_EQ(cell.alpha_a(), cell.alpha_c());
+  cell.set_parameter("alpha_c", cell.alpha_c() * (1.0 + 1e-12));
+  a.residual(600.0, y.data(), yp.data(), general.data());
+  const auto& P = a.pattern();
+  std::vector<double> row_scale(a.equation_count(), 0.0);
+  for (int c = 0; c < n; ++c)
+    for (int64_t k = P.colptr[c]; k < P.colptr[c + 1]; ++k)
+      row_scale[P.rowind[k]] = std::max(row_scale[P.rowind[k]], std::abs(J[k]) * a.unknowns()[c].nominal);
+  int differing = 0;
+  for (int r = 0; r < a.equation_count(); ++r) {
+    EXPECT_NEAR(equal[r], general[r], 1e-9 * row_scale[r]) << "row " << r;
+    differing += equal[r] != general[r];
+  }
+  EXPECT_GT(differing, 0) << "the two forms should round differently somewhere";
+}
+
 // Away from the physical range (the generic catalog test samples nominal x
 // [0.5, 1.5], i.e. stoichiometries above 1) the residual and its AD
 // Jacobian stay finite.
