@@ -37,18 +37,17 @@ bool KeptPivotLU::capture(klu_l_symbolic* symbolic, klu_l_numeric* numeric, klu_
   // diagonal last; the entries between keep KLU's stored order (the
   // refactorisation computes them in that order, each final before use).
   l_begin_.assign(n + 1, 0), u_begin_.assign(n + 1, 0), inverse_pivot_.assign(n, 0.0);
-  l_row_.clear(), l_value_.clear(), u_row_.clear(), u_value_.clear();
+  l_row_.clear(), l_value_.clear(), u_row_.clear();
   for (SuiteSparse_long k = 0; k < n; ++k) {
     if (lp_[k + 1] <= lp_[k] || li_[lp_[k]] != k || up_[k + 1] <= up_[k] || ui_[up_[k + 1] - 1] != k) return false;
     for (SuiteSparse_long p = lp_[k] + 1; p < lp_[k + 1]; ++p)
       l_row_.push_back(static_cast<Index>(li_[p])), l_value_.push_back(0.0);
     for (SuiteSparse_long p = up_[k]; p < up_[k + 1] - 1; ++p)
-      u_row_.push_back(static_cast<Index>(ui_[p])), u_value_.push_back(0.0);
+      u_row_.push_back(static_cast<Index>(ui_[p]));
     l_begin_[k + 1] = static_cast<Index>(l_row_.size());
     u_begin_[k + 1] = static_cast<Index>(u_row_.size());
   }
   off_row_.assign(fi_.begin(), fi_.begin() + nzoff);
-  off_value_.assign(nzoff, 0.0);
   // The solve's rows: row k's entries of the blocks above and of L (one
   // list: both are known when row k is reached in a block's forward pass),
   // and of U, with where each value lands from the column-ordered factors.
@@ -61,11 +60,12 @@ bool KeptPivotLU::capture(klu_l_symbolic* symbolic, klu_l_numeric* numeric, klu_
   upper_begin_.assign(upper_count.begin(), upper_count.end());
   lower_col_.assign(lower_begin_[n], 0), lower_value_.assign(lower_begin_[n], 0.0);
   upper_col_.assign(upper_begin_[n], 0), upper_value_.assign(upper_begin_[n], 0.0);
-  l_to_row_.assign(l_row_.size(), 0), off_to_row_.assign(off_row_.size(), 0), u_to_row_.assign(u_row_.size(), 0);
+  std::vector<Index> off_to_row(off_row_.size());
+  l_to_row_.assign(l_row_.size(), 0), u_to_row_.assign(u_row_.size(), 0);
   for (Index k = 0; k < n_; ++k) {
     for (SuiteSparse_long p = fp_[k]; p < fp_[k + 1]; ++p) {
       const Index at = lower_count[off_row_[p]]++;
-      lower_col_[at] = k, off_to_row_[p] = at;
+      lower_col_[at] = k, off_to_row[p] = at;
     }
     for (Index p = l_begin_[k]; p < l_begin_[k + 1]; ++p) {
       const Index at = lower_count[l_row_[p]]++;
@@ -93,7 +93,7 @@ bool KeptPivotLU::capture(klu_l_symbolic* symbolic, klu_l_numeric* numeric, klu_
         if (off && off_row_[slot] != row) return false;  // not KLU's layout: leave it to KLU
         scatter_entry_.push_back(static_cast<Index>(p));
         scatter_row_.push_back(row);
-        scatter_off_.push_back(off ? slot++ : -1);
+        scatter_off_.push_back(off ? off_to_row[slot++] : -1);
       }
       scatter_begin_[k + 1] = static_cast<Index>(scatter_entry_.size());
     }
@@ -114,7 +114,7 @@ bool KeptPivotLU::refactor(const double* Ax) {
       double s = 0.0;
       for (Index e = scatter_begin_[k1]; e < scatter_begin_[k1 + 1]; ++e) {
         const double v = Ax[scatter_entry_[e]];
-        if (scatter_off_[e] >= 0) off_value_[scatter_off_[e]] = v;
+        if (scatter_off_[e] >= 0) lower_value_[scatter_off_[e]] = v;
         else s = v;
       }
       if (s == 0.0) return fail_on_zero_pivot();  // KLU's refactorisation would pass it on to the solve
@@ -124,7 +124,7 @@ bool KeptPivotLU::refactor(const double* Ax) {
     for (Index k = k1; k < k2; ++k) {
       for (Index e = scatter_begin_[k]; e < scatter_begin_[k + 1]; ++e) {
         const double v = Ax[scatter_entry_[e]];
-        if (scatter_off_[e] >= 0) off_value_[scatter_off_[e]] = v;
+        if (scatter_off_[e] >= 0) lower_value_[scatter_off_[e]] = v;
         else x[scatter_row_[e]] = v;
       }
       // Column k of U, in KLU's order (each entry final before it is used),
@@ -133,7 +133,7 @@ bool KeptPivotLU::refactor(const double* Ax) {
         const Index j = u_row_[up];
         const double ujk = x[j];
         x[j] = 0.0;
-        u_value_[up] = ujk;
+        upper_value_[u_to_row_[up]] = ujk;
         for (Index p = l_begin_[j]; p < l_begin_[j + 1]; ++p) x[l_row_[p]] -= l_value_[p] * ujk;
       }
       const double ukk = x[k];
@@ -142,15 +142,13 @@ bool KeptPivotLU::refactor(const double* Ax) {
       const double inverse = 1.0 / ukk;
       inverse_pivot_[k] = inverse;
       for (Index p = l_begin_[k]; p < l_begin_[k + 1]; ++p) {
-        l_value_[p] = x[l_row_[p]] * inverse;
+        const double lpk = x[l_row_[p]] * inverse;
+        l_value_[p] = lpk;
+        lower_value_[l_to_row_[p]] = lpk;
         x[l_row_[p]] = 0.0;
       }
     }
   }
-  // The factors by rows, for the solve.
-  for (std::size_t p = 0; p < l_value_.size(); ++p) lower_value_[l_to_row_[p]] = l_value_[p];
-  for (std::size_t p = 0; p < off_value_.size(); ++p) lower_value_[off_to_row_[p]] = off_value_[p];
-  for (std::size_t p = 0; p < u_value_.size(); ++p) upper_value_[u_to_row_[p]] = u_value_[p];
   return true;
 }
 

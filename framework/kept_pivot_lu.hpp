@@ -11,9 +11,9 @@
 // fixed pivots the factors are recomputed from A unscaled (a row scaling only
 // changes round-off once the pivots are fixed: the factors of DA are D L D^-1
 // and D U) and the pivots' reciprocals are kept, so a solve multiplies and
-// never divides. The solve runs by rows (a copy of the factors by rows is
-// made at each refactorisation): each unknown's sum stays in a register,
-// where KLU's sweep by columns waits on each update through memory. The
+// never divides. The solve runs by rows (the refactorisation writes the
+// factors by rows as well): each unknown's sum stays in a register, where
+// KLU's sweep by columns waits on each update through memory. The
 // results agree with KLU's to round-off, not bit for bit.
 //
 // capture() after every factorisation with partial pivoting; refactor()
@@ -54,18 +54,21 @@ class KeptPivotLU {
   std::vector<Index> block_begin_;     // the block triangular form's blocks, nblocks + 1
   std::vector<Index> row_of_;          // pivotal row k <- row row_of_[k] of A (KLU's Pnum)
   std::vector<Index> column_of_;       // pivotal column k <- column column_of_[k] of A (KLU's Q)
-  // L without its unit diagonal, U without its diagonal (its reciprocals
-  // kept apart), and the blocks above the diagonal blocks, by pivotal
-  // column, in KLU's order.
+  // The pattern of L without its unit diagonal, of U without its diagonal
+  // (the pivots' reciprocals kept apart), and of the blocks above the
+  // diagonal blocks, by pivotal column, in KLU's order; L's values too (the
+  // refactorisation reads them by columns).
   std::vector<Index> l_begin_, l_row_, u_begin_, u_row_, off_row_;
-  std::vector<double> l_value_, u_value_, inverse_pivot_, off_value_;
-  // The same by pivotal rows, for the solve: row k's entries of the blocks
-  // above and of L, and of U; and where each column-ordered entry lands.
+  std::vector<double> l_value_, inverse_pivot_;
+  // The factors by pivotal rows, for the solve: row k's entries of the
+  // blocks above and of L, and of U; and where each entry of L and U by
+  // columns lands there (the refactorisation writes them straight in).
   std::vector<Index> lower_begin_, lower_col_, upper_begin_, upper_col_;
   std::vector<double> lower_value_, upper_value_;
-  std::vector<Index> l_to_row_, off_to_row_, u_to_row_;
+  std::vector<Index> l_to_row_, u_to_row_;
   // The scatter of A's entries by pivotal column: A's entry, its pivotal
-  // row, and its slot among the off-diagonal entries (-1: in the block).
+  // row, and for an entry above the diagonal blocks its place in the rows'
+  // lower part (-1: in the block).
   std::vector<Index> scatter_begin_, scatter_entry_, scatter_row_, scatter_off_;
   std::vector<Index> inverse_row_;  // capture()'s: pivotal row of each row of A
   std::vector<double> work_;                 // refactor()'s, zero between calls
