@@ -1,6 +1,8 @@
 #include "fchps/framework/serial_vector_ops.hpp"
 
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 
 namespace fchps {
 
@@ -202,6 +204,20 @@ double minimum(N_Vector x) {
 }
 
 }  // namespace
+
+// A NaN or an infinity has all its exponent bits set, and only then does
+// adding one unit of the exponent carry into the sign bit: ANDs, adds and
+// ORs of 64-bit integers, which every x86-64 vectorises.
+FCHPS_VECTOR_KERNEL bool all_finite(const double* x, long n) {
+  constexpr std::uint64_t exponent = 0x7ff0000000000000ULL, exponent_unit = 0x0010000000000000ULL;
+  std::uint64_t carried = 0;
+  for (long i = 0; i < n; ++i) {
+    std::uint64_t bits;
+    std::memcpy(&bits, x + i, sizeof bits);
+    carried |= (bits & exponent) + exponent_unit;
+  }
+  return (carried >> 63) == 0;
+}
 
 void install_fast_serial_ops(N_Vector v) {
   v->ops->nvconst = constant;

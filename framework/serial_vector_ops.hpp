@@ -21,4 +21,8 @@ namespace fchps {
 
 void install_fast_serial_ops(N_Vector v);
 
+// No NaN and no infinity among x[0..n-1] (a loop without an early exit,
+// which vectorises: a residual is finite far more often than not).
+bool all_finite(const double* x, long n);
+
 }  // namespace fchps

@@ -16,7 +16,6 @@
 #include <cmath>
 #include <cstdlib>
 #include <iterator>
-#include <limits>
 #include <numeric>
 #include <sstream>
 
@@ -60,10 +59,8 @@ int ida_residual(sunrealtype t, N_Vector y, N_Vector yp, N_Vector r, void* user)
   double* out = N_VGetArrayPointer(r);
   im->assembly->residual(t, N_VGetArrayPointer(y), N_VGetArrayPointer(yp), out);
   im->own.residual_time_s += seconds_since(start);
-  const int n = im->assembly->size();
-  for (int i = 0; i < n; ++i)
-    if (!std::isfinite(out[i])) return 1;  // recoverable: IDA retries with a smaller step
-  return 0;
+  // A non-finite row is recoverable: IDA retries with a smaller step.
+  return all_finite(out, im->assembly->size()) ? 0 : 1;
 }
 
 // IDA zeroes the Jacobian before each evaluation (SUNMatZero). The sparse

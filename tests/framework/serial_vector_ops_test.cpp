@@ -12,6 +12,8 @@
 #include <cmath>
 #include <algorithm>
 #include <cstring>
+#include <iterator>
+#include <limits>
 #include <random>
 #include <vector>
 
@@ -100,6 +102,27 @@ TEST_F(SerialVectorOps, LinearCombinationEqualsSundialsPassesForEveryCountAndAli
       ++checked;
     }
   EXPECT_EQ(checked, 35);
+}
+
+// The residual's finiteness test: a NaN or an infinity anywhere (the
+// vectorised body or its remainder) is found; the extremes of the finite
+// doubles are not.
+TEST(AllFinite, FindsEveryNaNAndInfinityAndNothingElse) {
+  const double finite[] = {0.0, -0.0, 1.0, -3.5e300, std::numeric_limits<double>::max(),
+                           -std::numeric_limits<double>::max(), std::numeric_limits<double>::denorm_min(),
+                           std::numeric_limits<double>::min()};
+  const double bad[] = {std::numeric_limits<double>::quiet_NaN(), -std::numeric_limits<double>::quiet_NaN(),
+                        std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()};
+  std::vector<double> x(37);
+  for (std::size_t i = 0; i < x.size(); ++i) x[i] = finite[i % std::size(finite)];
+  EXPECT_TRUE(all_finite(x.data(), static_cast<long>(x.size())));
+  EXPECT_TRUE(all_finite(x.data(), 0));
+  for (std::size_t at : {std::size_t{0}, std::size_t{5}, std::size_t{17}, x.size() - 1})
+    for (double b : bad) {
+      std::vector<double> y = x;
+      y[at] = b;
+      EXPECT_FALSE(all_finite(y.data(), static_cast<long>(y.size()))) << b << " at " << at;
+    }
 }
 
 TEST_F(SerialVectorOps, ScaleNormsAndElementwiseEqualSundials) {
