@@ -102,9 +102,12 @@ void InitialNewton::solve(double t, std::vector<double>& y, std::vector<double>&
     for (double x : v) s += x * x;
     return std::sqrt(s);
   };
-  auto weight = [&](int j) {  // of the present iterate
-    const double ref = unknown_is_y[j] ? y[j] : yp[j];
-    return 1.0 / (std::max(rtol, 1e-10) * std::abs(ref) + atol_[j]);
+  weight_.resize(n);
+  auto weigh = [&] {  // the weights of the present iterate, once per iterate (a division each)
+    for (int j = 0; j < n; ++j) {
+      const double ref = unknown_is_y[j] ? y[j] : yp[j];
+      weight_[j] = 1.0 / (std::max(rtol, 1e-10) * std::abs(ref) + atol_[j]);
+    }
   };
   assembly_.residual(t, y.data(), yp.data(), r.data());
   ++counts.residual_evals;
@@ -148,11 +151,12 @@ void InitialNewton::solve(double t, std::vector<double>& y, std::vector<double>&
     // against the rest, must not veto a good step by its quadratic term).
     y0 = y;
     yp0 = yp;
-    auto wnorm = [&](const std::vector<double>& v) {
+    auto wnorm = [&](const std::vector<double>& v) {  // in the weights last weighed
       double s = 0;
-      for (int j = 0; j < n; ++j) s += (v[j] * weight(j)) * (v[j] * weight(j));
+      for (int j = 0; j < n; ++j) s += (v[j] * weight_[j]) * (v[j] * weight_[j]);
       return std::sqrt(s);
     };
+    weigh();
     const double dx_norm = wnorm(dx);
     double lambda = 1.0, trial_norm = 0.0;
     bool have_simplified = false, accepted = false;
@@ -168,6 +172,7 @@ void InitialNewton::solve(double t, std::vector<double>& y, std::vector<double>&
         simplified = r;
         apply_inverse(simplified);
         have_simplified = true;
+        weigh();
         accepted = wnorm(simplified) <= (1.0 - 0.25 * lambda) * dx_norm;
         if (accepted) break;
       }
@@ -176,8 +181,9 @@ void InitialNewton::solve(double t, std::vector<double>& y, std::vector<double>&
     if (!accepted) {  // no damped step decreases the residual: stay where it was
       y = y0;
       yp = yp0;
+      weigh();
       double full_step = 0.0;
-      for (int j = 0; j < n; ++j) full_step = std::max(full_step, std::abs(dx[j]) * weight(j));
+      for (int j = 0; j < n; ++j) full_step = std::max(full_step, std::abs(dx[j]) * weight_[j]);
       if (full_step < 0.1) break;  // at the residual's round-off floor: converged
       assembly_.residual(t, y.data(), yp.data(), r.data());
       ++counts.residual_evals;
@@ -200,6 +206,7 @@ void InitialNewton::solve(double t, std::vector<double>& y, std::vector<double>&
     // after an event starts close, and a Jacobian with its factorisation
     // costs ten solves.
     chord = false;
+    if (!have_simplified) weigh();  // else weighed at this iterate already
     if (lambda == 1.0) {
       if (!have_simplified) {
         simplified = r;
@@ -208,7 +215,7 @@ void InitialNewton::solve(double t, std::vector<double>& y, std::vector<double>&
       chord = wnorm(simplified) <= 0.25 * dx_norm;
     }
     double step = 0.0;
-    for (int j = 0; j < n; ++j) step = std::max(step, std::abs(lambda * dx[j]) * weight(j));
+    for (int j = 0; j < n; ++j) step = std::max(step, std::abs(lambda * dx[j]) * weight_[j]);
     // Steps in units of the tolerances. At the residual's round-off floor
     // the steps stop shrinking (tight tolerances: rtol 1e-8 with atol 1e-10
     // alternated a 2e-3 step for 50 iterations): a stalled residual with a

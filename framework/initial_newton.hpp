@@ -74,6 +74,7 @@ class InitialNewton {
   bool singular() const;               // the last factorisation found no pivot for some column
   void apply_inverse(std::vector<double>& v);  // v = J^-1 v with the last factors
   std::vector<double> atol_;           // absolute tolerance of each unknown in this solve
+  std::vector<double> weight_;         // 1/(rtol |value| + atol_j) at the iterate last weighed
   std::vector<double> seed_y_, seed_yp_, values_;  // factor()'s seeds and Jacobian values, kept sized
   std::vector<SuiteSparse_long> colptr_, rowind_;  // KLU takes non-const index arrays
 };
