@@ -79,10 +79,12 @@ bool KeptPivotLU::capture(klu_l_symbolic* symbolic, klu_l_numeric* numeric, klu_
 
   // The scatter of A into pivotal columns, in the order KLU's refactorisation
   // walks it: an entry above its column's diagonal block is the next
-  // off-diagonal slot, the others land in the block.
+  // off-diagonal slot (a copy into the solve's rows), the others land in
+  // the block.
   inverse_row_.assign(n, 0);
   for (Index k = 0; k < n_; ++k) inverse_row_[row_of_[k]] = k;
-  scatter_begin_.assign(n + 1, 0), scatter_entry_.clear(), scatter_row_.clear(), scatter_off_.clear();
+  scatter_begin_.assign(n + 1, 0), scatter_entry_.clear(), scatter_row_.clear();
+  off_entry_.clear(), off_destination_.clear();
   Index slot = 0;
   for (SuiteSparse_long block = 0; block < nblocks; ++block) {
     for (Index k = block_begin_[block]; k < block_begin_[block + 1]; ++k) {
@@ -91,9 +93,13 @@ bool KeptPivotLU::capture(klu_l_symbolic* symbolic, klu_l_numeric* numeric, klu_
         const Index row = inverse_row_[Ai[p]];
         const bool off = row < block_begin_[block] && slot < nzoff;
         if (off && off_row_[slot] != row) return false;  // not KLU's layout: leave it to KLU
-        scatter_entry_.push_back(static_cast<Index>(p));
-        scatter_row_.push_back(row);
-        scatter_off_.push_back(off ? off_to_row[slot++] : -1);
+        if (off) {
+          off_entry_.push_back(static_cast<Index>(p));
+          off_destination_.push_back(off_to_row[slot++]);
+        } else {
+          scatter_entry_.push_back(static_cast<Index>(p));
+          scatter_row_.push_back(row);
+        }
       }
       scatter_begin_[k + 1] = static_cast<Index>(scatter_entry_.size());
     }
@@ -106,27 +112,20 @@ bool KeptPivotLU::capture(klu_l_symbolic* symbolic, klu_l_numeric* numeric, klu_
 
 bool KeptPivotLU::refactor(const double* Ax) {
   if (!valid_) return false;
+  // The entries above the diagonal blocks are A's own.
+  for (std::size_t e = 0; e < off_entry_.size(); ++e) lower_value_[off_destination_[e]] = Ax[off_entry_[e]];
   double* x = work_.data();
   const Index nblocks = static_cast<Index>(block_begin_.size()) - 1;
   for (Index block = 0; block < nblocks; ++block) {
     const Index k1 = block_begin_[block], k2 = block_begin_[block + 1];
-    if (k2 - k1 == 1) {  // a singleton: its pivot and the entries above the block
-      double s = 0.0;
-      for (Index e = scatter_begin_[k1]; e < scatter_begin_[k1 + 1]; ++e) {
-        const double v = Ax[scatter_entry_[e]];
-        if (scatter_off_[e] >= 0) lower_value_[scatter_off_[e]] = v;
-        else s = v;
-      }
+    if (k2 - k1 == 1) {  // a singleton: its pivot, A's entry in the block if it has one
+      const double s = scatter_begin_[k1 + 1] > scatter_begin_[k1] ? Ax[scatter_entry_[scatter_begin_[k1]]] : 0.0;
       if (s == 0.0) return fail_on_zero_pivot();  // KLU's refactorisation would pass it on to the solve
       inverse_pivot_[k1] = 1.0 / s;
       continue;
     }
     for (Index k = k1; k < k2; ++k) {
-      for (Index e = scatter_begin_[k]; e < scatter_begin_[k + 1]; ++e) {
-        const double v = Ax[scatter_entry_[e]];
-        if (scatter_off_[e] >= 0) lower_value_[scatter_off_[e]] = v;
-        else x[scatter_row_[e]] = v;
-      }
+      for (Index e = scatter_begin_[k]; e < scatter_begin_[k + 1]; ++e) x[scatter_row_[e]] = Ax[scatter_entry_[e]];
       // Column k of U, in KLU's order (each entry final before it is used),
       // and the update of the rest of the column by the L columns it meets.
       for (Index up = u_begin_[k]; up < u_begin_[k + 1]; ++up) {

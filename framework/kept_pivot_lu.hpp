@@ -66,10 +66,10 @@ class KeptPivotLU {
   std::vector<Index> lower_begin_, lower_col_, upper_begin_, upper_col_;
   std::vector<double> lower_value_, upper_value_;
   std::vector<Index> l_to_row_, u_to_row_;
-  // The scatter of A's entries by pivotal column: A's entry, its pivotal
-  // row, and for an entry above the diagonal blocks its place in the rows'
-  // lower part (-1: in the block).
-  std::vector<Index> scatter_begin_, scatter_entry_, scatter_row_, scatter_off_;
+  // The scatter of A's entries in the diagonal blocks by pivotal column (A's
+  // entry and its pivotal row), and of those above the blocks (A's entry
+  // and its place in the solve's rows).
+  std::vector<Index> scatter_begin_, scatter_entry_, scatter_row_, off_entry_, off_destination_;
   std::vector<Index> inverse_row_;  // capture()'s: pivotal row of each row of A
   std::vector<double> work_;                 // refactor()'s, zero between calls
   std::vector<double> solve_work_;
