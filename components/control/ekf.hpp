@@ -124,6 +124,11 @@ class ExtendedKalmanFilter {
   // Restores an estimate kept elsewhere (a signal block keeps x and P as
   // discrete states of the simulation, so that a run is restartable).
   void set_estimate(const Vx& x, const Mx& P) {
+    // The filter's own estimate handed back (a block's every sample) is
+    // taken as it is: its P came from the Joseph form, PSD by construction,
+    // and the check's eigenvalues cost more than the step (sim1: 1.5 %).
+    if constexpr (std::is_same_v<S, double>)
+      if (x == x_ && P == P_) return;
     require(all_finite(x), "x must be finite");
     require(is_covariance(P, false), "P must be finite, symmetric and positive semi-definite");
     x_ = x;

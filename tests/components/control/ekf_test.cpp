@@ -377,6 +377,18 @@ TEST(ExtendedKalmanFilter, RejectsInvalidInputs) {
   expect_invalid([&] { ekf.update(F::Vu(0.0), F::Vy(nan)); }, "y");
   EXPECT_EQ(ekf.state(), x0);  // rejected calls leave the filter untouched
   EXPECT_EQ(ekf.covariance(), I);
+  // An estimate restored from elsewhere is checked; the filter's own handed
+  // back (a block's every sample) is taken as it is.
+  expect_invalid([&] { ekf.set_estimate(x0, indefinite); }, "P must be");
+  expect_invalid([&] { ekf.set_estimate(F::Vx(nan, 0), I); }, "x must be");
+  ekf.predict(F::Vu(0.5));
+  ekf.update(F::Vu(0.5), F::Vy(0.2));
+  const F::Vx x = ekf.state();
+  const F::Mx P = ekf.covariance();
+  ekf.set_estimate(x, P);
+  EXPECT_EQ(ekf.state(), x);
+  EXPECT_EQ(ekf.covariance(), P);
+  EXPECT_EQ(P, P.transpose());
 }
 
 }  // namespace
