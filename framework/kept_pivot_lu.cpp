@@ -159,7 +159,6 @@ bool KeptPivotLU::fail_on_zero_pivot() {
 
 void KeptPivotLU::solve(const double* b, double* out) {
   double* x = solve_work_.data();
-  for (Index k = 0; k < n_; ++k) x[k] = b[row_of_[k]];
   // Block back-substitution by rows, the last block first: in each block, a
   // forward pass (the blocks above and L: every x it reads is final) and a
   // backward one (U). Each unknown's sum stays in a register; a sweep by
@@ -167,7 +166,7 @@ void KeptPivotLU::solve(const double* b, double* out) {
   for (Index block = static_cast<Index>(block_begin_.size()) - 2; block >= 0; --block) {
     const Index k1 = block_begin_[block], k2 = block_begin_[block + 1];
     for (Index k = k1; k < k2; ++k) {
-      double sum = x[k];
+      double sum = b[row_of_[k]];  // b permuted as it is read (b is read before out is written)
       for (Index q = lower_begin_[k]; q < lower_begin_[k + 1]; ++q) sum -= lower_value_[q] * x[lower_col_[q]];
       x[k] = sum;
     }
