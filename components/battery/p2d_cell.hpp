@@ -157,6 +157,13 @@ class P2DCell : public Atomic<P2DCell> {
   // Parameters, and cell_params() see the same numbers.
   CellParams cell_;
   RadialGrid grid_ = radial_grid(mesh_.n_r, mesh_.r_spacing, mesh_.r_stretch, mesh_.r_t_min);
+  // 1 / w_k: the shells' balances multiply by it (a division per shell and
+  // face at every evaluation was the particles' largest cost).
+  std::vector<double> inverse_weight_ = reciprocals(grid_.weight);
+  static std::vector<double> reciprocals(std::vector<double> v) {
+    for (double& x : v) x = 1.0 / x;
+    return v;
+  }
   static P2DMesh check(P2DMesh m) {
     if (m.n_neg < 1 || m.n_sep < 1 || m.n_pos < 1 || m.n_r < 2)
       throw ModelError("P2DCell: every region needs >= 1 cell and a particle >= 2 radial nodes");
@@ -482,8 +489,9 @@ class P2DCell : public Atomic<P2DCell> {
   void particles(Local<S>& e, VarArray cs, VarArray j, VarArray th_se, VarArray th_bulk, EqArray rows, EqArray surf,
                  EqArray bulk, int cells, double R, double D, double c_max) const {
     const double* w = grid_.weight.data();
+    const double* inverse_w = inverse_weight_.data();
     const double* g = grid_.conductance.data();
-    const double k_diff = 3.0 * D / (R * R), k_flux = 3.0 / (R * kFaraday * w[Nr - 1]);
+    const double k_diff = 3.0 * D / (R * R), k_flux = 3.0 / (R * kFaraday * w[Nr - 1]), inverse_c_max = 1.0 / c_max;
     for (int q = 0; q < cells; ++q) {
       const int o = q * Nr;
       S mass{};
@@ -491,14 +499,14 @@ class P2DCell : public Atomic<P2DCell> {
         e[rows[o + k]] = e.der(cs[o + k]);
         if (k > 0) {  // face between nodes k-1 and k: outward flux (per k_diff)
           const S Q = g[k] * (e(cs[o + k]) - e(cs[o + k - 1]));
-          e[rows[o + k - 1]] -= k_diff / w[k - 1] * Q;
-          e[rows[o + k]] += k_diff / w[k] * Q;
+          e[rows[o + k - 1]] -= k_diff * inverse_w[k - 1] * Q;
+          e[rows[o + k]] += k_diff * inverse_w[k] * Q;
         }
         mass += w[k] * e(cs[o + k]);
       }
       e[rows[o + Nr - 1]] += k_flux * e(j[q]);
-      e[surf[q]] = e(th_se[q]) - e(cs[o + Nr - 1]) / c_max;
-      e[bulk[q]] = e(th_bulk[q]) - mass / c_max;
+      e[surf[q]] = e(th_se[q]) - e(cs[o + Nr - 1]) * inverse_c_max;
+      e[bulk[q]] = e(th_bulk[q]) - mass * inverse_c_max;
     }
   }
 
