@@ -8,14 +8,17 @@
 #include <sunlinsol/sunlinsol_klu.h>
 #include <sunmatrix/sunmatrix_dense.h>
 #include <sunmatrix/sunmatrix_sparse.h>
+#include <klu.h>
 
 #include <algorithm>
 #include <cmath>
+#include <string>
 
 #include "fchps/components/battery/pack.hpp"
 #include "fchps/components/battery/spme.hpp"
 #include "fchps/components/control/ekf.hpp"
 #include "fchps/components/reference/heat2d.hpp"
+#include "fchps/framework/kept_pivot_lu.hpp"
 #include "fchps/framework/recorder.hpp"
 #include "fchps/app/run.hpp"
 #include "fchps/systems/battery_systems.hpp"
@@ -257,6 +260,57 @@ void BM_Sim1(benchmark::State& state) {
   state.counters["klu_setup_share"] = last.linear_setup_time_s / last.wall_time_s;  // factorisations only
 }
 BENCHMARK(BM_Sim1)->Arg(1)->Arg(0)->Unit(benchmark::kMillisecond)->Iterations(1);
+
+// sim1's iteration matrix dF/dy + 25 dF/dy' after 1 s (760 unknowns; one
+// block of 559 and 201 singletons in KLU's block triangular form): one
+// refactorisation on the kept pivots, or one solve, by KeptPivotLU (what the
+// runs use) and by KLU's own klu_l_refactor / klu_l_solve, on the same
+// pivots. Args: {0 KeptPivotLU, 1 KLU} x {0 refactorisation, 1 solve}.
+void BM_Sim1LinearAlgebra(benchmark::State& state) {
+  const bool by_klu = state.range(0) == 1, solve = state.range(1) == 1;
+  PreparedRun sim1 = prepare_run({"sim1", {}, {}, ""});
+  auto model = std::move(sim1.build.model);
+  Assembly a(*model);
+  SolverOptions o = sim1.build.options;
+  o.t_end = o.t0 + 1.0;
+  Simulation sim(a, o);
+  sim.run();
+  const SparsityPattern& P = a.pattern();
+  const int n = a.size();
+  std::vector<SuiteSparse_long> Ap(P.colptr.begin(), P.colptr.end()), Ai(P.rowind.begin(), P.rowind.end());
+  std::vector<double> y = sim.y(), yp = sim.yp(), ones(n, 1.0), cj(n, 25.0), Ax(P.nnz()), b(n, 1.0), x(n);
+  a.jacobian(sim.time(), y.data(), yp.data(), ones.data(), cj.data(), Ax.data());
+  klu_l_common common;
+  klu_l_defaults(&common);
+  klu_l_symbolic* symbolic = klu_l_analyze(n, Ap.data(), Ai.data(), &common);
+  klu_l_numeric* numeric = symbolic ? klu_l_factor(Ap.data(), Ai.data(), Ax.data(), symbolic, &common) : nullptr;
+  KeptPivotLU lu;
+  if (!numeric || !lu.capture(symbolic, numeric, &common, Ap.data(), Ai.data(), Ax.data())) {
+    state.SkipWithError("sim1's matrix did not factor");
+    return;
+  }
+  for (auto _ : state) {
+    if (by_klu && solve) {
+      std::copy(b.begin(), b.end(), x.begin());
+      klu_l_solve(symbolic, numeric, n, 1, x.data(), &common);
+    } else if (by_klu) {
+      klu_l_refactor(Ap.data(), Ai.data(), Ax.data(), symbolic, numeric, &common);
+    } else if (solve) {
+      lu.solve(b.data(), x.data());
+    } else {
+      lu.refactor(Ax.data());
+    }
+    benchmark::DoNotOptimize(x.data());
+    benchmark::ClobberMemory();
+  }
+  state.SetLabel(std::string(by_klu ? "KLU " : "KeptPivotLU ") + (solve ? "solve" : "refactorisation"));
+  state.counters["unknowns"] = n;
+  state.counters["blocks"] = static_cast<double>(symbolic->nblocks);
+  state.counters["factor_entries"] = static_cast<double>(numeric->lnz + numeric->unz + numeric->nzoff);
+  klu_l_free_numeric(&numeric, &common);
+  klu_l_free_symbolic(&symbolic, &common);
+}
+BENCHMARK(BM_Sim1LinearAlgebra)->ArgsProduct({{0, 1}, {0, 1}})->Unit(benchmark::kMicrosecond);
 
 // Residual and AD Jacobian of the default P2D cell (443 unknowns in its circuit), and Jacobian / residual.
 void BM_CellResidualAndJacobian(benchmark::State& state) {
