@@ -61,9 +61,10 @@ int klu_factor_again(Simulation::Impl* im, SUNLinearSolver S, SUNMatrix A) {
 // estimate after it (min/max |U_kk|, and when that is small a condest of
 // several solves, which in sim1 ran at one setup in six): what the estimate
 // guards against, a pivot sequence gone stale, shows where it matters, as a
-// Newton convergence failure, and klu_setup_counted then pivots afresh. The
-// row scaling stays: without it the factors round differently and
-// Robertson's run leaves SUNDIALS' own step sequence.
+// Newton convergence failure, and klu_setup_counted then pivots afresh.
+// KeptPivotLU refactorises without the row scaling (KLU's pivots are chosen
+// with it); KLU's own refactorisation, the fallback when the factors could
+// not be captured, keeps it.
 int klu_refactor_kept_pivots(Simulation::Impl* im, SUNLinearSolver S, SUNMatrix A) {
   auto* content = static_cast<SUNLinearSolverContent_KLU>(S->content);
   if (im->kept_lu.valid()) {
