@@ -663,14 +663,23 @@ std::pair<const double*, const double*> Assembly::gather(const Leaf& L, const do
 
 void Assembly::leaf_residual(const Leaf& L, double t, const double* y, const double* yp, const double* discrete,
                              double* rows) const {
-  const auto [x, xp] = gather(L, y, yp);
   std::fill(rows, rows + L.component->equation_count(), 0.0);
+  evaluate_zeroed(L, t, y, yp, discrete, rows);
+}
+
+// Rows already zeroed: components may add into them.
+void Assembly::evaluate_zeroed(const Leaf& L, double t, const double* y, const double* yp, const double* discrete,
+                               double* rows) const {
+  const auto [x, xp] = gather(L, y, yp);
   Local<double> e(t, x, xp, rows, discrete + L.discrete0);
   L.component->residual(e);
 }
 
 void Assembly::residual(double t, const double* y, const double* yp, double* r) const {
-  for (const Leaf& L : leaves_) leaf_residual(L, t, y, yp, discrete_.data(), r + L.row0);
+  // The leaves' rows are consecutive from 0: one fill for all of them, not a
+  // library call per leaf (most leaves have one to three rows).
+  std::fill(r, r + flow_row0_, 0.0);
+  for (const Leaf& L : leaves_) evaluate_zeroed(L, t, y, yp, discrete_.data(), r + L.row0);
   for (std::size_t f = 0; f < flow_sets_.size(); ++f) {
     double sum = 0.0;
     for (int col : flow_sets_[f]) sum += y[col];

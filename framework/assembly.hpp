@@ -171,6 +171,8 @@ class Assembly {
   void color_columns();
   // The leaf's local values: y and yp in place, or gathered into xd_, xpd_.
   std::pair<const double*, const double*> gather(const Leaf& L, const double* y, const double* yp) const;
+  void evaluate_zeroed(const Leaf& L, double t, const double* y, const double* yp, const double* discrete,
+                       double* rows) const;
   bool hand_jacobian(const Leaf& L, double t, const double* y, const double* yp, const double* a, const double* b,
                      double* values) const;
   void ad_sweeps(const Leaf& L, const Leaf::Sweeps& sweeps, double t, const double* y, const double* yp,

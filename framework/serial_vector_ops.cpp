@@ -219,6 +219,17 @@ FCHPS_VECTOR_KERNEL bool all_finite(const double* x, long n) {
   return (carried >> 63) == 0;
 }
 
+// How many x[i] lie outside [lo[i], hi[i]] (a NaN counts): compares to
+// masks, which need AVX to vectorise without trapping on a NaN.
+FCHPS_VECTOR_KERNEL long count_outside(const double* x, const double* lo, const double* hi, long n) {
+  long outside = 0;
+  for (long i = 0; i < n; ++i) {
+    const long inside = (x[i] >= lo[i]) & (x[i] <= hi[i]);
+    outside += 1 - inside;
+  }
+  return outside;
+}
+
 void install_fast_serial_ops(N_Vector v) {
   v->ops->nvconst = constant;
   v->ops->nvabs = absolute;

@@ -25,4 +25,7 @@ void install_fast_serial_ops(N_Vector v);
 // which vectorises: a residual is finite far more often than not).
 bool all_finite(const double* x, long n);
 
+// How many x[i] lie outside [lo[i], hi[i]]; a NaN is outside every range.
+long count_outside(const double* x, const double* lo, const double* hi, long n);
+
 }  // namespace fchps

@@ -168,6 +168,10 @@ Simulation::Simulation(Assembly& assembly, SolverOptions options)
   const auto& leaves = assembly_.leaves();
   for (std::size_t k = 0; k < leaves.size(); ++k)
     if (leaves[k].component->checks_outputs()) checked_leaves_.push_back(static_cast<int>(k));
+  for (const auto& u : assembly_.unknowns()) {
+    range_min_.push_back(u.min);
+    range_max_.push_back(u.max);
+  }
 }
 
 Simulation::~Simulation() {
@@ -242,6 +246,8 @@ void Simulation::initialize() {
 }
 
 void Simulation::check_physical_range(const char* when) const {
+  // One branch-free pass (a NaN fails it too); the unknown is looked up only when one is out.
+  if (count_outside(y_.data(), range_min_.data(), range_max_.data(), static_cast<long>(y_.size())) == 0) return;
   const auto& u = assembly_.unknowns();
   for (std::size_t k = 0; k < u.size(); ++k) {
     const double v = y_[k];

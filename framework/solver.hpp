@@ -175,6 +175,7 @@ class Simulation {
   bool interrupted_ = false;
   std::vector<SimulationWarning> warnings_;
   std::vector<int> checked_leaves_;  // leaves whose checks_outputs() is true
+  std::vector<double> range_min_, range_max_;  // each unknown's physical range, flat for the check at every output
   std::unique_ptr<Impl> impl_;
 };
 

@@ -125,6 +125,34 @@ TEST(AllFinite, FindsEveryNaNAndInfinityAndNothingElse) {
     }
 }
 
+// The physical-range check at every output: values on the bounds are inside,
+// one ulp beyond is outside, a NaN is outside any range (also an infinite
+// one), and every position of the vectorised body and its remainder counts.
+TEST(CountOutside, CountsValuesBeyondTheirBoundsAndNaNs) {
+  const double inf = std::numeric_limits<double>::infinity(), nan = std::numeric_limits<double>::quiet_NaN();
+  const long n = 37;
+  std::vector<double> lo(n), hi(n), x(n);
+  for (long i = 0; i < n; ++i) {
+    lo[i] = i % 3 == 0 ? -inf : -1.0 - i;
+    hi[i] = i % 4 == 0 ? inf : 2.0 + i;
+    x[i] = i % 2 ? lo[i] : hi[i];  // on a bound (an infinite one included)
+    if (!std::isfinite(x[i])) x[i] = 0.5;
+  }
+  EXPECT_EQ(count_outside(x.data(), lo.data(), hi.data(), n), 0);
+  EXPECT_EQ(count_outside(x.data(), lo.data(), hi.data(), 0), 0);
+  for (long at : {0L, 5L, 17L, n - 1}) {
+    std::vector<double> below = x, above = x, not_a_number = x;
+    below[at] = std::isfinite(lo[at]) ? std::nextafter(lo[at], -inf) : lo[at];
+    above[at] = std::isfinite(hi[at]) ? std::nextafter(hi[at], inf) : hi[at];
+    not_a_number[at] = nan;
+    EXPECT_EQ(count_outside(below.data(), lo.data(), hi.data(), n), std::isfinite(lo[at]) ? 1 : 0) << at;
+    EXPECT_EQ(count_outside(above.data(), lo.data(), hi.data(), n), std::isfinite(hi[at]) ? 1 : 0) << at;
+    EXPECT_EQ(count_outside(not_a_number.data(), lo.data(), hi.data(), n), 1) << at;
+  }
+  std::vector<double> all_nan(n, nan);
+  EXPECT_EQ(count_outside(all_nan.data(), lo.data(), hi.data(), n), n);
+}
+
 TEST_F(SerialVectorOps, ScaleNormsAndElementwiseEqualSundials) {
   auto fast = operands(true), ref = operands(false);
   for (double c : {1.0, -1.0, 0.3}) {
