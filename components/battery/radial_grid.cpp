@@ -5,6 +5,9 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
+#include <mutex>
+#include <tuple>
 #include <vector>
 
 #include <Eigen/Dense>
@@ -104,9 +107,25 @@ RadialGrid finite_volume_grid(int n, RadialSpacing spacing, double stretch) {
 
 RadialGrid radial_grid(int n, RadialSpacing spacing, double stretch, double t_min) {
   if (n < 2) throw ModelError("radial grid: a particle needs >= 2 radial nodes, got " + std::to_string(n));
+  // A pure function of its arguments that costs about half a millisecond
+  // (the matched fit, the step response's eigen-decomposition): a pack, a
+  // series string or a study builds the same grid for every cell and every
+  // run, so each process computes it once per mesh. Bounded: a sweep over
+  // many meshes starts the cache afresh instead of growing it.
+  using Key = std::tuple<int, RadialSpacing, double, double>;
+  static std::mutex mutex;
+  static std::map<Key, RadialGrid> computed;
+  const Key key{n, spacing, stretch, t_min};  // all four: a bad argument still meets its check
+  {
+    const std::lock_guard<std::mutex> lock(mutex);
+    if (const auto it = computed.find(key); it != computed.end()) return it->second;
+  }
   RadialGrid g = spacing == RadialSpacing::Matched ? matched_radial_grid(n, t_min)
                                                    : finite_volume_grid(n, spacing, stretch);
   tabulate_step_response(g);
+  const std::lock_guard<std::mutex> lock(mutex);
+  if (computed.size() >= 32) computed.clear();
+  computed.emplace(key, g);
   return g;
 }
 

@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <iostream>
+#include <iterator>
 #include <vector>
 
 #include "fchps/components/battery/radial_grid.hpp"
@@ -142,6 +143,35 @@ TEST(RadialGrid, GeometricGridConvergesAtSecondOrder) {
             << ", " << p2 << "\n";
   EXPECT_NEAR(p2, 2.0, 0.3);
   EXPECT_GT(p1, 1.5);
+}
+
+// Each process computes a mesh's grid once: asked for in turns, every mesh
+// gets its own grid (the matched one equal to a fresh fit, bit for bit), and
+// a bad argument is still rejected after a good grid of the same size.
+TEST(RadialGrid, ReusedGridsBelongToTheirMesh) {
+  struct Mesh { int n; RadialSpacing spacing; double stretch, t_min; };
+  const Mesh meshes[] = {{11, RadialSpacing::Matched, 1.0, 1e-5}, {11, RadialSpacing::Matched, 1.0, 1e-4},
+                         {6, RadialSpacing::Matched, 1.0, 1e-5}, {11, RadialSpacing::Geometric, 30.0, 1e-5},
+                         {11, RadialSpacing::Geometric, 10.0, 1e-5}, {11, RadialSpacing::Uniform, 1.0, 1e-5}};
+  std::vector<RadialGrid> first;
+  for (const Mesh& m : meshes) first.push_back(radial_grid(m.n, m.spacing, m.stretch, m.t_min));
+  for (int round = 0; round < 2; ++round)
+    for (std::size_t k = 0; k < std::size(meshes); ++k) {
+      const Mesh& m = meshes[k];
+      const RadialGrid g = radial_grid(m.n, m.spacing, m.stretch, m.t_min);
+      EXPECT_EQ(g.weight, first[k].weight) << k;
+      EXPECT_EQ(g.conductance, first[k].conductance) << k;
+      EXPECT_EQ(g.step_delta, first[k].step_delta) << k;
+      if (m.spacing == RadialSpacing::Matched) {
+        const RadialGrid fresh = battery::matched_radial_grid(m.n, m.t_min);
+        EXPECT_EQ(g.weight, fresh.weight) << k;
+        EXPECT_EQ(g.conductance, fresh.conductance) << k;
+      }
+    }
+  EXPECT_NE(first[0].weight, first[1].weight);  // the window start is part of the mesh
+  EXPECT_NE(first[3].weight, first[4].weight);  // so is the stretch
+  EXPECT_THROW(radial_grid(11, RadialSpacing::Geometric, 0.5), ModelError);
+  EXPECT_THROW(radial_grid(11, RadialSpacing::Matched, 1.0, 0.5), ModelError);
 }
 
 }  // namespace
