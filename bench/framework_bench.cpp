@@ -312,6 +312,30 @@ void BM_Sim1LinearAlgebra(benchmark::State& state) {
 }
 BENCHMARK(BM_Sim1LinearAlgebra)->ArgsProduct({{0, 1}, {0, 1}})->Unit(benchmark::kMicrosecond);
 
+// sim1's residual (760 rows from 46 components, the P2D cell's 443 among
+// them) and its mass part dF/dy' (one AD sweep for the cell), at the state
+// after 1 s: the per-evaluation costs of the whole system, not of one cell.
+// arg: 0 residual, 1 mass part.
+void BM_Sim1Residual(benchmark::State& state) {
+  PreparedRun sim1 = prepare_run({"sim1", {}, {}, ""});
+  auto model = std::move(sim1.build.model);
+  Assembly a(*model);
+  SolverOptions o = sim1.build.options;
+  o.t_end = o.t0 + 1.0;
+  Simulation sim(a, o);
+  sim.run();
+  const std::vector<double> y = sim.y(), yp = sim.yp();
+  std::vector<double> r(a.size()), values(a.pattern().nnz());
+  for (auto _ : state) {
+    if (state.range(0) == 0) a.residual(sim.time(), y.data(), yp.data(), r.data());
+    else a.mass_matrix(sim.time(), y.data(), yp.data(), values.data());
+    benchmark::ClobberMemory();
+  }
+  state.SetLabel(state.range(0) == 0 ? "residual" : "mass part");
+  state.counters["unknowns"] = a.size();
+}
+BENCHMARK(BM_Sim1Residual)->Arg(0)->Arg(1);
+
 // Residual and AD Jacobian of the default P2D cell (443 unknowns in its circuit), and Jacobian / residual.
 void BM_CellResidualAndJacobian(benchmark::State& state) {
   auto model = build_cell_discharge(1.0, 1.0);

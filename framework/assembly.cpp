@@ -41,7 +41,6 @@ Assembly::Assembly(const Component& root) {
   collect_observables(root);
   build_pattern();
   check_structure();
-  color_columns();
 }
 
 Assembly Assembly::isolated(const AtomicComponent& component) {
@@ -61,7 +60,6 @@ Assembly Assembly::isolated(const AtomicComponent& component) {
   a.flow_row0_ = a.equation_count();
   for (int k = 0; k < a.size(); ++k) a.by_name_[a.unknowns_[k].name] = k;
   a.build_pattern();
-  a.color_columns();
   return a;
 }
 
@@ -558,12 +556,13 @@ void Assembly::prepare_hot_path(const Traced& t) {
     L.hand_jacobian = hand_jacobian(L, 0.0, t.y.data(), t.yp.data(), ones_.data(), ones_.data(), scratch.data());
 }
 
-void Assembly::color_columns() {
+void Assembly::color_columns() const {
   std::vector<std::vector<int32_t>> rows_of(size());
   for (int c = 0; c < size(); ++c)
     for (int64_t k = pattern_.colptr[c]; k < pattern_.colptr[c + 1]; ++k)
       rows_of[c].push_back(static_cast<int32_t>(pattern_.rowind[k]));
   fd_color_ = greedy_column_coloring(equation_count(), rows_of, &fd_colors_);
+  fd_colored_ = true;
 }
 
 void Assembly::check_structure() const {
@@ -754,6 +753,7 @@ void Assembly::jacobian_fd(double t, const double* y, const double* yp, const do
   const int n = size();
   const double eps = std::numeric_limits<double>::epsilon();
   const double rel = central ? std::cbrt(eps) : std::sqrt(eps);
+  if (!fd_colored_) color_columns();
   std::fill(values, values + pattern_.nnz(), 0.0);
   if (!central) residual(t, y, yp, fd_r1_.data());
   for (int color = 0; color < fd_colors_; ++color) {

@@ -168,7 +168,7 @@ class Assembly {
   void color_components(Traced& t);
   void prepare_hot_path(const Traced& t);
   void check_structure() const;
-  void color_columns();
+  void color_columns() const;
   // The leaf's local values: y and yp in place, or gathered into xd_, xpd_.
   std::pair<const double*, const double*> gather(const Leaf& L, const double* y, const double* yp) const;
   void evaluate_zeroed(const Leaf& L, double t, const double* y, const double* yp, const double* discrete,
@@ -191,9 +191,11 @@ class Assembly {
   bool use_hand_jacobians_ = true;
   std::unordered_map<std::string, int> by_name_;
   std::vector<ObservableRef> observables_;
-  // Global distance-2 colouring for the finite-difference Jacobian.
-  std::vector<int32_t> fd_color_;
-  int32_t fd_colors_ = 0;
+  // Global distance-2 colouring for the finite-difference Jacobian, made at
+  // its first use (tests and benchmarks; a run never differences).
+  mutable std::vector<int32_t> fd_color_;
+  mutable int32_t fd_colors_ = 0;
+  mutable bool fd_colored_ = false;
   // Scratch for the hot path, sized once.
   mutable std::vector<double> xd_, xpd_;
   std::vector<double> zeros_, ones_;  // seeds for the hand-written Jacobians' mass part
