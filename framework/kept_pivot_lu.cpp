@@ -32,6 +32,12 @@ bool KeptPivotLU::capture(klu_l_symbolic* symbolic, klu_l_numeric* numeric, klu_
   block_begin_.assign(r_.begin(), r_.begin() + nblocks + 1);
   row_of_.assign(p_.begin(), p_.begin() + n);
   column_of_.assign(q_.begin(), q_.begin() + n);
+  // KLU leaves its row scale factors in pivotal order after a factorisation.
+  row_weight_.assign(n, 1.0);
+  if (numeric->Rs)
+    for (SuiteSparse_long k = 0; k < n; ++k)
+      if (rs_[k] > 0) row_weight_[k] = 1.0 / rs_[k];
+  pivot_tolerance_ = common->tol;
 
   // klu_l_extract puts L's unit diagonal first in each column and U's
   // diagonal last; the entries between keep KLU's stored order (the
@@ -110,7 +116,7 @@ bool KeptPivotLU::capture(klu_l_symbolic* symbolic, klu_l_numeric* numeric, klu_
   return refactor(Ax);
 }
 
-bool KeptPivotLU::refactor(const double* Ax) {
+bool KeptPivotLU::refactor(const double* Ax, bool check_pivots) {
   if (!valid_) return false;
   // The entries above the diagonal blocks are A's own.
   for (std::size_t e = 0; e < off_entry_.size(); ++e) lower_value_[off_destination_[e]] = Ax[off_entry_[e]];
@@ -120,7 +126,7 @@ bool KeptPivotLU::refactor(const double* Ax) {
     const Index k1 = block_begin_[block], k2 = block_begin_[block + 1];
     if (k2 - k1 == 1) {  // a singleton: its pivot, A's entry in the block if it has one
       const double s = scatter_begin_[k1 + 1] > scatter_begin_[k1] ? Ax[scatter_entry_[scatter_begin_[k1]]] : 0.0;
-      if (s == 0.0) return fail_on_zero_pivot();  // KLU's refactorisation would pass it on to the solve
+      if (s == 0.0) return fail_on_pivot();  // KLU's refactorisation would pass it on to the solve
       inverse_pivot_[k1] = 1.0 / s;
       continue;
     }
@@ -137,7 +143,13 @@ bool KeptPivotLU::refactor(const double* Ax) {
       }
       const double ukk = x[k];
       x[k] = 0.0;
-      if (ukk == 0.0) return fail_on_zero_pivot();
+      if (ukk == 0.0) return fail_on_pivot();
+      if (check_pivots) {
+        double largest = 0.0;
+        for (Index p = l_begin_[k]; p < l_begin_[k + 1]; ++p)
+          largest = std::max(largest, std::abs(x[l_row_[p]]) * row_weight_[l_row_[p]]);
+        if (std::abs(ukk) * row_weight_[k] < pivot_tolerance_ * largest) return fail_on_pivot();
+      }
       const double inverse = 1.0 / ukk;
       inverse_pivot_[k] = inverse;
       for (Index p = l_begin_[k]; p < l_begin_[k + 1]; ++p) {
@@ -151,7 +163,7 @@ bool KeptPivotLU::refactor(const double* Ax) {
   return true;
 }
 
-bool KeptPivotLU::fail_on_zero_pivot() {
+bool KeptPivotLU::fail_on_pivot() {
   std::fill(work_.begin(), work_.end(), 0.0);
   valid_ = false;
   return false;

@@ -38,8 +38,11 @@ class KeptPivotLU {
                const SuiteSparse_long* Ai, const double* Ax);
   // The factors of new values Ax on the captured pattern and pivots. False
   // on a zero pivot, a singleton block's included (then not valid until the
-  // next capture).
-  bool refactor(const double* Ax);
+  // next capture). With check_pivots, also false where a pivot would fail
+  // KLU's own threshold test (|u_kk| below its tolerance times the column's
+  // largest entry, rows scaled as at the capture): the pivot sequence has
+  // gone stale for these values.
+  bool refactor(const double* Ax, bool check_pivots = false);
   // x = A^-1 b with the current factors; x may be b.
   void solve(const double* b, double* x);
 
@@ -48,7 +51,7 @@ class KeptPivotLU {
 
  private:
   using Index = std::int32_t;
-  bool fail_on_zero_pivot();
+  bool fail_on_pivot();
   bool valid_ = false;
   Index n_ = 0;
   std::vector<Index> block_begin_;     // the block triangular form's blocks, nblocks + 1
@@ -60,6 +63,8 @@ class KeptPivotLU {
   // refactorisation reads them by columns).
   std::vector<Index> l_begin_, l_row_, u_begin_, u_row_, off_row_;
   std::vector<double> l_value_, inverse_pivot_;
+  std::vector<double> row_weight_;  // 1 / KLU's scale factor of each pivotal row, for check_pivots
+  double pivot_tolerance_ = 1e-3;   // KLU's (common->tol) at the capture
   // The factors by pivotal rows, for the solve: row k's entries of the
   // blocks above and of L, and of U; and where each entry of L and U by
   // columns lands there (the refactorisation writes them straight in).

@@ -95,7 +95,13 @@ int klu_setup_counted(SUNLinearSolver S, SUNMatrix A) {
   const bool failed_since = conv_fails != im->conv_fails_at_setup;
   im->conv_fails_at_setup = conv_fails;
   int flag;
-  if (klu && !first && ((im->pivot_again && !im->kept_lu.valid()) || failed_since)) {
+  if (klu && !first && failed_since && im->kept_lu.valid()) {
+    // The kept pivots once more if they pass KLU's threshold test on the new values.
+    const bool ok = im->kept_lu.refactor(SUNSparseMatrix_Data(A), /*check_pivots=*/true);
+    static_cast<SUNLinearSolverContent_KLU>(S->content)->last_flag = ok ? SUNLS_SUCCESS : SUNLS_PACKAGE_FAIL_REC;
+    flag = ok ? SUNLS_SUCCESS : klu_factor_again(im, S, A);
+    ++(ok ? im->own.klu_refactorizations : im->own.klu_factorizations);
+  } else if (klu && !first && ((im->pivot_again && !im->kept_lu.valid()) || failed_since)) {
     flag = klu_factor_again(im, S, A);
     ++im->own.klu_factorizations;
   } else if (klu && !first) {

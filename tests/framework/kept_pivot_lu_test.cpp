@@ -168,6 +168,42 @@ TEST_P(KeptPivotLUTest, AZeroPivotOnTheKeptSequenceIsReported) {
   EXPECT_TRUE(lu.refactor(a.x.data()));
 }
 
+// The check of the kept pivots (KLU's threshold test, rows scaled as at the
+// capture): KLU's own choice passes it on the values it was chosen for; a
+// pivot made a billion times smaller, which is no zero, fails it, where the
+// refactorisation without the check goes through.
+TEST_P(KeptPivotLUTest, StalePivotsFailTheCheckAndKlusOwnPassIt) {
+  for (int decades : {0, 3}) {
+    std::mt19937_64 rng(31 + GetParam());
+    Csc a = hidden_block_triangular(rng);
+    fill_values(a, rng, decades);
+    factor(a);
+    EXPECT_TRUE(lu.refactor(a.x.data(), /*check_pivots=*/true)) << decades;
+    // The first pivot of the largest block: A's own entry (nothing updates it yet).
+    std::vector<SuiteSparse_long> P(a.n), Q(a.n), R(symbolic->nblocks + 1);
+    ASSERT_TRUE(klu_l_extract(numeric, symbolic, nullptr, nullptr, nullptr, nullptr, nullptr, nullptr, nullptr,
+                              nullptr, nullptr, P.data(), Q.data(), nullptr, R.data(), &common));
+    SuiteSparse_long k1 = 0, size = 0;  // the largest block
+    for (SuiteSparse_long b = 0; b < symbolic->nblocks; ++b)
+      if (R[b + 1] - R[b] > size) k1 = R[b], size = R[b + 1] - R[b];
+    ASSERT_GE(size, 3);
+    const SuiteSparse_long col = Q[k1], row = P[k1];
+    const std::vector<double> good = a.x;
+    for (SuiteSparse_long p = a.p[col]; p < a.p[col + 1]; ++p)
+      if (a.i[p] == row) a.x[p] *= 1e-9;
+    std::vector<SuiteSparse_long> pivotal_row(a.n);
+    for (SuiteSparse_long k = 0; k < a.n; ++k) pivotal_row[P[k]] = k;
+    bool column_has_more_in_block = false;  // else the shrunken pivot would have nothing to be compared with
+    for (SuiteSparse_long p = a.p[col]; p < a.p[col + 1]; ++p)
+      column_has_more_in_block = column_has_more_in_block ||
+                                 (a.i[p] != row && pivotal_row[a.i[p]] > k1 && pivotal_row[a.i[p]] < k1 + size);
+    ASSERT_TRUE(column_has_more_in_block);
+    EXPECT_TRUE(lu.refactor(a.x.data())) << decades;
+    EXPECT_FALSE(lu.refactor(a.x.data(), /*check_pivots=*/true)) << decades;
+    EXPECT_FALSE(lu.valid());
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(RowScalings, KeptPivotLUTest, ::testing::Values(0, 1, 2),
                          [](const ::testing::TestParamInfo<int>& info) {
                            return std::string(info.param == 0 ? "none" : info.param == 1 ? "sums" : "maxima");
