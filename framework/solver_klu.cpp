@@ -61,7 +61,7 @@ int klu_factor_again(Simulation::Impl* im, SUNLinearSolver S, SUNMatrix A) {
 // estimate after it (min/max |U_kk|, and when that is small a condest of
 // several solves, which in sim1 ran at one setup in six): what the estimate
 // guards against, a pivot sequence gone stale, shows where it matters, as a
-// Newton convergence failure, and klu_setup_counted then pivots afresh.
+// Newton convergence failure, and klu_setup_counted then checks the pivots.
 // KeptPivotLU refactorises without the row scaling (KLU's pivots are chosen
 // with it); KLU's own refactorisation, the fallback when the factors could
 // not be captured, keeps it.
@@ -78,10 +78,12 @@ int klu_refactor_kept_pivots(Simulation::Impl* im, SUNLinearSolver S, SUNMatrix 
 }
 
 // A refactorisation reuses the pivot sequence of the last factorisation.
-// After a Newton convergence failure (the iteration matrix may be poor) or
-// when a refactorisation meets a zero pivot, factor again with pivoting
-// instead: a stale pivot sequence can meet an exact zero and look like a
-// singular Jacobian. KeptPivotLU reports every zero pivot, so its pivots
+// After a Newton convergence failure (the iteration matrix may be poor) the
+// kept pivots serve only if they pass KLU's own threshold test on the new
+// values (most failures come from a Jacobian gone stale, not its pivots:
+// the 1C discharge pivots 2 times instead of 6); when they do not, or when a
+// refactorisation meets a zero pivot, factor again with pivoting: a stale
+// pivot sequence can meet an exact zero and look like a singular Jacobian. KeptPivotLU reports every zero pivot, so its pivots
 // also serve after a restart (sim1: 11 pivoting factorisations instead of
 // 64, 2 % fewer instructions); KLU's own refactorisation, which lets a
 // singleton's zero through, pivots afresh after each restart.
