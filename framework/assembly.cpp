@@ -513,6 +513,8 @@ void Assembly::color_components(Traced& t) {
     std::vector<char> has_derivative(nc, 0);
     for (const auto& [i, c] : mz) has_derivative[c] = 1;
     L.mass_sweeps = coloured_sweeps(L, mz, has_derivative, pattern_);
+    L.reads_derivatives = !mz.empty();
+    if (L.component->constant_mass()) L.constant_mass.reserve(L.mass_sweeps.entries.size());  // filled at the first evaluation
 
     auto& vz = t.var_nz[li];
     make_unique(vz);
@@ -544,7 +546,7 @@ void Assembly::prepare_hot_path(const Traced& t) {
   fd_yp_.assign(n, 0.0);
   fd_r1_.assign(rows, 0.0);
   fd_r2_.assign(rows, 0.0);
-  zeros_.assign(n, 0.0);
+  zeros_.assign(std::max<std::size_t>(n, t.max_local), 0.0);  // also the y' of a residual that reads none
   ones_.assign(n, 1.0);
   for (Leaf& L : leaves_) {
     bool consecutive = !L.global.empty();
@@ -650,13 +652,13 @@ void Assembly::start_values(double* y, double* yp) const {
 // ---------------------------------------------------------------- hot path
 // A component's local y and y': in place when its unknowns are consecutive,
 // else gathered from the global vectors into the scratch.
-std::pair<const double*, const double*> Assembly::gather(const Leaf& L, const double* y, const double* yp) const {
+std::pair<const double*, const double*> Assembly::gather(const Leaf& L, const double* y, const double* yp,
+                                                         bool with_derivatives) const {
   if (L.contiguous_from >= 0) return {y + L.contiguous_from, yp + L.contiguous_from};
   const std::size_t nl = L.global.size();
-  for (std::size_t j = 0; j < nl; ++j) {
-    xd_[j] = y[L.global[j]];
-    xpd_[j] = yp[L.global[j]];
-  }
+  for (std::size_t j = 0; j < nl; ++j) xd_[j] = y[L.global[j]];
+  if (!with_derivatives) return {xd_.data(), zeros_.data()};
+  for (std::size_t j = 0; j < nl; ++j) xpd_[j] = yp[L.global[j]];
   return {xd_.data(), xpd_.data()};
 }
 
@@ -669,7 +671,7 @@ void Assembly::leaf_residual(const Leaf& L, double t, const double* y, const dou
 // Rows already zeroed: components may add into them.
 void Assembly::evaluate_zeroed(const Leaf& L, double t, const double* y, const double* yp, const double* discrete,
                                double* rows) const {
-  const auto [x, xp] = gather(L, y, yp);
+  const auto [x, xp] = gather(L, y, yp, L.reads_derivatives);
   Local<double> e(t, x, xp, rows, discrete + L.discrete0);
   L.component->residual(e);
 }
@@ -728,8 +730,16 @@ void Assembly::jacobian(double t, const double* y, const double* yp, const doubl
 void Assembly::mass_matrix(double t, const double* y, const double* yp, double* values) const {
   std::fill(values, values + pattern_.nnz(), 0.0);
   for (const Leaf& L : leaves_) {
-    if (use_hand_jacobians_ && L.hand_jacobian) hand_jacobian(L, t, y, yp, zeros_.data(), ones_.data(), values);
-    else if (L.mass_sweeps.count() > 0) ad_sweeps(L, L.mass_sweeps, t, y, yp, zeros_.data(), ones_.data(), values);
+    const auto& entries = L.mass_sweeps.entries;
+    if (use_hand_jacobians_ && L.hand_jacobian) {
+      hand_jacobian(L, t, y, yp, zeros_.data(), ones_.data(), values);
+    } else if (!L.constant_mass.empty()) {  // a constant mass part, evaluated before
+      for (std::size_t k = 0; k < entries.size(); ++k) values[entries[k].slot] = L.constant_mass[k];
+    } else if (L.mass_sweeps.count() > 0) {
+      ad_sweeps(L, L.mass_sweeps, t, y, yp, zeros_.data(), ones_.data(), values);
+      if (L.component->constant_mass())
+        for (const auto& en : entries) L.constant_mass.push_back(values[en.slot]);
+    }
   }
 }
 

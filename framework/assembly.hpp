@@ -106,6 +106,9 @@ class Assembly {
     // hundreds of locals usually are): the residual then reads y in place
     // instead of gathering. -1 otherwise.
     int32_t contiguous_from = -1;
+    // False when no residual row depends on a y' (the trace says so): the
+    // residual then gets zeros for y' instead of a gathered copy.
+    bool reads_derivatives = true;
     // AD colouring (distinct global columns of this component).
     std::vector<int32_t> cols;        // distinct global columns
     std::vector<int32_t> local_col;   // local variable -> index in cols
@@ -124,6 +127,8 @@ class Assembly {
     };
     Sweeps jacobian_sweeps;  // dF/dy and dF/dy' together, coloured over all the columns
     Sweeps mass_sweeps;      // dF/dy' alone (mass_matrix), coloured over the y' columns
+    // constant_mass(): its entries of dF/dy' in mass_sweeps' order, once evaluated.
+    mutable std::vector<double> constant_mass;
     // For hand-written Jacobians: (local variable, slot) per local row.
     std::vector<int32_t> row_begin;
     std::vector<std::pair<int32_t, int64_t>> row_entries;
@@ -170,7 +175,8 @@ class Assembly {
   void check_structure() const;
   void color_columns() const;
   // The leaf's local values: y and yp in place, or gathered into xd_, xpd_.
-  std::pair<const double*, const double*> gather(const Leaf& L, const double* y, const double* yp) const;
+  std::pair<const double*, const double*> gather(const Leaf& L, const double* y, const double* yp,
+                                                 bool with_derivatives = true) const;
   void evaluate_zeroed(const Leaf& L, double t, const double* y, const double* yp, const double* discrete,
                        double* rows) const;
   bool hand_jacobian(const Leaf& L, double t, const double* y, const double* yp, const double* a, const double* b,

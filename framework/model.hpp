@@ -375,6 +375,11 @@ class AtomicComponent : public Component {
   // Optional hand-written Jacobian, used instead of AD when present (tests
   // compare it with AD). Return false to use AD.
   virtual bool jacobian(const Local<double>& e, JacobianWriter& J) const { (void)e; (void)J; return false; }
+  // True if dF/dy' depends on nothing that changes during a run (not on t, y,
+  // y' or the discrete states: equations linear in y' with coefficients
+  // from parameters): the framework then evaluates it once. Tested for
+  // every library type that says so.
+  virtual bool constant_mass() const { return false; }
 
   // Initial values and guesses, after parameters are set. x/xp hold the
   // declared starts on entry; override to derive them from parameters.

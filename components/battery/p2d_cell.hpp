@@ -365,6 +365,8 @@ class P2DCell : public Atomic<P2DCell> {
   // does not count. The first output where one particle's estimate exceeds
   // v_accuracy is reported, once. This covers the radial grid only, not the
   // x mesh or the time step.
+  // dF/dy' is eps_e dx on the electrolyte rows and 1 on the shells' rows.
+  bool constant_mass() const override { return true; }
   bool checks_outputs() const override { return v_accuracy() > 0; }
   void check_output(const Local<double>& e, OutputWarnings& w) const override {
     if (!w.wants("radial_grid")) return;

@@ -262,6 +262,7 @@ class SpmCell : public Atomic<SpmCell<Nr>> {
         v_min(*this, "v_min", 2.8, "V", "discharge cut-off", Bounds::positive()),
         v_max(*this, "v_max", 4.3, "V", "charge cut-off", Bounds::positive()) {}
   std::string type_name() const override { return "battery.SpmCell"; }
+  bool constant_mass() const override { return true; }  // 1 on the shells' rows
 
   electrical::Pin p{*this, "p"}, n{*this, "n"};
   VarArray theta_p = this->variable_array("theta_p", Nr, {.nominal = 0.5, .description = "cathode stoichiometry at the radial nodes"});

@@ -47,6 +47,7 @@ class TheveninCell : public electrical::OnePort<TheveninCell> {
     observable("P", "W", "terminal power v i (discharge positive)", [this](const Reading& r) { return r(v) * r(i); });
   }
   std::string type_name() const override { return "battery.TheveninCell"; }
+  bool constant_mass() const override { return true; }  // 3600 Q and C1
 
   RealOutput soc{*this, "soc", {.start = 1.0, .description = "state of charge (Coulomb counted), a signal"}};
   Var v1 = variable("v1", {.unit = "V", .nominal = 0.01, .description = "voltage across the R1-C1 pair"});

@@ -122,6 +122,58 @@ TEST(Jacobian, MassMatrixIsTheDerivativePart) {
   }
 }
 
+// A type that declares its mass part constant has it equal at states,
+// derivatives and times far apart (each evaluated by a fresh assembly: an
+// assembly evaluates a constant mass part once), and an assembly's second
+// evaluation at another state returns the first one's.
+TEST(Jacobian, ConstantMassPartsAreConstant) {
+  int checked = 0;
+  for (const auto& entry : testing::library_instances()) {
+    if (!entry.atomic->constant_mass()) continue;
+    SCOPED_TRACE(entry.label);
+    ++checked;
+    Assembly first = Assembly::isolated(*entry.atomic);
+    Assembly second = Assembly::isolated(*entry.atomic);
+    first.use_hand_jacobians(false), second.use_hand_jacobians(false);
+    const Point p = random_point(first, 21), q = random_point(second, 22);
+    std::vector<double> at_p(first.pattern().nnz()), at_q(at_p.size()), again(at_p.size());
+    first.mass_matrix(0.3, p.y.data(), p.yp.data(), at_p.data());
+    second.mass_matrix(250.0, q.y.data(), q.yp.data(), at_q.data());
+    first.mass_matrix(250.0, q.y.data(), q.yp.data(), again.data());
+    for (std::size_t k = 0; k < at_p.size(); ++k)
+      EXPECT_NEAR(at_q[k], at_p[k], 1e-14 * std::max(1.0, std::abs(at_p[k]))) << "entry " << k;
+    EXPECT_EQ(again, at_p);
+  }
+  EXPECT_GE(checked, 3);  // the P2D, SPM and Thevenin cells
+}
+
+// A component whose trace shows no residual row depending on a y' (most
+// of them: resistors, flow elements, algebraic blocks) gets zeros for y' in
+// the residual instead of a gathered copy: its residual, evaluated directly
+// with two different y', must be the same.
+TEST(Jacobian, ResidualsThatTraceNoDerivativeIgnoreIt) {
+  int checked = 0;
+  for (const auto& entry : testing::library_instances()) {
+    Assembly a = Assembly::isolated(*entry.atomic);
+    if (a.leaves()[0].reads_derivatives) continue;
+    SCOPED_TRACE(entry.label);
+    ++checked;
+    const Point p = random_point(a, 31), q = random_point(a, 32);
+    std::vector<double> with_p(a.equation_count(), 0.0), with_q(with_p.size(), 0.0), assembled(with_p.size());
+    Local<double> ep(0.3, p.y.data(), p.yp.data(), with_p.data(), a.discrete().data());
+    Local<double> eq(0.3, p.y.data(), q.yp.data(), with_q.data(), a.discrete().data());
+    entry.atomic->residual(ep);
+    entry.atomic->residual(eq);
+    a.residual(0.3, p.y.data(), p.yp.data(), assembled.data());
+    for (std::size_t i = 0; i < with_p.size(); ++i) {
+      if (std::isnan(with_p[i])) continue;  // a random point may leave a component's domain
+      EXPECT_EQ(with_q[i], with_p[i]) << "row " << i;
+      EXPECT_EQ(assembled[i], with_p[i]) << "row " << i;
+    }
+  }
+  EXPECT_GE(checked, 20);
+}
+
 TEST(Jacobian, SeedsSelectDerivativeColumns) {
   // With a = 0, b = 1 the matrix is dF/dy': for a capacitor that is C on its charge row.
   auto model = build_rc_charge();
