@@ -514,7 +514,7 @@ void Assembly::color_components(Traced& t) {
     for (const auto& [i, c] : mz) has_derivative[c] = 1;
     L.mass_sweeps = coloured_sweeps(L, mz, has_derivative, pattern_);
     L.reads_derivatives = !mz.empty();
-    if (L.component->constant_mass()) L.constant_mass.reserve(L.mass_sweeps.entries.size());  // filled at the first evaluation
+    if (L.component->constant_mass()) L.mass_values.reserve(L.mass_sweeps.entries.size());  // filled at the first evaluation
 
     auto& vz = t.var_nz[li];
     make_unique(vz);
@@ -733,12 +733,12 @@ void Assembly::mass_matrix(double t, const double* y, const double* yp, double* 
     const auto& entries = L.mass_sweeps.entries;
     if (use_hand_jacobians_ && L.hand_jacobian) {
       hand_jacobian(L, t, y, yp, zeros_.data(), ones_.data(), values);
-    } else if (!L.constant_mass.empty()) {  // a constant mass part, evaluated before
-      for (std::size_t k = 0; k < entries.size(); ++k) values[entries[k].slot] = L.constant_mass[k];
+    } else if (!L.mass_values.empty()) {  // a constant mass part, evaluated before
+      for (std::size_t k = 0; k < entries.size(); ++k) values[entries[k].slot] = L.mass_values[k];
     } else if (L.mass_sweeps.count() > 0) {
       ad_sweeps(L, L.mass_sweeps, t, y, yp, zeros_.data(), ones_.data(), values);
       if (L.component->constant_mass())
-        for (const auto& en : entries) L.constant_mass.push_back(values[en.slot]);
+        for (const auto& en : entries) L.mass_values.push_back(values[en.slot]);
     }
   }
 }

@@ -127,8 +127,8 @@ class Assembly {
     };
     Sweeps jacobian_sweeps;  // dF/dy and dF/dy' together, coloured over all the columns
     Sweeps mass_sweeps;      // dF/dy' alone (mass_matrix), coloured over the y' columns
-    // constant_mass(): its entries of dF/dy' in mass_sweeps' order, once evaluated.
-    mutable std::vector<double> constant_mass;
+    // A constant_mass() component's entries of dF/dy', in mass_sweeps' order, once evaluated.
+    mutable std::vector<double> mass_values;
     // For hand-written Jacobians: (local variable, slot) per local row.
     std::vector<int32_t> row_begin;
     std::vector<std::pair<int32_t, int64_t>> row_entries;

@@ -83,10 +83,11 @@ int klu_refactor_kept_pivots(Simulation::Impl* im, SUNLinearSolver S, SUNMatrix 
 // values (most failures come from a Jacobian gone stale, not its pivots:
 // the 1C discharge pivots 2 times instead of 6); when they do not, or when a
 // refactorisation meets a zero pivot, factor again with pivoting: a stale
-// pivot sequence can meet an exact zero and look like a singular Jacobian. KeptPivotLU reports every zero pivot, so its pivots
-// also serve after a restart (sim1: 11 pivoting factorisations instead of
-// 64, 2 % fewer instructions); KLU's own refactorisation, which lets a
-// singleton's zero through, pivots afresh after each restart.
+// pivot sequence can meet an exact zero and look like a singular Jacobian.
+// KeptPivotLU reports every zero pivot, so its pivots also serve after a
+// restart (sim1: 11 pivoting factorisations instead of 64, 2 % fewer
+// instructions); KLU's own refactorisation, which lets a singleton's zero
+// through, pivots afresh after each restart.
 int klu_setup_counted(SUNLinearSolver S, SUNMatrix A) {
   Simulation::Impl* im = impl_of(S);
   const bool klu = im->options->linear_solver == LinearSolver::KLU;

@@ -352,6 +352,8 @@ class P2DCell : public Atomic<P2DCell> {
     g[kCathodeHigh] = 1.0 - theta_margin() - highest(theta_se_p);
     g[kElectrolyteLow] = lowest(c_e) - c_e_min();
   }
+  // dF/dy' is eps_e dx on the electrolyte rows and 1 on the shells' rows.
+  bool constant_mass() const override { return true; }
   // The radial grid's accuracy at an output (AtomicComponent::check_output).
   // In each particle the shells hold a surface-to-bulk difference Delta
   // under the flux j; read as a point of a constant-flux transient, the
@@ -365,8 +367,6 @@ class P2DCell : public Atomic<P2DCell> {
   // does not count. The first output where one particle's estimate exceeds
   // v_accuracy is reported, once. This covers the radial grid only, not the
   // x mesh or the time step.
-  // dF/dy' is eps_e dx on the electrolyte rows and 1 on the shells' rows.
-  bool constant_mass() const override { return true; }
   bool checks_outputs() const override { return v_accuracy() > 0; }
   void check_output(const Local<double>& e, OutputWarnings& w) const override {
     if (!w.wants("radial_grid")) return;
