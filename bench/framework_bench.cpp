@@ -261,6 +261,18 @@ void BM_Sim1(benchmark::State& state) {
 }
 BENCHMARK(BM_Sim1)->Arg(1)->Arg(0)->Unit(benchmark::kMillisecond)->Iterations(1);
 
+// sim1 run to 1 s, for the benchmarks of one evaluation or solve at its state.
+SolverOptions first_second(SolverOptions o) {
+  o.t_end = o.t0 + 1.0;
+  return o;
+}
+struct Sim1AtOneSecond {
+  PreparedRun prepared = prepare_run({"sim1", {}, {}, ""});
+  Assembly assembly{*prepared.build.model};
+  Simulation sim{assembly, first_second(prepared.build.options)};
+  Sim1AtOneSecond() { sim.run(); }
+};
+
 // sim1's iteration matrix dF/dy + 25 dF/dy' after 1 s (760 unknowns; one
 // block of 559 and 201 singletons in KLU's block triangular form): one
 // refactorisation on the kept pivots, or one solve, by KeptPivotLU (what the
@@ -268,13 +280,9 @@ BENCHMARK(BM_Sim1)->Arg(1)->Arg(0)->Unit(benchmark::kMillisecond)->Iterations(1)
 // pivots. Args: {0 KeptPivotLU, 1 KLU} x {0 refactorisation, 1 solve}.
 void BM_Sim1LinearAlgebra(benchmark::State& state) {
   const bool by_klu = state.range(0) == 1, solve = state.range(1) == 1;
-  PreparedRun sim1 = prepare_run({"sim1", {}, {}, ""});
-  auto model = std::move(sim1.build.model);
-  Assembly a(*model);
-  SolverOptions o = sim1.build.options;
-  o.t_end = o.t0 + 1.0;
-  Simulation sim(a, o);
-  sim.run();
+  Sim1AtOneSecond sim1;
+  const Assembly& a = sim1.assembly;
+  const Simulation& sim = sim1.sim;
   const SparsityPattern& P = a.pattern();
   const int n = a.size();
   std::vector<SuiteSparse_long> Ap(P.colptr.begin(), P.colptr.end()), Ai(P.rowind.begin(), P.rowind.end());
@@ -313,17 +321,13 @@ void BM_Sim1LinearAlgebra(benchmark::State& state) {
 BENCHMARK(BM_Sim1LinearAlgebra)->ArgsProduct({{0, 1}, {0, 1}})->Unit(benchmark::kMicrosecond);
 
 // sim1's residual (760 rows from 46 components, the P2D cell's 443 among
-// them) and its mass part dF/dy' (one AD sweep for the cell), at the state
-// after 1 s: the per-evaluation costs of the whole system, not of one cell.
-// arg: 0 residual, 1 mass part.
+// them) and its mass part dF/dy' (the cell's constant part copied, the
+// others evaluated), at the state after 1 s: the per-evaluation costs of
+// the whole system, not of one cell. arg: 0 residual, 1 mass part.
 void BM_Sim1Residual(benchmark::State& state) {
-  PreparedRun sim1 = prepare_run({"sim1", {}, {}, ""});
-  auto model = std::move(sim1.build.model);
-  Assembly a(*model);
-  SolverOptions o = sim1.build.options;
-  o.t_end = o.t0 + 1.0;
-  Simulation sim(a, o);
-  sim.run();
+  Sim1AtOneSecond sim1;
+  const Assembly& a = sim1.assembly;
+  const Simulation& sim = sim1.sim;
   const std::vector<double> y = sim.y(), yp = sim.yp();
   std::vector<double> r(a.size()), values(a.pattern().nnz());
   for (auto _ : state) {
