@@ -174,7 +174,8 @@ class Assembly {
   void prepare_hot_path(const Traced& t);
   void check_structure() const;
   void color_columns() const;
-  // The leaf's local values: y and yp in place, or gathered into xd_, xpd_.
+  // The leaf's local values: y and yp in place, or gathered into xd_, xpd_
+  // (y' as zeros_ when not with_derivatives).
   std::pair<const double*, const double*> gather(const Leaf& L, const double* y, const double* yp,
                                                  bool with_derivatives = true) const;
   void evaluate_zeroed(const Leaf& L, double t, const double* y, const double* yp, const double* discrete,
@@ -204,7 +205,7 @@ class Assembly {
   mutable bool fd_colored_ = false;
   // Scratch for the hot path, sized once.
   mutable std::vector<double> xd_, xpd_;
-  std::vector<double> zeros_, ones_;  // seeds for the hand-written Jacobians' mass part
+  std::vector<double> zeros_, ones_;  // seeds for the mass part; zeros_ also the y' of residuals that read none
   mutable std::vector<Jet> xj_, xpj_, rj_;
   mutable std::vector<double> fd_y_, fd_yp_, fd_r1_, fd_r2_;
 };
