@@ -28,10 +28,6 @@ bool KeptPivotLU::capture(klu_l_symbolic* symbolic, klu_l_numeric* numeric, klu_
                      fp_.data(), fi_.data(), fx_.data(), p_.data(), q_.data(), rs_.data(), r_.data(), common))
     return false;
 
-  n_ = static_cast<Index>(n);
-  block_begin_.assign(r_.begin(), r_.begin() + nblocks + 1);
-  row_of_.assign(p_.begin(), p_.begin() + n);
-  column_of_.assign(q_.begin(), q_.begin() + n);
   // KLU leaves its row scale factors in pivotal order after a factorisation.
   row_weight_.assign(n, 1.0);
   if (numeric->Rs)
@@ -39,10 +35,15 @@ bool KeptPivotLU::capture(klu_l_symbolic* symbolic, klu_l_numeric* numeric, klu_
       if (rs_[k] > 0) row_weight_[k] = 1.0 / rs_[k];
   pivot_tolerance_ = common->tol;
 
+  n_ = static_cast<Index>(n);
+  block_begin_.assign(r_.begin(), r_.begin() + nblocks + 1);
+  row_of_.assign(p_.begin(), p_.begin() + n);
+  column_of_.assign(q_.begin(), q_.begin() + n);
+
   // klu_l_extract puts L's unit diagonal first in each column and U's
   // diagonal last; the entries between keep KLU's stored order (the
   // refactorisation computes them in that order, each final before use).
-  l_begin_.assign(n + 1, 0), u_begin_.assign(n + 1, 0), inverse_pivot_.assign(n, 0.0);
+  l_begin_.assign(n + 1, 0), u_begin_.assign(n + 1, 0);
   l_row_.clear(), l_value_.clear(), u_row_.clear();
   for (SuiteSparse_long k = 0; k < n; ++k) {
     if (lp_[k + 1] <= lp_[k] || li_[lp_[k]] != k || up_[k + 1] <= up_[k] || ui_[up_[k + 1] - 1] != k) return false;
@@ -62,25 +63,105 @@ bool KeptPivotLU::capture(klu_l_symbolic* symbolic, klu_l_numeric* numeric, klu_
   for (Index row : off_row_) ++lower_count[row + 1];
   for (Index row : u_row_) ++upper_count[row + 1];
   for (Index k = 0; k < n_; ++k) lower_count[k + 1] += lower_count[k], upper_count[k + 1] += upper_count[k];
-  lower_begin_.assign(lower_count.begin(), lower_count.end());
-  upper_begin_.assign(upper_count.begin(), upper_count.end());
-  lower_col_.assign(lower_begin_[n], 0), lower_value_.assign(lower_begin_[n], 0.0);
-  upper_col_.assign(upper_begin_[n], 0), upper_value_.assign(upper_begin_[n], 0.0);
+  const std::vector<Index> lower_begin(lower_count), upper_begin(upper_count);
+  std::vector<Index> lower_col(lower_begin[n]), upper_col(upper_begin[n]);
   std::vector<Index> off_to_row(off_row_.size());
   l_to_row_.assign(l_row_.size(), 0), u_to_row_.assign(u_row_.size(), 0);
   for (Index k = 0; k < n_; ++k) {
     for (SuiteSparse_long p = fp_[k]; p < fp_[k + 1]; ++p) {
       const Index at = lower_count[off_row_[p]]++;
-      lower_col_[at] = k, off_to_row[p] = at;
+      lower_col[at] = k, off_to_row[p] = at;
     }
     for (Index p = l_begin_[k]; p < l_begin_[k + 1]; ++p) {
       const Index at = lower_count[l_row_[p]]++;
-      lower_col_[at] = k, l_to_row_[p] = at;
+      lower_col[at] = k, l_to_row_[p] = at;
     }
     for (Index p = u_begin_[k]; p < u_begin_[k + 1]; ++p) {
       const Index at = upper_count[u_row_[p]]++;
-      upper_col_[at] = k, u_to_row_[p] = at;
+      upper_col[at] = k, u_to_row_[p] = at;
     }
+  }
+
+  // The solve as a list of row operations over two arrays in one, the
+  // forward pass's values y (slot k) and the final x (slot n + k):
+  //   w[target] = w[init] - sum of its entries' value w[slot],
+  // times the pivot's reciprocal in a backward row: a forward row
+  // y_k = b_k - its L entries' y_j and its entries' x_j above the diagonal
+  // blocks (x of later blocks), a backward row x_k = (y_k - its U entries'
+  // x_j) / u_kk, a singleton's two in one. Every slot is written once, so the operations
+  // can run in any order that computes a slot before it is read: by level
+  // (one more than the highest level among the slots an operation reads).
+  // By passes the solve is bound by latency, each row waiting on the one
+  // before; sim1's 1 319 operations are only ~150 levels deep, and by
+  // levels the operations that follow each other are independent and
+  // overlap (sim1's solve 3.15 -> 2.2 us, BM_Sim1LinearAlgebra). Each
+  // operation's arithmetic and its entries' order are those of the passes,
+  // so the results are bit for bit the same.
+  {
+    std::vector<Index> block_of(n);
+    for (Index block = 0; block + 1 < static_cast<Index>(block_begin_.size()); ++block)
+      for (Index k = block_begin_[block]; k < block_begin_[block + 1]; ++k) block_of[k] = block;
+    struct RowOp {
+      Index k;
+      bool forward;  // a forward row: row k's L and off-block entries into y_k; else into x_k
+      bool lower;    // its entries: row k's L and off-block ones (forward, singleton) or its U ones
+      Index level;
+    };
+    // The slot an entry of row op.k in column j reads: y_j for L within the block, else x_j.
+    auto slot = [&](const RowOp& op, Index j) { return op.forward && block_of[j] == block_of[op.k] ? j : n_ + j; };
+    auto entries = [&](const RowOp& op, Index& begin, Index& end) -> const std::vector<Index>& {
+      begin = op.lower ? lower_begin[op.k] : upper_begin[op.k], end = op.lower ? lower_begin[op.k + 1] : upper_begin[op.k + 1];
+      return op.lower ? lower_col : upper_col;
+    };
+    std::vector<RowOp> ops;
+    std::vector<Index> level_of_slot(2 * n, 0);  // 0: b's, known at the start
+    Index levels = 1;
+    auto add_op = [&](Index k, bool forward, bool lower) {
+      RowOp op{k, forward, lower, 0};
+      Index begin, end, level = level_of_slot[k];  // y_k, or b_k
+      const auto& col = entries(op, begin, end);
+      for (Index q = begin; q < end; ++q) level = std::max(level, level_of_slot[slot(op, col[q])]);
+      op.level = level + 1, levels = std::max(levels, op.level + 1);
+      level_of_slot[forward ? k : n_ + k] = op.level;
+      ops.push_back(op);
+    };
+    for (Index block = static_cast<Index>(nblocks) - 1; block >= 0; --block) {
+      const Index k1 = block_begin_[block], k2 = block_begin_[block + 1];
+      if (k2 - k1 == 1) {
+        if (upper_begin[k1 + 1] != upper_begin[k1]) return false;  // a singleton has no U entries
+        add_op(k1, false, true);
+        continue;
+      }
+      for (Index k = k1; k < k2; ++k) add_op(k, true, true);
+      for (Index k = k2 - 1; k >= k1; --k) add_op(k, false, false);
+    }
+    // By level, in the passes' order within a level (a counting sort).
+    std::vector<Index> level_begin(levels + 1, 0);
+    for (const RowOp& op : ops) ++level_begin[op.level + 1];
+    for (Index l = 0; l < levels; ++l) level_begin[l + 1] += level_begin[l];
+    std::vector<RowOp> by_level(ops.size());
+    for (const RowOp& op : ops) by_level[level_begin[op.level]++] = op;
+
+    std::vector<Index> lower_at(lower_begin[n]), upper_at(upper_begin[n]);
+    op_init_.clear(), op_target_.clear(), op_end_.clear(), op_output_.clear(), entry_slot_.clear();
+    pivot_op_.assign(n, 0);
+    for (const RowOp& op : by_level) {
+      Index begin, end;
+      const auto& col = entries(op, begin, end);
+      for (Index q = begin; q < end; ++q) {
+        (op.lower ? lower_at : upper_at)[q] = static_cast<Index>(entry_slot_.size());
+        entry_slot_.push_back(slot(op, col[q]));
+      }
+      if (!op.forward) pivot_op_[op.k] = static_cast<Index>(op_target_.size());
+      op_init_.push_back(op.k), op_target_.push_back(op.forward ? op.k : n_ + op.k);
+      op_output_.push_back(op.forward ? -1 : column_of_[op.k]);
+      op_end_.push_back(static_cast<Index>(entry_slot_.size()));
+    }
+    op_scale_.assign(by_level.size(), 1.0);
+    entry_value_.assign(entry_slot_.size(), 0.0);
+    for (auto& at : off_to_row) at = lower_at[at];
+    for (auto& at : l_to_row_) at = lower_at[at];
+    for (auto& at : u_to_row_) at = upper_at[at];
   }
 
   // The scatter of A into pivotal columns, in the order KLU's refactorisation
@@ -111,7 +192,7 @@ bool KeptPivotLU::capture(klu_l_symbolic* symbolic, klu_l_numeric* numeric, klu_
     }
   }
   if (slot != nzoff) return false;
-  work_.assign(n, 0.0), solve_work_.assign(n, 0.0);
+  work_.assign(n, 0.0), solve_work_.assign(2 * n, 0.0);
   valid_ = true;
   return refactor(Ax);
 }
@@ -119,7 +200,7 @@ bool KeptPivotLU::capture(klu_l_symbolic* symbolic, klu_l_numeric* numeric, klu_
 bool KeptPivotLU::refactor(const double* Ax, bool check_pivots) {
   if (!valid_) return false;
   // The entries above the diagonal blocks are A's own.
-  for (std::size_t e = 0; e < off_entry_.size(); ++e) lower_value_[off_destination_[e]] = Ax[off_entry_[e]];
+  for (std::size_t e = 0; e < off_entry_.size(); ++e) entry_value_[off_destination_[e]] = Ax[off_entry_[e]];
   double* x = work_.data();
   const Index nblocks = static_cast<Index>(block_begin_.size()) - 1;
   for (Index block = 0; block < nblocks; ++block) {
@@ -127,7 +208,7 @@ bool KeptPivotLU::refactor(const double* Ax, bool check_pivots) {
     if (k2 - k1 == 1) {  // a singleton: its pivot, A's entry in the block if it has one
       const double s = scatter_begin_[k1 + 1] > scatter_begin_[k1] ? Ax[scatter_entry_[scatter_begin_[k1]]] : 0.0;
       if (s == 0.0) return fail_on_pivot();  // KLU's refactorisation would pass it on to the solve
-      inverse_pivot_[k1] = 1.0 / s;
+      op_scale_[pivot_op_[k1]] = 1.0 / s;
       continue;
     }
     for (Index k = k1; k < k2; ++k) {
@@ -138,7 +219,7 @@ bool KeptPivotLU::refactor(const double* Ax, bool check_pivots) {
         const Index j = u_row_[up];
         const double ujk = x[j];
         x[j] = 0.0;
-        upper_value_[u_to_row_[up]] = ujk;
+        entry_value_[u_to_row_[up]] = ujk;
         for (Index p = l_begin_[j]; p < l_begin_[j + 1]; ++p) x[l_row_[p]] -= l_value_[p] * ujk;
       }
       const double ukk = x[k];
@@ -151,11 +232,11 @@ bool KeptPivotLU::refactor(const double* Ax, bool check_pivots) {
         if (std::abs(ukk) * row_weight_[k] < pivot_tolerance_ * largest) return fail_on_pivot();
       }
       const double inverse = 1.0 / ukk;
-      inverse_pivot_[k] = inverse;
+      op_scale_[pivot_op_[k]] = inverse;
       for (Index p = l_begin_[k]; p < l_begin_[k + 1]; ++p) {
         const double lpk = x[l_row_[p]] * inverse;
         l_value_[p] = lpk;
-        lower_value_[l_to_row_[p]] = lpk;
+        entry_value_[l_to_row_[p]] = lpk;
         x[l_row_[p]] = 0.0;
       }
     }
@@ -170,25 +251,27 @@ bool KeptPivotLU::fail_on_pivot() {
 }
 
 void KeptPivotLU::solve(const double* b, double* out) {
-  double* x = solve_work_.data();
-  // Block back-substitution by rows, the last block first: in each block, a
-  // forward pass (the blocks above and L: every x it reads is final) and a
-  // backward one (U). Each unknown's sum stays in a register; a sweep by
-  // columns would wait on every update through memory.
-  for (Index block = static_cast<Index>(block_begin_.size()) - 2; block >= 0; --block) {
-    const Index k1 = block_begin_[block], k2 = block_begin_[block + 1];
-    for (Index k = k1; k < k2; ++k) {
-      double sum = b[row_of_[k]];  // b permuted as it is read (b is read before out is written)
-      for (Index q = lower_begin_[k]; q < lower_begin_[k + 1]; ++q) sum -= lower_value_[q] * x[lower_col_[q]];
-      x[k] = sum;
+  double* __restrict w = solve_work_.data();
+  const Index* __restrict row_of = row_of_.data();
+  for (Index k = 0; k < n_; ++k) w[k] = b[row_of[k]];  // b read whole first: out may be b
+  const Index* __restrict init = op_init_.data();
+  const Index* __restrict target = op_target_.data();
+  const Index* __restrict end = op_end_.data();
+  const Index* __restrict output = op_output_.data();
+  const double* __restrict scale = op_scale_.data();
+  const Index* __restrict slot = entry_slot_.data();
+  const double* __restrict value = entry_value_.data();
+  const Index ops = static_cast<Index>(op_target_.size());
+  Index q = 0;
+  for (Index op = 0; op < ops; ++op) {
+    double sum = w[init[op]];
+    for (const Index e = end[op]; q < e; ++q) sum -= value[q] * w[slot[q]];
+    if (output[op] >= 0) {
+      sum *= scale[op];
+      out[output[op]] = sum;
     }
-    for (Index k = k2 - 1; k >= k1; --k) {
-      double sum = x[k];
-      for (Index q = upper_begin_[k]; q < upper_begin_[k + 1]; ++q) sum -= upper_value_[q] * x[upper_col_[q]];
-      x[k] = sum * inverse_pivot_[k];
-    }
+    w[target[op]] = sum;
   }
-  for (Index k = 0; k < n_; ++k) out[column_of_[k]] = x[k];
 }
 
 }  // namespace fchps

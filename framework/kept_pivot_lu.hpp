@@ -13,8 +13,10 @@
 // and D U) and the pivots' reciprocals are kept, so a solve multiplies and
 // never divides. The solve runs by rows (the refactorisation writes the
 // factors by rows as well): each unknown's sum stays in a register, where
-// KLU's sweep by columns waits on each update through memory. The
-// results agree with KLU's to round-off, not bit for bit.
+// KLU's sweep by columns waits on each update through memory; and the rows
+// run by levels of their dependencies, so that rows which follow each other
+// are independent and overlap in the processor. The results agree with
+// KLU's to round-off, not bit for bit.
 //
 // capture() after every factorisation with partial pivoting; refactor()
 // reports a zero pivot so that the caller can factor afresh. Internal to the
@@ -60,16 +62,22 @@ class KeptPivotLU {
   // The pattern of L without its unit diagonal, of U without its diagonal
   // (the pivots' reciprocals kept apart), and of the blocks above the
   // diagonal blocks, by pivotal column, in KLU's order; L's values too (the
-  // refactorisation reads them by columns).
+  // refactorisation reads them by columns). The pivots' reciprocals are
+  // the backward operations' scales below.
   std::vector<Index> l_begin_, l_row_, u_begin_, u_row_, off_row_;
-  std::vector<double> l_value_, inverse_pivot_;
+  std::vector<double> l_value_;
   std::vector<double> row_weight_;  // 1 / KLU's scale factor of each pivotal row, for check_pivots
   double pivot_tolerance_ = 1e-3;   // KLU's (common->tol) at the capture
-  // The factors by pivotal rows, for the solve: row k's entries of the
-  // blocks above and of L, and of U; and where each entry of L and U by
-  // columns lands there (the refactorisation writes them straight in).
-  std::vector<Index> lower_begin_, lower_col_, upper_begin_, upper_col_;
-  std::vector<double> lower_value_, upper_value_;
+  // The solve as row operations in the order they run (capture() says
+  // how), on slots of a work array of 2n (y_k at k, x_k at n + k): each
+  // op's slot read first and slot written, the end of its stretch of
+  // entries, the column of `out` it finalises (-1 for a forward row) and
+  // its scale (the pivot's reciprocal, written by refactor() through
+  // pivot_op_; a forward row's is not used); the entries' slots and values.
+  // l_to_row_, u_to_row_: where each entry of L and U by columns lands
+  // among the entries.
+  std::vector<Index> op_init_, op_target_, op_end_, op_output_, entry_slot_, pivot_op_;
+  std::vector<double> op_scale_, entry_value_;
   std::vector<Index> l_to_row_, u_to_row_;
   // The scatter of A's entries in the diagonal blocks by pivotal column (A's
   // entry and its pivotal row), and of those above the blocks (A's entry
