@@ -143,7 +143,7 @@ bool KeptPivotLU::capture(klu_l_symbolic* symbolic, klu_l_numeric* numeric, klu_
     for (const RowOp& op : ops) by_level[level_begin[op.level]++] = op;
 
     std::vector<Index> lower_at(lower_begin[n]), upper_at(upper_begin[n]);
-    op_init_.clear(), op_target_.clear(), op_end_.clear(), op_output_.clear(), entry_slot_.clear();
+    ops_.clear(), entry_slot_.clear();
     pivot_op_.assign(n, 0);
     for (const RowOp& op : by_level) {
       Index begin, end;
@@ -152,10 +152,9 @@ bool KeptPivotLU::capture(klu_l_symbolic* symbolic, klu_l_numeric* numeric, klu_
         (op.lower ? lower_at : upper_at)[q] = static_cast<Index>(entry_slot_.size());
         entry_slot_.push_back(slot(op, col[q]));
       }
-      if (!op.forward) pivot_op_[op.k] = static_cast<Index>(op_target_.size());
-      op_init_.push_back(op.k), op_target_.push_back(op.forward ? op.k : n_ + op.k);
-      op_output_.push_back(op.forward ? -1 : column_of_[op.k]);
-      op_end_.push_back(static_cast<Index>(entry_slot_.size()));
+      if (!op.forward) pivot_op_[op.k] = static_cast<Index>(ops_.size());
+      ops_.push_back({op.k, op.forward ? op.k : n_ + op.k, static_cast<Index>(entry_slot_.size()),
+                      op.forward ? Index{-1} : column_of_[op.k]});
     }
     op_scale_.assign(by_level.size(), 1.0);
     entry_value_.assign(entry_slot_.size(), 0.0);
@@ -254,23 +253,20 @@ void KeptPivotLU::solve(const double* b, double* out) {
   double* __restrict w = solve_work_.data();
   const Index* __restrict row_of = row_of_.data();
   for (Index k = 0; k < n_; ++k) w[k] = b[row_of[k]];  // b read whole first: out may be b
-  const Index* __restrict init = op_init_.data();
-  const Index* __restrict target = op_target_.data();
-  const Index* __restrict end = op_end_.data();
-  const Index* __restrict output = op_output_.data();
+  const RowOperation* __restrict op = ops_.data();
+  const RowOperation* const last = op + ops_.size();
   const double* __restrict scale = op_scale_.data();
   const Index* __restrict slot = entry_slot_.data();
   const double* __restrict value = entry_value_.data();
-  const Index ops = static_cast<Index>(op_target_.size());
   Index q = 0;
-  for (Index op = 0; op < ops; ++op) {
-    double sum = w[init[op]];
-    for (const Index e = end[op]; q < e; ++q) sum -= value[q] * w[slot[q]];
-    if (output[op] >= 0) {
-      sum *= scale[op];
-      out[output[op]] = sum;
+  for (; op != last; ++op, ++scale) {
+    double sum = w[op->init];
+    for (const Index e = op->end; q < e; ++q) sum -= value[q] * w[slot[q]];
+    if (op->output >= 0) {
+      sum *= *scale;
+      out[op->output] = sum;
     }
-    w[target[op]] = sum;
+    w[op->target] = sum;
   }
 }
 

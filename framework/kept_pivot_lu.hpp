@@ -76,7 +76,11 @@ class KeptPivotLU {
   // pivot_op_; a forward row's is not used); the entries' slots and values.
   // l_to_row_, u_to_row_: where each entry of L and U by columns lands
   // among the entries.
-  std::vector<Index> op_init_, op_target_, op_end_, op_output_, entry_slot_, pivot_op_;
+  struct RowOperation {
+    Index init, target, end, output;
+  };
+  std::vector<RowOperation> ops_;
+  std::vector<Index> entry_slot_, pivot_op_;
   std::vector<double> op_scale_, entry_value_;
   std::vector<Index> l_to_row_, u_to_row_;
   // The scatter of A's entries in the diagonal blocks by pivotal column (A's
