@@ -383,6 +383,9 @@ class P2DCell : public Atomic<P2DCell> {
         if (!(scale > 0)) continue;
         const double delta = std::abs(e(th[q]) - e(th_se[q]));
         const double theta_error = scale * grid_.surface_error(delta / scale);
+        // The slope is at most the cap: a particle that cannot exceed v_accuracy
+        // (nor so be the one reported) needs no U; most particles are so.
+        if (!(cap * theta_error > v_accuracy())) continue;
         const double x = std::clamp(e(th_se[q]), 1e-3, 1.0 - 1e-3), h = 1e-6;
         const double slope = std::min(cap, std::abs(U(x + h) - U(x - h)) / (2 * h));
         if (slope * theta_error > worst.volts) worst = {slope * theta_error, delta, theta_error, q, anode};
