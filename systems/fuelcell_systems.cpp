@@ -44,14 +44,18 @@ std::unique_ptr<Component> build_fc_step(fuelcell::pukrushpan2004::Choices choic
   return sys;
 }
 
-std::vector<std::pair<std::string, double>> fc_steady_values(double I_st) {
-  auto model = build_fc_steady(I_st, fuelcell::feed_forward_v_cm(I_st));
-  Assembly a(*model);
-  Simulation sim(a, fc_options(1.0, 1.0));
+std::vector<std::pair<std::string, double>> fc_steady_values(double I_st) { return FuelCellSteadyStates().at(I_st); }
+
+FuelCellSteadyStates::FuelCellSteadyStates() : model_(build_fc_steady()), assembly_(*model_) {}
+
+std::vector<std::pair<std::string, double>> FuelCellSteadyStates::at(double I_st) {
+  model_->set_parameter("load.I", I_st);
+  model_->set_parameter("v_cm.k", fuelcell::feed_forward_v_cm(I_st));
+  Simulation sim(assembly_, fc_options(1.0, 1.0));
   sim.initialize();
   std::vector<std::pair<std::string, double>> values;
-  for (int k = 0; k < a.size(); ++k)
-    if (a.unknowns()[k].name.rfind("fc.", 0) == 0) values.emplace_back(a.unknowns()[k].name, sim.y()[k]);
+  for (int k = 0; k < assembly_.size(); ++k)
+    if (assembly_.unknowns()[k].name.rfind("fc.", 0) == 0) values.emplace_back(assembly_.unknowns()[k].name, sim.y()[k]);
   return values;
 }
 

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "fchps/components/fuelcell/pukrushpan2004.hpp"
+#include "fchps/framework/assembly.hpp"
 #include "fchps/framework/solver.hpp"
 
 namespace fchps {
@@ -37,6 +38,18 @@ SolverOptions fc_steady_options();
 // the fuel cell, whose coupled Newton would not find it from the book's
 // 191 A reference state (SolverOptions::start_values).
 std::vector<std::pair<std::string, double>> fc_steady_values(double I_st);
+// The same at several currents on one model, built and assembled once (a
+// fixed-point search for the current that draws a given power asks for a
+// few): the load's I and the motor voltage are parameters set per call.
+class FuelCellSteadyStates {
+ public:
+  FuelCellSteadyStates();
+  std::vector<std::pair<std::string, double>> at(double I_st);
+
+ private:
+  std::unique_ptr<Component> model_;
+  Assembly assembly_;
+};
 // Outputs worth recording.
 std::vector<std::string> fc_record();
 

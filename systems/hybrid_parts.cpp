@@ -70,8 +70,9 @@ SolverOptions fuel_cell_start(double first_load_W, std::vector<std::string> more
   o.steady_states.insert(o.steady_states.end(), more.begin(), more.end());
   double v_st = 250.0;  // V, a first guess
   try {
+    FuelCellSteadyStates steady;
     for (int pass = 0; pass < 3; ++pass) {
-      o.start_values = fc_steady_values(first_load_W / v_st);
+      o.start_values = steady.at(first_load_W / v_st);
       for (const auto& [name, value] : o.start_values)
         if (name == "fc.v_st") v_st = value;
     }
