@@ -29,3 +29,9 @@ target_link_libraries(fchps_framework PUBLIC
   ${KLU_LIBRARY}
   Eigen3::Eigen)
 
+# The sparse solve's loops are short and run ~5 000 times a run: where they
+# happen to fall in the code, sim1's solve took 2.1 or 2.8 us from one build to
+# the next (BM_Sim1LinearAlgebra); aligned, it keeps the faster.
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  set_source_files_properties(kept_pivot_lu.cpp PROPERTIES COMPILE_OPTIONS "-falign-loops=32")
+endif()

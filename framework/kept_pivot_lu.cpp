@@ -44,11 +44,11 @@ bool KeptPivotLU::capture(klu_l_symbolic* symbolic, klu_l_numeric* numeric, klu_
   // diagonal last; the entries between keep KLU's stored order (the
   // refactorisation computes them in that order, each final before use).
   l_begin_.assign(n + 1, 0), u_begin_.assign(n + 1, 0);
-  l_row_.clear(), l_value_.clear(), u_row_.clear();
+  l_row_.clear(), u_row_.clear();
   for (SuiteSparse_long k = 0; k < n; ++k) {
     if (lp_[k + 1] <= lp_[k] || li_[lp_[k]] != k || up_[k + 1] <= up_[k] || ui_[up_[k + 1] - 1] != k) return false;
     for (SuiteSparse_long p = lp_[k] + 1; p < lp_[k + 1]; ++p)
-      l_row_.push_back(static_cast<Index>(li_[p])), l_value_.push_back(0.0);
+      l_row_.push_back(static_cast<Index>(li_[p]));
     for (SuiteSparse_long p = up_[k]; p < up_[k + 1] - 1; ++p)
       u_row_.push_back(static_cast<Index>(ui_[p]));
     l_begin_[k + 1] = static_cast<Index>(l_row_.size());
@@ -157,94 +157,120 @@ bool KeptPivotLU::capture(klu_l_symbolic* symbolic, klu_l_numeric* numeric, klu_
                       op.forward ? Index{-1} : column_of_[op.k]});
     }
     op_scale_.assign(by_level.size(), 1.0);
-    entry_value_.assign(entry_slot_.size(), 0.0);
     for (auto& at : off_to_row) at = lower_at[at];
     for (auto& at : l_to_row_) at = lower_at[at];
     for (auto& at : u_to_row_) at = upper_at[at];
   }
 
-  // The scatter of A into pivotal columns, in the order KLU's refactorisation
-  // walks it: an entry above its column's diagonal block is the next
-  // off-diagonal slot (a copy into the solve's rows), the others land in
-  // the block.
-  inverse_row_.assign(n, 0);
-  for (Index k = 0; k < n_; ++k) inverse_row_[row_of_[k]] = k;
-  scatter_begin_.assign(n + 1, 0), scatter_entry_.clear(), scatter_row_.clear();
-  off_entry_.clear(), off_destination_.clear();
+  // The refactorisation as a program on the solve's entries (and a slot
+  // per pivot after them): A's entries copied to where their factors' go
+  // (the rest zero), then column by column KLU's left-looking updates
+  // v(r,k) -= l(r,j) u(j,k), for the U entries j of column k in KLU's order,
+  // the pivot's reciprocal, and L's column scaled by it. The same updates in
+  // the same order as into a dense column: bit for bit the same factors,
+  // without the dense column to fill, read back and clear, nor a second
+  // copy of L by columns (sim1's refactorisation 7.4 -> 6.9 us).
+  const Index entries = static_cast<Index>(entry_slot_.size());
+  entry_value_.assign(entries + n, 0.0);
+  std::vector<Index> inverse_row(n), where(n, -1);
+  for (Index k = 0; k < n_; ++k) inverse_row[row_of_[k]] = k;
+  scatter_entry_.clear(), scatter_to_.clear(), off_entry_.clear(), off_destination_.clear();
+  singletons_.clear(), columns_.clear(), updates_.clear();
   Index slot = 0;
   for (SuiteSparse_long block = 0; block < nblocks; ++block) {
-    for (Index k = block_begin_[block]; k < block_begin_[block + 1]; ++k) {
+    const Index k1 = block_begin_[block], k2 = block_begin_[block + 1];
+    for (Index k = k1; k < k2; ++k) {
+      // Column k's factor entries by pivotal row: its U entries, pivot, L entries.
+      for (Index up = u_begin_[k]; up < u_begin_[k + 1]; ++up) where[u_row_[up]] = u_to_row_[up];
+      where[k] = entries + k;
+      for (Index p = l_begin_[k]; p < l_begin_[k + 1]; ++p) where[l_row_[p]] = l_to_row_[p];
+      // A's column: an entry above the diagonal block is the next
+      // off-diagonal slot, in KLU's layout; the others land on their factor.
       const SuiteSparse_long col = column_of_[k];
       for (SuiteSparse_long p = Ap[col]; p < Ap[col + 1]; ++p) {
-        const Index row = inverse_row_[Ai[p]];
-        const bool off = row < block_begin_[block] && slot < nzoff;
+        const Index row = inverse_row[Ai[p]];
+        const bool off = row < k1 && slot < nzoff;
         if (off && off_row_[slot] != row) return false;  // not KLU's layout: leave it to KLU
-        if (off) {
-          off_entry_.push_back(static_cast<Index>(p));
-          off_destination_.push_back(off_to_row[slot++]);
-        } else {
-          scatter_entry_.push_back(static_cast<Index>(p));
-          scatter_row_.push_back(row);
-        }
+        if (!off && (row < k1 || where[row] < 0)) return false;
+        (off ? off_entry_ : scatter_entry_).push_back(static_cast<Index>(p));
+        (off ? off_destination_ : scatter_to_).push_back(off ? off_to_row[slot++] : where[row]);
       }
-      scatter_begin_[k + 1] = static_cast<Index>(scatter_entry_.size());
+      for (Index up = u_begin_[k]; up < u_begin_[k + 1]; ++up)
+        for (Index p = l_begin_[u_row_[up]]; p < l_begin_[u_row_[up] + 1]; ++p) {
+          if (where[l_row_[p]] < 0) return false;  // fill outside the column's pattern: not KLU's factors
+          updates_.push_back({where[l_row_[p]], l_to_row_[p], u_to_row_[up]});
+        }
+      for (Index up = u_begin_[k]; up < u_begin_[k + 1]; ++up) where[u_row_[up]] = -1;
+      for (Index p = l_begin_[k]; p < l_begin_[k + 1]; ++p) where[l_row_[p]] = -1;
+      where[k] = -1;
+      if (k2 - k1 == 1) singletons_.push_back(k);
+      else columns_.push_back({k, static_cast<Index>(updates_.size())});
     }
   }
   if (slot != nzoff) return false;
-  work_.assign(n, 0.0), solve_work_.assign(2 * n, 0.0);
+  // The columns by level (one more than the highest among the columns whose
+  // L they apply), in the blocks' order within one: columns that follow
+  // each other are independent and overlap (sim1's refactorisation 6.9 ->
+  // 5.5 us; by KLU's order it waits on the column before).
+  {
+    std::vector<Index> level(n, 0), first(columns_.size());
+    Index levels = 1;
+    for (std::size_t c = 0; c < columns_.size(); ++c) {
+      const Index k = columns_[c].k;
+      first[c] = c == 0 ? 0 : columns_[c - 1].updates_end;
+      for (Index up = u_begin_[k]; up < u_begin_[k + 1]; ++up) level[k] = std::max(level[k], level[u_row_[up]]);
+      levels = std::max(levels, ++level[k] + 1);
+    }
+    std::vector<Index> level_begin(levels + 1, 0);
+    for (const Column& c : columns_) ++level_begin[level[c.k] + 1];
+    for (Index l = 0; l < levels; ++l) level_begin[l + 1] += level_begin[l];
+    std::vector<Index> order(columns_.size());
+    for (std::size_t c = 0; c < columns_.size(); ++c) order[level_begin[level[columns_[c].k]]++] = static_cast<Index>(c);
+    std::vector<Column> columns;
+    std::vector<Update> updates;
+    for (Index c : order) {
+      updates.insert(updates.end(), updates_.begin() + first[c], updates_.begin() + columns_[c].updates_end);
+      columns.push_back({columns_[c].k, static_cast<Index>(updates.size())});
+    }
+    columns_.swap(columns), updates_.swap(updates);
+  }
+  solve_work_.assign(2 * n, 0.0);
   valid_ = true;
   return refactor(Ax);
 }
 
 bool KeptPivotLU::refactor(const double* Ax, bool check_pivots) {
   if (!valid_) return false;
-  // The entries above the diagonal blocks are A's own.
-  for (std::size_t e = 0; e < off_entry_.size(); ++e) entry_value_[off_destination_[e]] = Ax[off_entry_[e]];
-  double* x = work_.data();
-  const Index nblocks = static_cast<Index>(block_begin_.size()) - 1;
-  for (Index block = 0; block < nblocks; ++block) {
-    const Index k1 = block_begin_[block], k2 = block_begin_[block + 1];
-    if (k2 - k1 == 1) {  // a singleton: its pivot, A's entry in the block if it has one
-      const double s = scatter_begin_[k1 + 1] > scatter_begin_[k1] ? Ax[scatter_entry_[scatter_begin_[k1]]] : 0.0;
-      if (s == 0.0) return fail_on_pivot();  // KLU's refactorisation would pass it on to the solve
-      op_scale_[pivot_op_[k1]] = 1.0 / s;
-      continue;
+  double* __restrict v = entry_value_.data();
+  const std::size_t pivot = entry_slot_.size();  // pivot k's slot is v[pivot + k]
+  std::fill(entry_value_.begin(), entry_value_.end(), 0.0);
+  for (std::size_t e = 0; e < off_entry_.size(); ++e) v[off_destination_[e]] = Ax[off_entry_[e]];
+  for (std::size_t e = 0; e < scatter_entry_.size(); ++e) v[scatter_to_[e]] = Ax[scatter_entry_[e]];
+  for (Index k : singletons_) {  // its pivot: A's entry in the block, if it has one
+    if (v[pivot + k] == 0.0) return fail_on_pivot();  // KLU's refactorisation would pass it on to the solve
+    op_scale_[pivot_op_[k]] = 1.0 / v[pivot + k];
+  }
+  const Update* __restrict update = updates_.data();
+  Index u = 0;
+  for (const Column& column : columns_) {
+    const Index k = column.k;
+    for (; u < column.updates_end; ++u) v[update[u].to] -= v[update[u].l] * v[update[u].u];
+    const double ukk = v[pivot + k];
+    if (ukk == 0.0) return fail_on_pivot();
+    if (check_pivots) {
+      double largest = 0.0;
+      for (Index p = l_begin_[k]; p < l_begin_[k + 1]; ++p)
+        largest = std::max(largest, std::abs(v[l_to_row_[p]]) * row_weight_[l_row_[p]]);
+      if (std::abs(ukk) * row_weight_[k] < pivot_tolerance_ * largest) return fail_on_pivot();
     }
-    for (Index k = k1; k < k2; ++k) {
-      for (Index e = scatter_begin_[k]; e < scatter_begin_[k + 1]; ++e) x[scatter_row_[e]] = Ax[scatter_entry_[e]];
-      // Column k of U, in KLU's order (each entry final before it is used),
-      // and the update of the rest of the column by the L columns it meets.
-      for (Index up = u_begin_[k]; up < u_begin_[k + 1]; ++up) {
-        const Index j = u_row_[up];
-        const double ujk = x[j];
-        x[j] = 0.0;
-        entry_value_[u_to_row_[up]] = ujk;
-        for (Index p = l_begin_[j]; p < l_begin_[j + 1]; ++p) x[l_row_[p]] -= l_value_[p] * ujk;
-      }
-      const double ukk = x[k];
-      x[k] = 0.0;
-      if (ukk == 0.0) return fail_on_pivot();
-      if (check_pivots) {
-        double largest = 0.0;
-        for (Index p = l_begin_[k]; p < l_begin_[k + 1]; ++p)
-          largest = std::max(largest, std::abs(x[l_row_[p]]) * row_weight_[l_row_[p]]);
-        if (std::abs(ukk) * row_weight_[k] < pivot_tolerance_ * largest) return fail_on_pivot();
-      }
-      const double inverse = 1.0 / ukk;
-      op_scale_[pivot_op_[k]] = inverse;
-      for (Index p = l_begin_[k]; p < l_begin_[k + 1]; ++p) {
-        const double lpk = x[l_row_[p]] * inverse;
-        l_value_[p] = lpk;
-        entry_value_[l_to_row_[p]] = lpk;
-        x[l_row_[p]] = 0.0;
-      }
-    }
+    const double inverse = 1.0 / ukk;
+    op_scale_[pivot_op_[k]] = inverse;
+    for (Index p = l_begin_[k]; p < l_begin_[k + 1]; ++p) v[l_to_row_[p]] *= inverse;
   }
   return true;
 }
 
 bool KeptPivotLU::fail_on_pivot() {
-  std::fill(work_.begin(), work_.end(), 0.0);
   valid_ = false;
   return false;
 }

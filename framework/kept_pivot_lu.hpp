@@ -11,12 +11,13 @@
 // fixed pivots the factors are recomputed from A unscaled (a row scaling only
 // changes round-off once the pivots are fixed: the factors of DA are D L D^-1
 // and D U) and the pivots' reciprocals are kept, so a solve multiplies and
-// never divides. The solve runs by rows (the refactorisation writes the
-// factors by rows as well): each unknown's sum stays in a register, where
-// KLU's sweep by columns waits on each update through memory; and the rows
-// run by levels of their dependencies, so that rows which follow each other
-// are independent and overlap in the processor. The results agree with
-// KLU's to round-off, not bit for bit.
+// never divides. The refactorisation is a program of KLU's own updates,
+// worked out at the capture, straight on the solve's storage; the solve runs
+// by rows: each unknown's sum stays in a register, where KLU's sweep by
+// columns waits on each update through memory. Both run by levels of their
+// dependencies, so that columns and rows which follow each other are
+// independent and overlap in the processor. The results agree with KLU's
+// to round-off, not bit for bit.
 //
 // capture() after every factorisation with partial pivoting; refactor()
 // reports a zero pivot so that the caller can factor afresh. Internal to the
@@ -60,12 +61,9 @@ class KeptPivotLU {
   std::vector<Index> row_of_;          // pivotal row k <- row row_of_[k] of A (KLU's Pnum)
   std::vector<Index> column_of_;       // pivotal column k <- column column_of_[k] of A (KLU's Q)
   // The pattern of L without its unit diagonal, of U without its diagonal
-  // (the pivots' reciprocals kept apart), and of the blocks above the
-  // diagonal blocks, by pivotal column, in KLU's order; L's values too (the
-  // refactorisation reads them by columns). The pivots' reciprocals are
-  // the backward operations' scales below.
+  // and of the blocks above the diagonal blocks, by pivotal column, in
+  // KLU's order.
   std::vector<Index> l_begin_, l_row_, u_begin_, u_row_, off_row_;
-  std::vector<double> l_value_;
   std::vector<double> row_weight_;  // 1 / KLU's scale factor of each pivotal row, for check_pivots
   double pivot_tolerance_ = 1e-3;   // KLU's (common->tol) at the capture
   // The solve as row operations in the order they run (capture() says
@@ -73,9 +71,9 @@ class KeptPivotLU {
   // op's slot read first and slot written, the end of its stretch of
   // entries, the column of `out` it finalises (-1 for a forward row) and
   // its scale (the pivot's reciprocal, written by refactor() through
-  // pivot_op_; a forward row's is not used); the entries' slots and values.
-  // l_to_row_, u_to_row_: where each entry of L and U by columns lands
-  // among the entries.
+  // pivot_op_; a forward row's is not used); the entries' slots and values,
+  // then a slot for each pivot u_kk. l_to_row_, u_to_row_: where each entry
+  // of L and U by columns lands among the entries.
   struct RowOperation {
     Index init, target, end, output;
   };
@@ -83,12 +81,19 @@ class KeptPivotLU {
   std::vector<Index> entry_slot_, pivot_op_;
   std::vector<double> op_scale_, entry_value_;
   std::vector<Index> l_to_row_, u_to_row_;
-  // The scatter of A's entries in the diagonal blocks by pivotal column (A's
-  // entry and its pivotal row), and of those above the blocks (A's entry
-  // and its place in the solve's rows).
-  std::vector<Index> scatter_begin_, scatter_entry_, scatter_row_, off_entry_, off_destination_;
-  std::vector<Index> inverse_row_;  // capture()'s: pivotal row of each row of A
-  std::vector<double> work_;                 // refactor()'s, zero between calls
+  // The refactorisation's program on entry_value_: A's entries in the
+  // diagonal blocks and above them, each with where it lands; the 1x1
+  // blocks; the other columns in order, each with the end of its updates
+  // entry[to] -= entry[l] * entry[u].
+  std::vector<Index> scatter_entry_, scatter_to_, off_entry_, off_destination_, singletons_;
+  struct Column {
+    Index k, updates_end;
+  };
+  struct Update {
+    Index to, l, u;
+  };
+  std::vector<Column> columns_;
+  std::vector<Update> updates_;
   std::vector<double> solve_work_;
   // klu_l_extract's outputs, kept sized.
   std::vector<SuiteSparse_long> lp_, li_, up_, ui_, fp_, fi_, p_, q_, r_;
