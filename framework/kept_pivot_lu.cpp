@@ -174,18 +174,21 @@ bool KeptPivotLU::capture(klu_l_symbolic* symbolic, klu_l_numeric* numeric, klu_
   entry_value_.assign(entries + n, 0.0);
   std::vector<Index> inverse_row(n), where(n, -1);
   for (Index k = 0; k < n_; ++k) inverse_row[row_of_[k]] = k;
-  scatter_entry_.clear(), scatter_to_.clear(), off_entry_.clear(), off_destination_.clear();
-  singletons_.clear(), columns_.clear(), updates_.clear();
+  // Column k's factor entries by pivotal row: its U entries, pivot, L entries.
+  auto mark = [&](Index k, bool on) {
+    for (Index up = u_begin_[k]; up < u_begin_[k + 1]; ++up) where[u_row_[up]] = on ? u_to_row_[up] : -1;
+    where[k] = on ? entries + k : -1;
+    for (Index p = l_begin_[k]; p < l_begin_[k + 1]; ++p) where[l_row_[p]] = on ? l_to_row_[p] : -1;
+  };
+  // A's columns: an entry above its diagonal block is the next off-diagonal
+  // slot, in KLU's layout; the others land on their factor.
+  scatter_entry_.clear(), scatter_to_.clear(), off_entry_.clear(), off_destination_.clear(), singletons_.clear();
+  std::vector<Index> level(n, 0), columns;  // the columns of blocks of more than one
   Index slot = 0;
   for (SuiteSparse_long block = 0; block < nblocks; ++block) {
     const Index k1 = block_begin_[block], k2 = block_begin_[block + 1];
     for (Index k = k1; k < k2; ++k) {
-      // Column k's factor entries by pivotal row: its U entries, pivot, L entries.
-      for (Index up = u_begin_[k]; up < u_begin_[k + 1]; ++up) where[u_row_[up]] = u_to_row_[up];
-      where[k] = entries + k;
-      for (Index p = l_begin_[k]; p < l_begin_[k + 1]; ++p) where[l_row_[p]] = l_to_row_[p];
-      // A's column: an entry above the diagonal block is the next
-      // off-diagonal slot, in KLU's layout; the others land on their factor.
+      mark(k, true);
       const SuiteSparse_long col = column_of_[k];
       for (SuiteSparse_long p = Ap[col]; p < Ap[col + 1]; ++p) {
         const Index row = inverse_row[Ai[p]];
@@ -195,44 +198,37 @@ bool KeptPivotLU::capture(klu_l_symbolic* symbolic, klu_l_numeric* numeric, klu_
         (off ? off_entry_ : scatter_entry_).push_back(static_cast<Index>(p));
         (off ? off_destination_ : scatter_to_).push_back(off ? off_to_row[slot++] : where[row]);
       }
-      for (Index up = u_begin_[k]; up < u_begin_[k + 1]; ++up)
-        for (Index p = l_begin_[u_row_[up]]; p < l_begin_[u_row_[up] + 1]; ++p) {
-          if (where[l_row_[p]] < 0) return false;  // fill outside the column's pattern: not KLU's factors
-          updates_.push_back({where[l_row_[p]], l_to_row_[p], u_to_row_[up]});
-        }
-      for (Index up = u_begin_[k]; up < u_begin_[k + 1]; ++up) where[u_row_[up]] = -1;
-      for (Index p = l_begin_[k]; p < l_begin_[k + 1]; ++p) where[l_row_[p]] = -1;
-      where[k] = -1;
-      if (k2 - k1 == 1) singletons_.push_back(k);
-      else columns_.push_back({k, static_cast<Index>(updates_.size())});
+      mark(k, false);
+      if (k2 - k1 == 1) {
+        singletons_.push_back(k);
+        continue;
+      }
+      // Its level: one more than the highest among the columns whose L it applies.
+      for (Index up = u_begin_[k]; up < u_begin_[k + 1]; ++up) level[k] = std::max(level[k], level[u_row_[up]]);
+      ++level[k];
+      columns.push_back(k);
     }
   }
   if (slot != nzoff) return false;
-  // The columns by level (one more than the highest among the columns whose
-  // L they apply), in the blocks' order within one: columns that follow
-  // each other are independent and overlap (sim1's refactorisation 6.9 ->
-  // 5.5 us; by KLU's order it waits on the column before).
-  {
-    std::vector<Index> level(n, 0), first(columns_.size());
-    Index levels = 1;
-    for (std::size_t c = 0; c < columns_.size(); ++c) {
-      const Index k = columns_[c].k;
-      first[c] = c == 0 ? 0 : columns_[c - 1].updates_end;
-      for (Index up = u_begin_[k]; up < u_begin_[k + 1]; ++up) level[k] = std::max(level[k], level[u_row_[up]]);
-      levels = std::max(levels, ++level[k] + 1);
-    }
-    std::vector<Index> level_begin(levels + 1, 0);
-    for (const Column& c : columns_) ++level_begin[level[c.k] + 1];
-    for (Index l = 0; l < levels; ++l) level_begin[l + 1] += level_begin[l];
-    std::vector<Index> order(columns_.size());
-    for (std::size_t c = 0; c < columns_.size(); ++c) order[level_begin[level[columns_[c].k]]++] = static_cast<Index>(c);
-    std::vector<Column> columns;
-    std::vector<Update> updates;
-    for (Index c : order) {
-      updates.insert(updates.end(), updates_.begin() + first[c], updates_.begin() + columns_[c].updates_end);
-      columns.push_back({columns_[c].k, static_cast<Index>(updates.size())});
-    }
-    columns_.swap(columns), updates_.swap(updates);
+  // The updates column by column, the columns by level (in the blocks'
+  // order within one): columns that follow each other are independent and
+  // overlap (sim1's refactorisation 6.9 -> 5.5 us; in KLU's order each
+  // waits on the one before).
+  std::stable_sort(columns.begin(), columns.end(), [&](Index a, Index b) { return level[a] < level[b]; });
+  std::size_t update_count = 0;
+  for (Index k : columns)
+    for (Index up = u_begin_[k]; up < u_begin_[k + 1]; ++up) update_count += l_begin_[u_row_[up] + 1] - l_begin_[u_row_[up]];
+  columns_.clear(), updates_.clear();
+  columns_.reserve(columns.size()), updates_.reserve(update_count);
+  for (Index k : columns) {
+    mark(k, true);
+    for (Index up = u_begin_[k]; up < u_begin_[k + 1]; ++up)
+      for (Index p = l_begin_[u_row_[up]]; p < l_begin_[u_row_[up] + 1]; ++p) {
+        if (where[l_row_[p]] < 0) return false;  // fill outside the column's pattern: not KLU's factors
+        updates_.push_back({where[l_row_[p]], l_to_row_[p], u_to_row_[up]});
+      }
+    mark(k, false);
+    columns_.push_back({k, static_cast<Index>(updates_.size())});
   }
   solve_work_.assign(2 * n, 0.0);
   valid_ = true;
