@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <charconv>
+#include <chrono>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -58,10 +59,19 @@ Recorder::Recorder(const Assembly& assembly, const std::vector<std::string>& pat
   if (!csv_path.empty()) write_csv(csv_path);
 }
 
-void Recorder::write(const std::string& text) {
+// Flushed when written at most kFlushInterval after the last flush, and at
+// close(): a file being watched grows as the run goes, without a system call
+// for each of a run's thousand rows (sim1: 1 001 writes were ~2 % of the
+// whole process). A write that fails throws when it reaches the file.
+void Recorder::write(const std::string& text, bool flush_now) {
   errno = 0;
-  if (std::fwrite(text.data(), 1, text.size(), csv_.get()) != text.size() || std::fflush(csv_.get()) != 0)
-    throw std::runtime_error("cannot write '" + csv_path_ + "': " + std::strerror(errno ? errno : EIO));
+  bool written = std::fwrite(text.data(), 1, text.size(), csv_.get()) == text.size();
+  const auto now = std::chrono::steady_clock::now();
+  if (written && (flush_now || now - last_flush_ >= kFlushInterval)) {
+    written = std::fflush(csv_.get()) == 0;
+    last_flush_ = now;
+  }
+  if (!written) throw std::runtime_error("cannot write '" + csv_path_ + "': " + std::strerror(errno ? errno : EIO));
 }
 
 void Recorder::write_csv(const std::string& path) {
@@ -72,7 +82,7 @@ void Recorder::write_csv(const std::string& path) {
   const auto units = this->units();
   std::string header = "time [s]";
   for (std::size_t c = 0; c < names_.size(); ++c) header += "," + names_[c] + " [" + units[c] + "]";
-  write(header + "\n");
+  write(header + "\n", true);  // a target that cannot be written fails at once
   for (std::size_t r = 0; r < rows_.size(); ++r) write_row(times_[r], rows_[r]);
 }
 

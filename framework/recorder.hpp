@@ -1,10 +1,12 @@
 // Writes chosen variables at the output times into a CSV file as they are
-// produced (each row is flushed), so a failed run keeps all rows before the
+// produced (flushed at least every 0.2 s of wall time and when closed, or
+// destroyed by a failure), so a failed run keeps all rows before the
 // failure. Also keeps the rows in memory for callers that want them. A
-// write that fails (a full disk) throws at once, with the path and the
-// operating system's reason: results are never lost silently.
+// write that fails (a full disk) throws when it reaches the file, with the
+// path and the operating system's reason: results are never lost silently.
 #pragma once
 
+#include <chrono>
 #include <cstdio>
 #include <functional>
 #include <memory>
@@ -65,7 +67,9 @@ class Recorder : public Observer {
   std::vector<double> times_;
   std::vector<std::vector<double>> rows_;
   std::vector<Event> events_;
-  void write(const std::string& text);
+  void write(const std::string& text, bool flush_now = false);
+  static constexpr std::chrono::milliseconds kFlushInterval{200};
+  std::chrono::steady_clock::time_point last_flush_{};
   void write_row(double t, const std::vector<double>& row);
   std::unique_ptr<std::FILE, int (*)(std::FILE*)> csv_{nullptr, &std::fclose};
   std::string csv_path_, line_;  // line_: a row's text, reused
