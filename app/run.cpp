@@ -419,6 +419,11 @@ RunOutcome run_scenario(const RunRequest& request) {
   } catch (const std::exception& e) {
     out.status = "failed";
     out.message = e.what();
+    try {  // the rows before the failure, to the file
+      recorder.close();
+    } catch (const std::exception& not_written) {
+      out.message += std::string("; ") + not_written.what();
+    }
   }
   out.stats = sim.stats();
   out.stop_reason = sim.stop_reason();
