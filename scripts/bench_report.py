@@ -55,14 +55,14 @@ def main(path):
         goals.append((f"sim1 (500 s, {best.get('unknowns', 0):.0f} unknowns) >= 10 000x real time, i.e. <= 50 ms",
                       f"{t:.0f} ms = {rtf:.0f}x real time ({best.get('label', '')}; "
                       + ", ".join(f"{r.get('label', '')} {ms(r):.0f} ms" for r in sims) + ")",
-                      "met" if t <= 50 else f"missed, {t / 50:.0f}x too slow"))
+                      "met" if t <= 50 else f"missed, {t / 50:.1f}x too slow"))
     # 2. 300-state 1C discharge.
     cell = get("BM_CellDischarge1C/0")
     if cell:
         t = ms(cell)
         goals.append(("300-state (443-unknown) 1C discharge to 2.8 V in a few ms (best published: ~3 ms, 301 eqs)",
                       f"{t:.1f} ms ({cell.get('steps', 0):.0f} steps, capacity {cell.get('capacity_Ah', 0):.4f} Ah)",
-                      "met" if t <= 5 else f"missed, {t / 3:.0f}x the published 3 ms"))
+                      "met" if t <= 5 else f"missed, {t / 3:.1f}x the published 3 ms"))
     # 3. KLU vs dense at >= 3000 unknowns.
     k60, d60 = get("BM_FactorAndSolve/60/0"), get("BM_FactorAndSolve/60/1")
     if k60 and d60:
