@@ -60,9 +60,9 @@ def main(path):
     cell = get("BM_CellDischarge1C/0")
     if cell:
         t = ms(cell)
-        goals.append(("300-state (443-unknown) 1C discharge to 2.8 V in a few ms (best published: ~3 ms, 301 eqs)",
+        goals.append(("300-state (443-unknown) 1C discharge to 2.8 V in at most 3 ms (issue 17; issue 8 asked for a few, the best published ~3 ms for 301 eqs)",
                       f"{t:.1f} ms ({cell.get('steps', 0):.0f} steps, capacity {cell.get('capacity_Ah', 0):.4f} Ah)",
-                      "met" if t <= 5 else f"missed, {t / 3:.1f}x the published 3 ms"))
+                      "met" if t <= 3 else f"missed, {t / 3:.1f}x too slow"))
     # 3. KLU vs dense at >= 3000 unknowns.
     k60, d60 = get("BM_FactorAndSolve/60/0"), get("BM_FactorAndSolve/60/1")
     if k60 and d60:
@@ -128,7 +128,7 @@ def main(path):
            "our code is the Release build above)",
            "- times: CPU time of one run of each benchmark (single-threaded code; the machine is shared, "
            "wall times vary by +-30 % and more while other jobs run)", "",
-           "## Goals of issue 8", "", "| goal | measured | where it stands |", "|---|---|---|"]
+           "## Goals of issues 8 and 17", "", "| goal | measured | where it stands |", "|---|---|---|"]
     out += [f"| {g} | {m} | {s} |" for g, m, s in goals]
     if ratios:
         out += ["", "## Abstraction cost: component-assembled vs flat hand-written P2D", "",
