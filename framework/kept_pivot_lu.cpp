@@ -88,9 +88,10 @@ bool KeptPivotLU::capture(klu_l_symbolic* symbolic, klu_l_numeric* numeric, klu_
   // times the pivot's reciprocal in a backward row: a forward row
   // y_k = b_k - its L entries' y_j and its entries' x_j above the diagonal
   // blocks (x of later blocks), a backward row x_k = (y_k - its U entries'
-  // x_j) / u_kk, a singleton's two in one. Every slot is written once, so the operations
-  // can run in any order that computes a slot before it is read: by level
-  // (one more than the highest level among the slots an operation reads).
+  // x_j) / u_kk, a singleton's two in one. Every slot is written once, so
+  // the operations can run in any order that computes a slot before it is
+  // read: by level (one more than the highest level among the slots an
+  // operation reads).
   // By passes the solve is bound by latency, each row waiting on the one
   // before; sim1's 1 319 operations are only ~150 levels deep, and by
   // levels the operations that follow each other are independent and
@@ -110,7 +111,8 @@ bool KeptPivotLU::capture(klu_l_symbolic* symbolic, klu_l_numeric* numeric, klu_
     // The slot an entry of row op.k in column j reads: y_j for L within the block, else x_j.
     auto slot = [&](const RowOp& op, Index j) { return op.forward && block_of[j] == block_of[op.k] ? j : n_ + j; };
     auto entries = [&](const RowOp& op, Index& begin, Index& end) -> const std::vector<Index>& {
-      begin = op.lower ? lower_begin[op.k] : upper_begin[op.k], end = op.lower ? lower_begin[op.k + 1] : upper_begin[op.k + 1];
+      const std::vector<Index>& row_begin = op.lower ? lower_begin : upper_begin;
+      begin = row_begin[op.k], end = row_begin[op.k + 1];
       return op.lower ? lower_col : upper_col;
     };
     std::vector<RowOp> ops;
@@ -163,7 +165,7 @@ bool KeptPivotLU::capture(klu_l_symbolic* symbolic, klu_l_numeric* numeric, klu_
   }
 
   // The refactorisation as a program on the solve's entries (and a slot
-  // per pivot after them): A's entries copied to where their factors' go
+  // per pivot after them): A's entries copied to where their factors go
   // (the rest zero), then column by column KLU's left-looking updates
   // v(r,k) -= l(r,j) u(j,k), for the U entries j of column k in KLU's order,
   // the pivot's reciprocal, and L's column scaled by it. The same updates in
@@ -217,7 +219,8 @@ bool KeptPivotLU::capture(klu_l_symbolic* symbolic, klu_l_numeric* numeric, klu_
   std::stable_sort(columns.begin(), columns.end(), [&](Index a, Index b) { return level[a] < level[b]; });
   std::size_t update_count = 0;
   for (Index k : columns)
-    for (Index up = u_begin_[k]; up < u_begin_[k + 1]; ++up) update_count += l_begin_[u_row_[up] + 1] - l_begin_[u_row_[up]];
+    for (Index up = u_begin_[k]; up < u_begin_[k + 1]; ++up)
+      update_count += l_begin_[u_row_[up] + 1] - l_begin_[u_row_[up]];
   columns_.clear(), updates_.clear();
   columns_.reserve(columns.size()), updates_.reserve(update_count);
   for (Index k : columns) {

@@ -54,8 +54,10 @@ std::vector<std::pair<std::string, double>> FuelCellSteadyStates::at(double I_st
   Simulation sim(assembly_, fc_options(1.0, 1.0));
   sim.initialize();
   std::vector<std::pair<std::string, double>> values;
-  for (int k = 0; k < assembly_.size(); ++k)
-    if (assembly_.unknowns()[k].name.rfind("fc.", 0) == 0) values.emplace_back(assembly_.unknowns()[k].name, sim.y()[k]);
+  for (int k = 0; k < assembly_.size(); ++k) {
+    const std::string& name = assembly_.unknowns()[k].name;
+    if (name.rfind("fc.", 0) == 0) values.emplace_back(name, sim.y()[k]);
+  }
   return values;
 }
 
