@@ -59,10 +59,11 @@ Recorder::Recorder(const Assembly& assembly, const std::vector<std::string>& pat
   if (!csv_path.empty()) write_csv(csv_path);
 }
 
-// Flushed when written at most kFlushInterval after the last flush, and at
-// close(): a file being watched grows as the run goes, without a system call
-// for each of a run's thousand rows (sim1: 1 001 writes were ~2 % of the
-// whole process). A write that fails throws when it reaches the file.
+// A row is flushed when kFlushInterval has passed since the last flush, and
+// close() flushes the rest: a file being watched grows as the run goes,
+// without a system call for each of a run's thousand rows (sim1: 1 001 of
+// them were ~2 % of its whole process). A write that fails throws when it
+// reaches the file.
 void Recorder::write(const std::string& text, bool flush_now) {
   errno = 0;
   bool written = std::fwrite(text.data(), 1, text.size(), csv_.get()) == text.size();

@@ -8,6 +8,7 @@
 #include <random>
 
 #include "fchps/components/control/continuous.hpp"
+#include "fchps/components/fuelcell/air_flow_controller.hpp"
 #include "fchps/components/fuelcell/fuel_cell_system.hpp"
 #include "fchps/framework/assembly.hpp"
 #include "fchps/framework/solver.hpp"
@@ -291,6 +292,30 @@ TEST(FuelCell, SteadyScenarioRecordsOneRow) {
     EXPECT_EQ(run.column(name).size(), 1u) << name;
   EXPECT_NEAR(run.column("fc.lambda_O2")[0], 2.122, 0.005 * 2.122);
   EXPECT_NEAR(run.column("fc.P_net")[0], 39.57e3, 0.005 * 39.57e3);
+}
+
+// The fixed-point start of the hybrid systems asks for steady states at
+// several currents on one assembled model: each must be the one a freshly
+// built model finds, bit for bit (nothing of a call may stay in the model),
+// and the current must reach the stack.
+TEST(FuelCell, SteadyStatesOnOneModelEqualFreshBuilds) {
+  auto value = [](const std::vector<std::pair<std::string, double>>& values, const std::string& name) {
+    for (const auto& [n, v] : values)
+      if (n == name) return v;
+    ADD_FAILURE() << name << " not among the steady values";
+    return 0.0;
+  };
+  FuelCellSteadyStates steady;
+  for (double I : {191.0, 120.0, 250.0}) {
+    auto fresh_model = build_fc_steady(I, fuelcell::feed_forward_v_cm(I));
+    Assembly fresh_assembly(*fresh_model);
+    Simulation fresh(fresh_assembly, fc_options(1.0, 1.0));
+    fresh.initialize();
+    const auto reused = steady.at(I);
+    ASSERT_FALSE(reused.empty());
+    for (const auto& [name, v] : reused) EXPECT_EQ(v, fresh.y()[fresh_assembly.find(name)]) << name << " at " << I << " A";
+    EXPECT_NEAR(value(reused, "fc.stack.I_st"), I, 1e-9 * I);
+  }
 }
 
 TEST(FuelCell, VoltageTermsAtTheReferencePoint) {
