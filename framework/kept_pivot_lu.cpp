@@ -10,6 +10,17 @@ template <class T>
 void size_at_least_one(std::vector<T>& v, SuiteSparse_long n) {  // klu_l_extract skips a part given a null array
   v.resize(static_cast<std::size_t>(std::max<SuiteSparse_long>(n, 1)));
 }
+
+// The positions 0..n-1 ordered by their levels (small non-negative
+// integers), in the listed order within a level: a counting sort.
+std::vector<std::int32_t> order_by_level(const std::vector<std::int32_t>& level) {
+  std::vector<std::int32_t> begin(level.empty() ? 1 : *std::max_element(level.begin(), level.end()) + 2, 0);
+  for (std::int32_t l : level) ++begin[l + 1];
+  for (std::size_t l = 1; l < begin.size(); ++l) begin[l] += begin[l - 1];
+  std::vector<std::int32_t> order(level.size());
+  for (std::size_t i = 0; i < level.size(); ++i) order[begin[level[i]]++] = static_cast<std::int32_t>(i);
+  return order;
+}
 }  // namespace
 
 bool KeptPivotLU::capture(klu_l_symbolic* symbolic, klu_l_numeric* numeric, klu_l_common* common,
@@ -117,13 +128,12 @@ bool KeptPivotLU::capture(klu_l_symbolic* symbolic, klu_l_numeric* numeric, klu_
     };
     std::vector<RowOp> ops;
     std::vector<Index> level_of_slot(2 * n, 0);  // 0: b's, known at the start
-    Index levels = 1;
     auto add_op = [&](Index k, bool forward, bool lower) {
       RowOp op{k, forward, lower, 0};
       Index begin, end, level = level_of_slot[k];  // y_k, or b_k
       const auto& col = entries(op, begin, end);
       for (Index q = begin; q < end; ++q) level = std::max(level, level_of_slot[slot(op, col[q])]);
-      op.level = level + 1, levels = std::max(levels, op.level + 1);
+      op.level = level + 1;
       level_of_slot[forward ? k : n_ + k] = op.level;
       ops.push_back(op);
     };
@@ -137,12 +147,10 @@ bool KeptPivotLU::capture(klu_l_symbolic* symbolic, klu_l_numeric* numeric, klu_
       for (Index k = k1; k < k2; ++k) add_op(k, true, true);
       for (Index k = k2 - 1; k >= k1; --k) add_op(k, false, false);
     }
-    // By level, in the passes' order within a level (a counting sort).
-    std::vector<Index> level_begin(levels + 1, 0);
-    for (const RowOp& op : ops) ++level_begin[op.level + 1];
-    for (Index l = 0; l < levels; ++l) level_begin[l + 1] += level_begin[l];
-    std::vector<RowOp> by_level(ops.size());
-    for (const RowOp& op : ops) by_level[level_begin[op.level]++] = op;
+    std::vector<Index> op_level(ops.size());
+    for (std::size_t i = 0; i < ops.size(); ++i) op_level[i] = ops[i].level;
+    std::vector<RowOp> by_level;  // in the passes' order within a level
+    for (Index i : order_by_level(op_level)) by_level.push_back(ops[i]);
 
     std::vector<Index> lower_at(lower_begin[n]), upper_at(upper_begin[n]);
     ops_.clear(), entry_slot_.clear();
@@ -216,7 +224,12 @@ bool KeptPivotLU::capture(klu_l_symbolic* symbolic, klu_l_numeric* numeric, klu_
   // order within one): columns that follow each other are independent and
   // overlap (sim1's refactorisation 6.9 -> 5.5 us; in KLU's order each
   // waits on the one before).
-  std::stable_sort(columns.begin(), columns.end(), [&](Index a, Index b) { return level[a] < level[b]; });
+  {
+    std::vector<Index> column_level(columns.size()), by_level;
+    for (std::size_t c = 0; c < columns.size(); ++c) column_level[c] = level[columns[c]];
+    for (Index c : order_by_level(column_level)) by_level.push_back(columns[c]);
+    columns.swap(by_level);
+  }
   std::size_t update_count = 0;
   for (Index k : columns)
     for (Index up = u_begin_[k]; up < u_begin_[k + 1]; ++up)
