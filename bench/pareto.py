@@ -32,8 +32,10 @@ from pathlib import Path
 # restarts, less robust (bench/results/profile.md).
 FAST_STEP_GROWTH = ["run.step_growth_max=10", "run.step_hold_min=0.8", "run.step_hold_max=1.2"]
 SIM1 = [
-    ("default (rtol 1e-4)", []),
+    ("default (rtol 5e-4)", []),
     ("rtol 1e-3", ["run.rtol=1e-3", "run.atol=1e-5"]),
+    ("rtol 2e-4", ["run.rtol=2e-4", "run.atol=2e-6"]),
+    ("rtol 1e-4", ["run.rtol=1e-4", "run.atol=1e-6"]),
     ("rtol 1e-5", ["run.rtol=1e-5", "run.atol=1e-7"]),
     ("rtol 1e-6", ["run.rtol=1e-6", "run.atol=1e-8"]),
     ("rtol 1e-7", ["run.rtol=1e-7", "run.atol=1e-9"]),
@@ -49,7 +51,8 @@ TUNED_EDGE = ["power_ctrl.q_I_conv_per_A2=0.003537", "power_ctrl.q_soc=0.0485"]
 # (target, title, --set arguments of every run, settings as above).
 STUDIES = [
     ("sim2", "sim2 (500 s with measurement noise; limits as sim1's)", [], [
-        ("default (rtol 1e-4)", []),
+        ("default (rtol 5e-4)", []),
+        ("rtol 1e-4", TOLERANCES[1e-4]),
         ("rtol 1e-5", TOLERANCES[1e-5]),
         ("rtol 1e-6", TOLERANCES[1e-6])]),
     ("step-20-35", "step-20-35 (Fig. 6: the filter with 10 % model error; limits as sim1's, the filter's SOC "
