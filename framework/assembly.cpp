@@ -479,11 +479,14 @@ Assembly::Leaf::Sweeps coloured_sweeps(const Assembly::Leaf& L, const std::vecto
   std::vector<std::pair<int32_t, Assembly::Leaf::Entry>> by_sweep;
   for (const auto& [i, c] : nz)
     by_sweep.push_back({color[c] / kLanes, {i, color[c] % kLanes, pattern.slot(L.row0 + i, L.cols[c])}});
-  std::stable_sort(by_sweep.begin(), by_sweep.end(), [](const auto& p, const auto& q) { return p.first < q.first; });
+  std::vector<int32_t> order(by_sweep.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](int32_t p, int32_t q) { return by_sweep[p].first < by_sweep[q].first; });
   out.entry_begin.assign(sweeps + 1, 0);
-  for (const auto& [s, en] : by_sweep) {
-    out.entries.push_back(en);
-    ++out.entry_begin[s + 1];
+  for (int32_t k : order) {
+    out.entries.push_back(by_sweep[k].second);
+    out.entry_col.push_back(L.cols[nz[k].second]);
+    ++out.entry_begin[by_sweep[k].first + 1];
   }
   for (int s = 0; s < sweeps; ++s) out.entry_begin[s + 1] += out.entry_begin[s];
   out.seed_begin.assign(sweeps + 1, 0);
@@ -507,7 +510,10 @@ void Assembly::color_components(Traced& t) {
     auto& nz = t.local_nz[li];
     make_unique(nz);
     const std::size_t nc = L.cols.size();
-    L.jacobian_sweeps = coloured_sweeps(L, nz, std::vector<char>(nc, 1), pattern_);
+    std::vector<std::pair<int32_t, int32_t>> varying, constant;
+    for (const auto& e : nz) (L.component->constant_jacobian_row(e.first) ? constant : varying).push_back(e);
+    L.jacobian_sweeps = coloured_sweeps(L, varying, std::vector<char>(nc, 1), pattern_);
+    L.constant_sweeps = coloured_sweeps(L, constant, std::vector<char>(nc, 1), pattern_);
     auto& mz = t.mass_nz[li];
     make_unique(mz);
     std::vector<char> has_derivative(nc, 0);
@@ -515,6 +521,8 @@ void Assembly::color_components(Traced& t) {
     L.mass_sweeps = coloured_sweeps(L, mz, has_derivative, pattern_);
     L.reads_derivatives = !mz.empty();
     if (L.component->constant_mass()) L.mass_values.reserve(L.mass_sweeps.entries.size());  // filled at the first evaluation
+    L.constant_dy.reserve(L.constant_sweeps.entries.size());  // filled at a run's first Jacobian
+    L.constant_dyp.reserve(L.constant_sweeps.entries.size());
 
     auto& vz = t.var_nz[li];
     make_unique(vz);
@@ -707,6 +715,7 @@ void Assembly::ad_sweeps(const Leaf& L, const Leaf::Sweeps& sweeps, double t, co
     }
     std::fill(rj_.begin(), rj_.begin() + nr, Jet());
     Local<Jet> e(Jet(t), xj_.data(), xpj_.data(), rj_.data(), discrete_.data() + L.discrete0);
+    e.want_constant_rows(&sweeps != &L.jacobian_sweeps || L.constant_sweeps.entries.empty());
     L.component->residual(e);
     for (int32_t k = sweeps.entry_begin[s]; k < sweeps.entry_begin[s + 1]; ++k) {
       const Leaf::Entry& en = sweeps.entries[k];
@@ -721,10 +730,39 @@ void Assembly::jacobian(double t, const double* y, const double* yp, const doubl
   std::fill(values, values + pattern_.nnz(), 0.0);
   for (const Leaf& L : leaves_) {
     if (use_hand_jacobians_ && L.hand_jacobian) hand_jacobian(L, t, y, yp, a, b, values);
-    else ad_sweeps(L, L.jacobian_sweeps, t, y, yp, a, b, values);
+    else {
+      ad_sweeps(L, L.jacobian_sweeps, t, y, yp, a, b, values);
+      if (!L.constant_sweeps.entries.empty()) constant_rows(L, t, y, yp, a, b, values);
+    }
   }
   for (std::size_t f = 0; f < flow_sets_.size(); ++f)
     for (std::size_t k = 0; k < flow_sets_[f].size(); ++k) values[flow_slots_[f][k]] = a[flow_sets_[f][k]];
+}
+
+// The constant_jacobian rows: dF/dy and dF/dy' by two AD passes at the
+// first Jacobian of a run, then a dF/dy + b dF/dy' per entry.
+void Assembly::constant_rows(const Leaf& L, double t, const double* y, const double* yp, const double* a,
+                             const double* b, double* values) const {
+  const auto& entries = L.constant_sweeps.entries;
+  if (L.constant_dy.empty() || !keep_constant_rows_) {
+    L.constant_dy.resize(entries.size());
+    L.constant_dyp.resize(entries.size());
+    ad_sweeps(L, L.constant_sweeps, t, y, yp, ones_.data(), zeros_.data(), values);
+    for (std::size_t k = 0; k < entries.size(); ++k) L.constant_dy[k] = values[entries[k].slot];
+    ad_sweeps(L, L.constant_sweeps, t, y, yp, zeros_.data(), ones_.data(), values);
+    for (std::size_t k = 0; k < entries.size(); ++k) L.constant_dyp[k] = values[entries[k].slot];
+  }
+  const int32_t* col = L.constant_sweeps.entry_col.data();
+  for (std::size_t k = 0; k < entries.size(); ++k)
+    values[entries[k].slot] = a[col[k]] * L.constant_dy[k] + b[col[k]] * L.constant_dyp[k];
+}
+
+void Assembly::forget_constant_parts() const {
+  for (const Leaf& L : leaves_) {
+    L.mass_values.clear();
+    L.constant_dy.clear();
+    L.constant_dyp.clear();
+  }
 }
 
 void Assembly::mass_matrix(double t, const double* y, const double* yp, double* values) const {

@@ -122,11 +122,19 @@ class Assembly {
       std::vector<int32_t> entry_begin;
       std::vector<Seed> seeds;
       std::vector<int32_t> seed_begin;
+      std::vector<int32_t> entry_col;  // global column of each entry
       int colors = 0;
       int count() const { return static_cast<int>(entry_begin.size()) - 1; }
     };
-    Sweeps jacobian_sweeps;  // dF/dy and dF/dy' together, coloured over all the columns
+    // dF/dy and dF/dy' together, coloured over the rows that are not
+    // constant_jacobian: those decide the number of sweeps.
+    Sweeps jacobian_sweeps;
     Sweeps mass_sweeps;      // dF/dy' alone (mass_matrix), coloured over the y' columns
+    // The constant_jacobian rows, coloured over those rows alone; their
+    // dF/dy and dF/dy' (in constant_sweeps' order) evaluated once per run
+    // (see forget_constant_parts), then each Jacobian writes a dF/dy + b dF/dy'.
+    Sweeps constant_sweeps;
+    mutable std::vector<double> constant_dy, constant_dyp;
     // A constant_mass() component's entries of dF/dy', in mass_sweeps' order, once evaluated.
     mutable std::vector<double> mass_values;
     // For hand-written Jacobians: (local variable, slot) per local row.
@@ -135,6 +143,13 @@ class Assembly {
     bool hand_jacobian = false;  // the component writes its own (asked once, at set-up)
   };
   const std::vector<Leaf>& leaves() const { return leaves_; }
+  // Drops the constant parts evaluated so far (constant_mass() components'
+  // dF/dy', constant_jacobian rows): the next evaluation takes them afresh.
+  // A Simulation calls it at its start, so parameters set between runs count.
+  void forget_constant_parts() const;
+  // False: the constant_jacobian rows are evaluated at every Jacobian, as
+  // the other rows (tests compare the two).
+  void keep_constant_rows(bool keep) { keep_constant_rows_ = keep; }
   int root_count() const { return root_count_; }
   void roots(double t, const double* y, const double* yp, double* g) const;
   // One leaf's residual rows and root functions with the discrete states
@@ -184,6 +199,8 @@ class Assembly {
                      double* values) const;
   void ad_sweeps(const Leaf& L, const Leaf::Sweeps& sweeps, double t, const double* y, const double* yp,
                  const double* a, const double* b, double* values) const;
+  void constant_rows(const Leaf& L, double t, const double* y, const double* yp, const double* a, const double* b,
+                     double* values) const;
 
   std::vector<Unknown> unknowns_;
   std::vector<std::string> equations_;
@@ -196,6 +213,7 @@ class Assembly {
   std::vector<double> discrete_, discrete_initial_;
   int root_count_ = 0;
   bool use_hand_jacobians_ = true;
+  bool keep_constant_rows_ = true;
   std::unordered_map<std::string, int> by_name_;
   std::vector<ObservableRef> observables_;
   // Global distance-2 colouring for the finite-difference Jacobian, made at

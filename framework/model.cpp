@@ -229,14 +229,18 @@ VarArray AtomicComponent::variable_array(const std::string& name, int count, Var
   return a;
 }
 
-Eq AtomicComponent::equation(const std::string& name) {
+Eq AtomicComponent::equation(const std::string& name, EqOptions options) {
   eqs_.push_back(name);
+  constant_jacobian_rows_.push_back(options.constant_jacobian);
   return Eq{static_cast<int32_t>(eqs_.size() - 1)};
 }
 
-EqArray AtomicComponent::equation_array(const std::string& name, int count) {
+EqArray AtomicComponent::equation_array(const std::string& name, int count, EqOptions options) {
   EqArray a{static_cast<int32_t>(eqs_.size()), count};
-  for (int k = 0; k < count; ++k) eqs_.push_back(name + "[" + std::to_string(k) + "]");
+  for (int k = 0; k < count; ++k) {
+    eqs_.push_back(name + "[" + std::to_string(k) + "]");
+    constant_jacobian_rows_.push_back(options.constant_jacobian);
+  }
   return a;
 }
 

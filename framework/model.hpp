@@ -57,6 +57,17 @@ struct EqArray {
   int size() const { return count; }
 };
 
+// A row whose derivatives dF/dy and dF/dy' are constant: the row is affine
+// in y and y' with coefficients from parameters only (not from t, the
+// discrete states or anything else that changes during a run), like a
+// diffusion stencil or a mean. The framework evaluates such rows' Jacobian
+// once per run and leaves them out of the AD colouring, so the rows that
+// are not affine decide the number of AD sweeps. Tested for every library
+// type that declares one.
+struct EqOptions {
+  bool constant_jacobian = false;
+};
+
 // Sign constraint handed to IDASetConstraints.
 enum class Sign { None, NonNegative, Positive, NonPositive, Negative };
 
@@ -221,12 +232,18 @@ class Local {
   const T& der(Var v) const { return xp_[v.index]; }
   T& operator[](Eq e) { return r_[e.index]; }
   double operator()(Discrete d) const { return d_[d.index]; }
+  // False in an AD sweep that takes only the rows not declared
+  // constant_jacobian: a component may then skip computing those rows
+  // (whatever it writes there is not read).
+  bool constant_rows_wanted() const { return constant_rows_wanted_; }
+  void want_constant_rows(bool wanted) { constant_rows_wanted_ = wanted; }
 
  private:
   const T* x_;
   const T* xp_;
   T* r_;
   const double* d_;
+  bool constant_rows_wanted_ = true;
 };
 
 // Where a hand-written component Jacobian goes: add(eq, var, dF/dy, dF/dy')
@@ -380,6 +397,8 @@ class AtomicComponent : public Component {
   // from parameters): the framework then evaluates it once. Tested for
   // every library type that says so.
   virtual bool constant_mass() const { return false; }
+  // True for a row declared with EqOptions::constant_jacobian.
+  bool constant_jacobian_row(int row) const { return constant_jacobian_rows_[row] != 0; }
 
   // Initial values and guesses, after parameters are set. x/xp hold the
   // declared starts on entry; override to derive them from parameters.
@@ -416,8 +435,8 @@ class AtomicComponent : public Component {
  protected:
   Var variable(const std::string& name, VarOptions options = {});
   VarArray variable_array(const std::string& name, int count, VarOptions options = {});
-  Eq equation(const std::string& name);
-  EqArray equation_array(const std::string& name, int count);
+  Eq equation(const std::string& name, EqOptions options = {});
+  EqArray equation_array(const std::string& name, int count, EqOptions options = {});
   Discrete discrete(const std::string& name, double initial);
   void observable(std::string name, std::string unit, std::string description,
                   std::function<double(const Reading&)> value);
@@ -430,6 +449,7 @@ class AtomicComponent : public Component {
                             int32_t port_index) override;
   std::vector<VarDecl> vars_;
   std::vector<std::string> eqs_;
+  std::vector<char> constant_jacobian_rows_;  // per row: EqOptions::constant_jacobian
   std::vector<std::pair<std::string, double>> discrete_;
   std::vector<Observable> observables_;
 };

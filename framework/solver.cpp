@@ -155,6 +155,7 @@ Simulation::Simulation(Assembly& assembly, SolverOptions options)
     throw ModelError("klu_ordering must be 0 (AMD), 1 (COLAMD) or 2 (natural)");
   impl_->assembly = &assembly_;
   impl_->options = &options_;
+  assembly_.forget_constant_parts();  // parameters may have changed since the last run
   impl_->newton = std::make_unique<InitialNewton>(assembly_, options_.klu_ordering);
   const int n = assembly_.size();
   y_.assign(n, 0.0);

@@ -195,16 +195,25 @@ class P2DCell : public Atomic<P2DCell> {
   Var soc_n = variable("soc_n", {.description = "SOC from the anode bulk stoichiometry"});
 
  private:
-  EqArray solid_n = equation_array("solid_diffusion_n", Nn * Nr), solid_p = equation_array("solid_diffusion_p", Np * Nr);
-  EqArray electrolyte = equation_array("electrolyte_diffusion", Nx);
+  // Every row but the ionic charge and Butler-Volmer rows is affine in the
+  // unknowns with coefficients from parameters (diffusion stencils, means,
+  // the terminals): declared so, those rows' Jacobian is evaluated once per
+  // run, and the two families left, 7 and 5 unknowns a row, colour in one AD
+  // sweep (the particles' means, 12 and 13 a row, took two).
+  static constexpr EqOptions kAffine{.constant_jacobian = true};
+  EqArray solid_n = equation_array("solid_diffusion_n", Nn * Nr, kAffine),
+          solid_p = equation_array("solid_diffusion_p", Np * Nr, kAffine);
+  EqArray electrolyte = equation_array("electrolyte_diffusion", Nx, kAffine);
   EqArray ionic = equation_array("ionic_charge", Nx - 1);
-  EqArray electronic_n = equation_array("electronic_charge_n", Nn), electronic_p = equation_array("electronic_charge_p", Np);
+  EqArray electronic_n = equation_array("electronic_charge_n", Nn, kAffine),
+          electronic_p = equation_array("electronic_charge_p", Np, kAffine);
   EqArray kinetics_n = equation_array("butler_volmer_n", Nn), kinetics_p = equation_array("butler_volmer_p", Np);
-  EqArray surface_n = equation_array("surface_n", Nn), surface_p = equation_array("surface_p", Np);
-  EqArray bulk_n = equation_array("bulk_n", Nn), bulk_p = equation_array("bulk_p", Np);
-  Eq current_balance = equation("current_balance"), terminal_n = equation("terminal_n"),
-     terminal_p = equation("terminal_p"), voltage = equation("voltage"), current = equation("current"),
-     soc_p_def = equation("soc_cathode"), soc_n_def = equation("soc_anode");
+  EqArray surface_n = equation_array("surface_n", Nn, kAffine), surface_p = equation_array("surface_p", Np, kAffine);
+  EqArray bulk_n = equation_array("bulk_n", Nn, kAffine), bulk_p = equation_array("bulk_p", Np, kAffine);
+  Eq current_balance = equation("current_balance", kAffine), terminal_n = equation("terminal_n", kAffine),
+     terminal_p = equation("terminal_p", kAffine), voltage = equation("voltage", kAffine),
+     current = equation("current", kAffine), soc_p_def = equation("soc_cathode", kAffine),
+     soc_n_def = equation("soc_anode", kAffine);
 
  public:
   Parameter L_n, L_s, L_p, R_s_n, R_s_p, eps_s_n, eps_s_p, eps_e_n, eps_e_s, eps_e_p, sigma_n, sigma_p, D_s_n, D_s_p,
@@ -230,18 +239,26 @@ class P2DCell : public Atomic<P2DCell> {
     const S I = e(n.i);  // discharge current, A
     const double Ia_coeff = 1.0 / A();  // I / A: collector current density
 
+    // An AD sweep for the rows that are not affine (ionic charge and
+    // Butler-Volmer) skips the affine ones: their Jacobian is kept.
+    const bool affine_rows = e.constant_rows_wanted();
+
     // ---- eq. (8): solid diffusion in every particle; eqs. (9)-(11) kinetics
-    particles(e, c_s_n, i_int_n, theta_se_n, theta_n, solid_n, surface_n, bulk_n, Nn, R_s_n(), D_s_n(), c_max_n());
-    particles(e, c_s_p, i_int_p, theta_se_p, theta_p, solid_p, surface_p, bulk_p, Np, R_s_p(), D_s_p(), c_max_p());
+    if (affine_rows) {
+      particles(e, c_s_n, i_int_n, theta_se_n, theta_n, solid_n, surface_n, bulk_n, Nn, R_s_n(), D_s_n(), c_max_n());
+      particles(e, c_s_p, i_int_p, theta_se_p, theta_p, solid_p, surface_p, bulk_p, Np, R_s_p(), D_s_p(), c_max_p());
+    }
     kinetics<S, true>(e, f, phi_s_n, i_int_n, theta_se_n, kinetics_n, 0, Nn, k_n(), c_max_n());
     kinetics<S, false>(e, f, phi_s_p, i_int_p, theta_se_p, kinetics_p, Nn + Ns, Np, k_p(), c_max_p());
 
     // ---- eqs. (4), (6): electronic charge, i_s = -sigma_eff dphi_s/dx,
     // d i_s/dx = -a_s i_int; i_s = I/A at both collectors, 0 at the separator.
-    electronic(e, phi_s_n, i_int_n, electronic_n, Nn, L_n() / Nn, eps_s_n() * sigma_n(), a_s_n());
-    electronic(e, phi_s_p, i_int_p, electronic_p, Np, L_p() / Np, eps_s_p() * sigma_p(), a_s_p());
-    e[electronic_n[0]] -= Ia_coeff * I;       // I/A enters at x = 0
-    e[electronic_p[Np - 1]] += Ia_coeff * I;  // and leaves at x = L
+    if (affine_rows) {
+      electronic(e, phi_s_n, i_int_n, electronic_n, Nn, L_n() / Nn, eps_s_n() * sigma_n(), a_s_n());
+      electronic(e, phi_s_p, i_int_p, electronic_p, Np, L_p() / Np, eps_s_p() * sigma_p(), a_s_p());
+      e[electronic_n[0]] -= Ia_coeff * I;       // I/A enters at x = 0
+      e[electronic_p[Np - 1]] += Ia_coeff * I;  // and leaves at x = L
+    }
 
     // ---- eqs. (3), (5), (7): electrolyte mass and charge over all cells.
     // Row of cell i: (flux out - flux in) - source = 0, each face flux once.
@@ -283,6 +300,7 @@ class P2DCell : public Atomic<P2DCell> {
     }
 
     // ---- terminals: phi_s extrapolated to the collectors; R_f lumped at p.
+    if (!affine_rows) return;
     const double dxn = L_n() / Nn, dxp = L_p() / Np;
     e[current_balance] = e(p.i) + e(n.i);
     e[terminal_n] = e(n.v) - (e(phi_s_n[0]) + Ia_coeff * I * dxn / (2.0 * eps_s_n() * sigma_n()));

@@ -10,6 +10,7 @@
 #include "library_instances.hpp"
 #include "fchps/framework/assembly.hpp"
 #include "support.hpp"
+#include "fchps/systems/battery_systems.hpp"
 #include "fchps/systems/circuits.hpp"
 
 namespace fchps {
@@ -145,6 +146,51 @@ TEST(Jacobian, ConstantMassPartsAreConstant) {
     EXPECT_EQ(again, at_p);
   }
   EXPECT_GE(checked, 3);  // the P2D, SPM and Thevenin cells
+}
+
+// A type that declares rows constant_jacobian has them so: its Jacobian at a
+// second point and another c_j, from the constants kept at the first, equals
+// one evaluated afresh at the second point (every row by AD there), and
+// forget_constant_parts() takes them afresh (here after a parameter change).
+TEST(Jacobian, ConstantJacobianRowsAreConstant) {
+  int checked = 0;
+  for (const auto& entry : testing::library_instances()) {
+    const auto& c = *entry.atomic;
+    bool declares = false;
+    for (int i = 0; i < c.equation_count(); ++i) declares = declares || c.constant_jacobian_row(i);
+    if (!declares) continue;
+    SCOPED_TRACE(entry.label);
+    ++checked;
+    Assembly kept = Assembly::isolated(c), fresh = Assembly::isolated(c);
+    kept.use_hand_jacobians(false), fresh.use_hand_jacobians(false);
+    fresh.keep_constant_rows(false);
+    const Point p = random_point(kept, 41), q = random_point(kept, 42);
+    const std::size_t nnz = static_cast<std::size_t>(kept.pattern().nnz());
+    std::vector<double> at_p(nnz), at_q(nnz), expected(nnz), b_q(q.b.size(), 1.9e3);
+    kept.jacobian(0.3, p.y.data(), p.yp.data(), p.a.data(), p.b.data(), at_p.data());
+    kept.jacobian(250.0, q.y.data(), q.yp.data(), q.a.data(), b_q.data(), at_q.data());
+    fresh.jacobian(250.0, q.y.data(), q.yp.data(), q.a.data(), b_q.data(), expected.data());
+    for (std::size_t k = 0; k < nnz; ++k)
+      EXPECT_NEAR(at_q[k], expected[k], 1e-13 * std::max(1.0, std::abs(expected[k]))) << "entry " << k;
+  }
+  EXPECT_GE(checked, 1);  // the P2D cell
+
+  // A parameter that scales affine rows: kept constants are stale until forgotten.
+  auto model = build_cell_discharge(1.0, 1.0);
+  Assembly a(*model);
+  const Point p = random_point(a, 43);
+  const std::size_t nnz = static_cast<std::size_t>(a.pattern().nnz());
+  std::vector<double> before(nnz), stale(nnz), after(nnz), expected(nnz);
+  a.jacobian(0.3, p.y.data(), p.yp.data(), p.a.data(), p.b.data(), before.data());
+  model->set_parameter("cell.D_s_n", 2.0 * model->parameter("cell.D_s_n").value());
+  a.jacobian(0.3, p.y.data(), p.yp.data(), p.a.data(), p.b.data(), stale.data());
+  EXPECT_EQ(stale, before);  // kept: the solid diffusion rows are not re-evaluated
+  a.forget_constant_parts();
+  a.jacobian(0.3, p.y.data(), p.yp.data(), p.a.data(), p.b.data(), after.data());
+  Assembly b(*model);
+  b.jacobian(0.3, p.y.data(), p.yp.data(), p.a.data(), p.b.data(), expected.data());
+  EXPECT_EQ(after, expected);
+  EXPECT_NE(after, before);
 }
 
 // A component whose trace shows no residual row depending on a y' (most

@@ -182,9 +182,10 @@ TEST(Structure, UnderAndOverDeterminedPartsAreBothNamed) {
 }
 
 // The AD colouring: columns sharing a row never share a colour, and the
-// P2D cell's columns need no more than two sweeps of 8 lanes (natural-order
-// greedy colouring alone took 23 colours, three sweeps).
-TEST(Structure, ColumnColouringIsValidAndTheCellNeedsTwoSweeps) {
+// P2D cell's columns need no more than two sweeps of 8 lanes over all its
+// rows (natural-order greedy colouring alone took 23 colours, three
+// sweeps); without its constant_jacobian rows, one sweep.
+TEST(Structure, ColumnColouringIsValidAndTheCellNeedsOneSweep) {
   auto model = build_cell_discharge(1.0, 1.0);
   Assembly a(*model);
   const SparsityPattern& p = a.pattern();
@@ -204,7 +205,8 @@ TEST(Structure, ColumnColouringIsValidAndTheCellNeedsTwoSweeps) {
   }
   EXPECT_GE(count, static_cast<int32_t>(widest));  // a row's columns all differ
   EXPECT_LE(count, 16);
-  EXPECT_LE(a.max_colors(), 16);
+  EXPECT_LE(a.max_colors(), 8);
+  for (const auto& leaf : a.leaves()) EXPECT_LE(leaf.jacobian_sweeps.count(), 1) << leaf.component->name();
 }
 
 }  // namespace
