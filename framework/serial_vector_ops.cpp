@@ -221,6 +221,20 @@ FCHPS_VECTOR_KERNEL bool all_finite(const double* x, long n) {
 
 // How many x[i] lie outside [lo[i], hi[i]] (a NaN counts): compares to
 // masks, which need AVX to vectorise without trapping on a NaN.
+FCHPS_VECTOR_KERNEL bool error_weights(double rtol, N_Vector y, N_Vector atol, N_Vector w) {
+  const sunindextype n = NV_LENGTH_S(y);
+  const double* yd = NV_DATA_S(y);
+  const double* ad = NV_DATA_S(atol);
+  double* wd = NV_DATA_S(w);
+  int positive = 1;  // as IDA's test, N_VMin(sum) <= 0: a NaN passes it
+  for (sunindextype i = 0; i < n; ++i) {
+    const double sum = (rtol * std::fabs(yd[i])) + ad[i];
+    positive &= !(sum <= 0.0);
+    wd[i] = 1.0 / sum;
+  }
+  return positive != 0;
+}
+
 FCHPS_VECTOR_KERNEL long count_outside(const double* x, const double* lo, const double* hi, long n) {
   long outside = 0;
   for (long i = 0; i < n; ++i) {

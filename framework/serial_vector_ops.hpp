@@ -25,6 +25,11 @@ void install_fast_serial_ops(N_Vector v);
 // which vectorises: a residual is finite far more often than not).
 bool all_finite(const double* x, long n);
 
+// w_i = 1 / (rtol |y_i| + atol_i), IDA's error weights for a scalar rtol and
+// a vector atol, in one pass with the arithmetic of IDA's three; false if a
+// denominator is not positive.
+bool error_weights(double rtol, N_Vector y, N_Vector atol, N_Vector w);
+
 // How many x[i] lie outside [lo[i], hi[i]]; a NaN is outside every range.
 long count_outside(const double* x, const double* lo, const double* hi, long n);
 

@@ -52,6 +52,14 @@ SolverStats& SolverStats::operator+=(const SolverStats& o) {
 
 namespace {
 
+// IDA's error weights w_i = 1 / (rtol |y_i| + atol_i) in one pass over the
+// vectors, where IDA's own takes three (abs, linear sum, inverse); the same
+// arithmetic, so the same weights. -1 (IDA stops) where a sum is not positive.
+int error_weights(N_Vector y, N_Vector w, void* user) {
+  auto* im = static_cast<Simulation::Impl*>(user);
+  return fchps::error_weights(im->options->rtol, y, im->atol, w) ? 0 : -1;
+}
+
 int ida_residual(sunrealtype t, N_Vector y, N_Vector yp, N_Vector r, void* user) {
   if (stop_requested()) return -1;  // unrecoverable: IDASolve returns at once (advance_to says why)
   auto* im = static_cast<Simulation::Impl*>(user);
@@ -285,8 +293,8 @@ void Simulation::setup_ida() {
   };
   IDASetErrHandlerFn(im.ida, ida_error_handler, &im);
   check(IDAInit(im.ida, ida_residual, t_, im.y, im.yp), "IDAInit");
-  check(IDASVtolerances(im.ida, options_.rtol, im.atol), "IDASVtolerances");
   check(IDASetUserData(im.ida, &im), "IDASetUserData");
+  check(IDAWFtolerances(im.ida, error_weights), "IDAWFtolerances");  // rtol and im.atol
   check(IDASetId(im.ida, im.id), "IDASetId");
   if (any_constraint) {
     im.constraints = N_VNew_Serial(n, im.ctx);
