@@ -11,7 +11,8 @@ error against a tight-tolerance reference run of the same target.
              (relative), the tuning cost J where the scenario has one
              (relative), against rtol = 1e-8, atol = 1e-9.
   discharge: terminal voltage at every common output time (max |dv|) and the
-             capacity delivered to the cut-off (relative), against rtol = 1e-10.
+             capacity delivered to the cut-off (relative), against rtol = 1e-9,
+             atol = 1e-11.
 
 Usage: bench/pareto.py FCHPS [--repeat N] [--out bench/results/pareto.md]
 Writes a markdown table (scripts/bench_report.py puts it into summary.md).
@@ -78,7 +79,11 @@ DISCHARGE = [
     ("step growth 10x, hold 0.8-1.2", FAST_STEP_GROWTH),
     ("Jacobians formed up to 20 steps (sim1's setting)", ["run.jacobian_reuse_steps=20"]),
 ]
-DISCHARGE_REFERENCE = ["run.rtol=1e-10", "run.atol=1e-12"]
+# rtol 1e-9, atol 1e-11: its capacity is within 3e-12 of a run at rtol 1e-10,
+# atol 1e-11. With atol 1e-12 the 1C run sits at the residual's round-off
+# floor near the cut-off (150 000 steps at stop 30; IDA_TOO_MUCH_WORK once the
+# cell's affine rows were kept, which round differently).
+DISCHARGE_REFERENCE = ["run.rtol=1e-9", "run.atol=1e-11"]
 C_RATES = [1, 10, 40]
 
 
