@@ -287,7 +287,17 @@ bool KeptPivotLU::fail_on_pivot() {
   return false;
 }
 
-void KeptPivotLU::solve(const double* b, double* out) {
+// Where the solve falls in its 4 KB page decided its speed on this host. With
+// its loops aligned to 32 bytes and the function to 64, the same code took
+// 2.15 or 2.63 us on sim1's matrix from one build to the next, whatever the
+// heap layout (stop 31: an unrelated print added to capture() was enough to
+// switch). At the start of a page it took 2.15 us in both builds tried.
+#if defined(__GNUC__)
+#define FCHPS_PAGE_ALIGNED __attribute__((aligned(4096)))
+#else
+#define FCHPS_PAGE_ALIGNED
+#endif
+FCHPS_PAGE_ALIGNED void KeptPivotLU::solve(const double* b, double* out) {
   double* __restrict w = solve_work_.data();
   const Index* __restrict row_of = row_of_.data();
   for (Index k = 0; k < n_; ++k) w[k] = b[row_of[k]];  // b read whole first: out may be b
