@@ -219,8 +219,7 @@ FCHPS_VECTOR_KERNEL bool all_finite(const double* x, long n) {
   return (carried >> 63) == 0;
 }
 
-// How many x[i] lie outside [lo[i], hi[i]] (a NaN counts): compares to
-// masks, which need AVX to vectorise without trapping on a NaN.
+// IDA's error weights for a scalar rtol and a vector atol (the header says more).
 FCHPS_VECTOR_KERNEL bool error_weights(double rtol, N_Vector y, N_Vector atol, N_Vector w) {
   const sunindextype n = NV_LENGTH_S(y);
   const double* yd = NV_DATA_S(y);
@@ -235,6 +234,8 @@ FCHPS_VECTOR_KERNEL bool error_weights(double rtol, N_Vector y, N_Vector atol, N
   return positive != 0;
 }
 
+// How many x[i] lie outside [lo[i], hi[i]] (a NaN counts): compares to
+// masks, which need AVX to vectorise without trapping on a NaN.
 FCHPS_VECTOR_KERNEL long count_outside(const double* x, const double* lo, const double* hi, long n) {
   long outside = 0;
   for (long i = 0; i < n; ++i) {
