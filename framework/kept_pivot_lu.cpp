@@ -291,7 +291,8 @@ bool KeptPivotLU::fail_on_pivot() {
 // its loops aligned to 32 bytes and the function to 64, the same code took
 // 2.15 or 2.63 us on sim1's matrix from one build to the next, whatever the
 // heap layout (stop 31: an unrelated print added to capture() was enough to
-// switch). At the start of a page it took 2.15 us in both builds tried.
+// switch). At the start of a page it took 2.09-2.18 us in the three builds
+// tried (an unrelated function added before it for the third).
 #if defined(__GNUC__)
 #define FCHPS_PAGE_ALIGNED __attribute__((aligned(4096)))
 #else
