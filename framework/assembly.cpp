@@ -715,6 +715,7 @@ void Assembly::ad_sweeps(const Leaf& L, const Leaf::Sweeps& sweeps, double t, co
     }
     std::fill(rj_.begin(), rj_.begin() + nr, Jet());
     Local<Jet> e(Jet(t), xj_.data(), xpj_.data(), rj_.data(), discrete_.data() + L.discrete0);
+    // The Jacobian's own sweeps read no constant_jacobian row (constant_rows writes those).
     e.want_constant_rows(&sweeps != &L.jacobian_sweeps || L.constant_sweeps.entries.empty());
     L.component->residual(e);
     for (int32_t k = sweeps.entry_begin[s]; k < sweeps.entry_begin[s + 1]; ++k) {
